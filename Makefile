@@ -1,0 +1,34 @@
+# rover_kinoplan — the two commands of the README, plus helpers.
+#   make demo   run the main job on the built-in default scenario
+#   make test   run the whole test suite
+# Both create (or reuse) .venv and install every pinned dependency from requirements.txt.
+
+PYTHON ?= python3.11
+VENV   := .venv
+PY     := $(VENV)/bin/python
+STAMP  := $(VENV)/.installed
+export NUMBA_CACHE_DIR := $(CURDIR)/.numba_cache
+export ROS_AUTOMATIC_DISCOVERY_RANGE := LOCALHOST
+export MPLBACKEND := Agg
+
+.PHONY: demo test venv params clean
+
+venv: $(STAMP)
+
+$(STAMP): requirements.txt
+	test -x $(PY) || $(PYTHON) -m venv $(VENV)
+	$(PY) -m pip install --quiet --upgrade pip
+	$(PY) -m pip install --quiet -r requirements.txt
+	touch $(STAMP)
+
+demo: $(STAMP)
+	$(PY) -m rover_kinoplan.demo --out out/demo
+
+test: $(STAMP)
+	$(PY) -m pytest -v -ra test
+
+params: $(STAMP)
+	$(PY) -m rover_kinoplan.config > params/rover_kinoplan.yaml
+
+clean:
+	rm -rf out build install log .numba_cache .pytest_cache

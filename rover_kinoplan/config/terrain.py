@@ -1,0 +1,23 @@
+"""Terrain-model parameters (DESIGN §3): sphere model, default friction, size limits."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from rover_kinoplan.config.schema import param
+
+
+@dataclass(frozen=True)
+class TerrainConfig:
+    """How an elevation grid is turned into the sphere model and particle networks."""
+
+    sphere_radius: float = param(0.25, 'm', 'radius of the terrain spheres (one per sample, '
+                                 'tangent below the surface)', lo=0.01, hi=5.0)
+    mu_static: float = param(0.8, '-', 'static friction of cells outside any region class',
+                             lo=0.0, hi=3.0)
+    mu_kinetic: float = param(0.6, '-', 'kinetic friction of cells outside any region class',
+                              lo=0.0, hi=3.0)
+    max_cells: int = param(4_000_000, '-', 'largest accepted grid (rows x columns)', lo=1,
+                           hi=100_000_000)
+    disc_levels: int = param(3, '-', 'levels of the hierarchical obstacle disc cover', lo=1,
+                             hi=8)

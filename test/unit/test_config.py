@@ -1,0 +1,80 @@
+"""The config schema: defaults, validation errors naming the key, params file in sync."""
+
+import math
+import pathlib
+
+import pytest
+import yaml
+
+from rover_kinoplan.config import SECTIONS, KinoplanConfig, iter_fields, params_yaml
+from rover_kinoplan.errors import ConfigError, ErrorCode
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+
+
+def test_every_field_has_unit_description_and_valid_default():
+    n = 0
+    for section, f in iter_fields():
+        m = f.metadata
+        assert m['unit'], f'{section}.{f.name} has no unit'
+        assert len(m['description']) > 5, f'{section}.{f.name} has no description'
+        # the default must pass its own validation
+        KinoplanConfig.from_dict({section: {f.name: f.default}})
+        n += 1
+    assert n > 40
+
+
+def test_params_file_matches_schema_exactly():
+    text = (ROOT / 'params' / 'rover_kinoplan.yaml').read_text()
+    assert text == params_yaml(), 'params/rover_kinoplan.yaml is stale: run `make params`'
+    doc = yaml.safe_load(text)['rover_kinoplan']['ros__parameters']
+    assert set(doc) == set(SECTIONS)
+    for section, f in iter_fields():
+        assert doc[section][f.name] == f.default
+    # and the file loads back into an identical config
+    assert KinoplanConfig.from_dict(doc) == KinoplanConfig()
+
+
+def test_every_key_line_has_a_comment_with_unit():
+    for line in (ROOT / 'params' / 'rover_kinoplan.yaml').read_text().splitlines():
+        if line.startswith('      '):
+            assert '  # ' in line and '[' in line, line
+
+
+@pytest.mark.parametrize('data, needle', [
+    ({'rover': {'wheel_radius': -0.1}}, 'rover.wheel_radius'),
+    ({'rover': {'n_axles': 5}}, 'rover.n_axles'),
+    ({'rover': {'n_axles': 2.5}}, 'rover.n_axles'),
+    ({'rover': {'u_max': 'big'}}, 'rover.u_max'),
+    ({'rover': {'u_max': math.nan}}, 'rover.u_max'),
+    ({'rover': {'wheel_radiuss': 0.2}}, "'wheel_radiuss'"),
+    ({'rovers': {}}, "'rovers'"),
+    ({'physics': {'dt': 0.001, 'control_dt': 0.0105}}, 'physics.control_dt'),
+    ({'node': {'terrain_qos': 'reliable'}}, 'node.terrain_qos'),
+    ({'node': {'global_frame': 3}}, 'node.global_frame'),
+    ({'rover': {'track': 0.1, 'wheel_width': 0.12}}, 'rover.track'),
+])
+def test_bad_values_name_the_key(data, needle):
+    with pytest.raises(ConfigError) as exc:
+        KinoplanConfig.from_dict(data)
+    assert needle in str(exc.value)
+    assert exc.value.code is ErrorCode.INVALID_REQUEST
+
+
+def test_overrides_keep_other_values_and_coerce_types():
+    base = KinoplanConfig()
+    cfg = base.with_overrides(rover={'u_max': 20}, planner={'seed': 7.0})
+    assert cfg.rover.u_max == 20.0 and isinstance(cfg.rover.u_max, float)
+    assert cfg.planner.seed == 7 and isinstance(cfg.planner.seed, int)
+    assert cfg.rover.wheel_radius == base.rover.wheel_radius
+
+
+def test_derived_kinematics_of_default_rover():
+    r = KinoplanConfig().rover
+    assert r.length == pytest.approx(1.2)
+    # tan(phi') = L_r tan(phi_max) / (2L - L_r) = 0.6 tan(0.35) / 1.8
+    assert math.tan(r.phi_prime_max) == pytest.approx(0.6 * math.tan(0.35) / 1.8, rel=1e-12)
+    assert r.rho_min == pytest.approx(0.6 / (2 * math.sin(r.phi_prime_max)), rel=1e-12)
+    assert r.rho_min == pytest.approx(2.4837, abs=1e-3)
+    assert r.yaw_rate_max == pytest.approx(0.5 / r.rho_min, rel=1e-12)
+    assert r.total_mass == pytest.approx(96.0)
