@@ -16,7 +16,7 @@ from rover_kinoplan import __version__
 from rover_kinoplan.errors import KinoplanError
 
 #: sub-command modules, in the order ``--help`` lists them
-COMMAND_MODULES = ('scenarios', 'show')
+COMMAND_MODULES = ('scenarios', 'show', 'simulate', 'plan', 'replay', 'bench')
 
 EXIT_OK, EXIT_BAD_INPUT, EXIT_NO_PLAN = 0, 1, 2
 
@@ -31,7 +31,14 @@ def build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(dest='command', metavar='COMMAND')
     sub.required = True
     for name in COMMAND_MODULES:
-        importlib.import_module(f'rover_kinoplan.cli.{name}').register(sub)
+        modname = f'rover_kinoplan.cli.{name}'
+        try:
+            mod = importlib.import_module(modname)
+        except ModuleNotFoundError as exc:
+            if exc.name == modname:   # sub-command not built yet (development only)
+                continue
+            raise
+        mod.register(sub)
     return parser
 
 
