@@ -21,7 +21,7 @@ setup(
         (f'share/{PACKAGE}/params', glob('params/*.yaml')),
         (f'share/{PACKAGE}/msg_config', glob('msg_config/*')),
         (f'share/{PACKAGE}/scenarios', glob(f'{PACKAGE}/scenarios/data/*')),
-        (f'lib/{PACKAGE}', ['scripts/planner_node']),
+        (f'lib/{PACKAGE}', ['scripts/planner_node', 'scripts/rover-kinoplan']),
     ],
     install_requires=['setuptools'],
     zip_safe=False,
