@@ -20,8 +20,12 @@ $(STAMP): requirements.txt
 	$(PY) -m pip install --quiet -r requirements.txt
 	touch $(STAMP)
 
+# The demo installs the package like a user would (into out/prefix) and drives the
+# installed node: <prefix>/lib/rover_kinoplan/planner_node, what `ros2 run` executes.
 demo: $(STAMP)
-	$(PY) -m rover_kinoplan.demo --out out/demo
+	rm -rf out/prefix
+	$(PY) -m pip install --quiet --no-deps --no-build-isolation --prefix out/prefix .
+	$(PY) -m rover_kinoplan.demo --out out/demo --prefix out/prefix
 
 test: $(STAMP)
 	$(PY) -m pytest -v -ra test
