@@ -34,10 +34,12 @@ rover_kinoplan:
       settle_time: 1.5  # simulated time used to settle the rover at a pose [s] [0, 30]
     terrain:
       sphere_radius: 0.25  # radius of the terrain spheres (one per sample, tangent below the surface) [m] [0.01, 5]
+      gap_oversample: 4  # fine samples per grid interval when measuring the sphere-envelope gap [-] [1, 16]
       mu_static: 0.8  # static friction of cells outside any region class [-] [0, 3]
       mu_kinetic: 0.6  # kinetic friction of cells outside any region class [-] [0, 3]
       max_cells: 4000000  # largest accepted grid (rows x columns) [-] [1, 100000000]
-      disc_levels: 3  # levels of the hierarchical obstacle disc cover [-] [1, 8]
+      disc_levels: 4  # levels of the hierarchical obstacle disc cover (level l >= 1 has up to 4^l discs) [-] [1, 8]
+      cylinder_segments: 32  # sides of the polygon footprint of a cylinder [-] [6, 512]
     planner:
       time_limit: 10.0  # wall-clock planning budget [s] (0, 3600]
       max_iterations: 100000  # bound on high-level expansions [-] [1, 10000000]

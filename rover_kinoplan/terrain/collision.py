@@ -1,0 +1,171 @@
+"""3-D collision world of the terrain (DESIGN §3): the only module that imports python-fcl.
+
+Obstacles become fcl shapes standing on the terrain (cylinders, boxes, and convex prisms — a
+non-convex polygon prism is split into triangular prisms by ear clipping).  The terrain sphere
+model ST becomes one fcl sphere per known sample, held in a dynamic AABB tree built on first
+use.  Queries take an oriented box (a non-wheel rover part) and return its signed distance:
+positive clearance, or minus the deepest penetration reported by fcl's contacts.
+"""
+
+from __future__ import annotations
+
+import threading
+
+import fcl
+import numpy as np
+
+from rover_kinoplan.terrain.obstacles import Obstacle, polygon_area
+from rover_kinoplan.terrain.spheres import SphereModel
+
+_MAX_CONTACTS = 10_000
+
+
+def _is_convex(poly: np.ndarray) -> bool:
+    d = np.roll(poly, -1, axis=0) - poly
+    cross = d[:, 0] * np.roll(d[:, 1], -1) - d[:, 1] * np.roll(d[:, 0], -1)
+    return bool((cross >= -1e-12).all())
+
+
+def ear_clip(poly: np.ndarray) -> list[np.ndarray]:
+    """Split a simple counter-clockwise polygon into triangles.
+
+    :param poly: (k, 2) ccw vertices [m]
+    :return: list of (3, 2) ccw triangles
+    """
+    idx = list(range(len(poly)))
+    tris = []
+    while len(idx) > 3:
+        for n in range(len(idx)):
+            a, b, c = idx[n - 1], idx[n], idx[(n + 1) % len(idx)]
+            pa, pb, pc = poly[a], poly[b], poly[c]
+            if (pb[0] - pa[0]) * (pc[1] - pa[1]) - (pb[1] - pa[1]) * (pc[0] - pa[0]) <= 1e-12:
+                continue   # reflex or flat corner: not an ear
+            others = [poly[k] for k in idx if k not in (a, b, c)]
+            if any(_in_triangle(p, pa, pb, pc) for p in others):
+                continue
+            tris.append(np.array([pa, pb, pc]))
+            del idx[n]
+            break
+        else:   # numerically degenerate remainder: fan it (still inside the footprint hull)
+            break
+    tris.extend(np.array([poly[idx[0]], poly[idx[k]], poly[idx[k + 1]]])
+                for k in range(1, len(idx) - 1))
+    return tris
+
+
+def _in_triangle(p, a, b, c) -> bool:
+    def s(u, v, w):
+        return (v[0] - u[0]) * (w[1] - u[1]) - (v[1] - u[1]) * (w[0] - u[0])
+    return s(a, b, p) >= 0 and s(b, c, p) >= 0 and s(c, a, p) >= 0
+
+
+def _prism(poly: np.ndarray, z0: float, z1: float) -> fcl.CollisionObject:
+    """Convex prism over a ccw convex polygon between heights z0 < z1."""
+    k = len(poly)
+    verts = np.concatenate([np.column_stack([poly, np.full(k, z0)]),
+                            np.column_stack([poly, np.full(k, z1)])])
+    faces = [k, *range(k - 1, -1, -1), k, *range(k, 2 * k)]
+    for i in range(k):
+        faces += [4, i, (i + 1) % k, k + (i + 1) % k, k + i]
+    geom = fcl.Convex(verts, 2 + k, np.array(faces, dtype=np.int64))
+    return fcl.CollisionObject(geom, fcl.Transform())
+
+
+def obstacle_objects(ob: Obstacle) -> list[fcl.CollisionObject]:
+    """fcl objects of one obstacle (one, or several prisms for a non-convex polygon)."""
+    zc = ob.base_z + 0.5 * ob.height
+    if ob.shape == 'cylinder':
+        cx, cy = ob.params['center']
+        return [fcl.CollisionObject(fcl.Cylinder(ob.params['radius'], ob.height),
+                                    fcl.Transform(np.array([cx, cy, zc])))]
+    if ob.shape == 'box':
+        (cx, cy), (sx, sy), yaw = ob.params['center'], ob.params['size'], ob.params['yaw']
+        c, s = np.cos(yaw), np.sin(yaw)
+        rot = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+        return [fcl.CollisionObject(fcl.Box(sx, sy, ob.height),
+                                    fcl.Transform(rot, np.array([cx, cy, zc])))]
+    poly = ob.footprint
+    parts = [poly] if _is_convex(poly) else ear_clip(poly)
+    return [_prism(p, ob.base_z, ob.top_z) for p in parts if polygon_area(p) > 1e-12]
+
+
+class CollisionWorld:
+    """Obstacles and terrain spheres as fcl objects; signed distance of oriented boxes.
+
+    :param obstacles: the terrain's obstacles
+    :param spheres: the terrain's sphere model (its valid spheres are collision geometry)
+    """
+
+    def __init__(self, obstacles, spheres: SphereModel):
+        self._obstacle_objects = [o for ob in obstacles for o in obstacle_objects(ob)]
+        self._obstacles = fcl.DynamicAABBTreeCollisionManager()
+        if self._obstacle_objects:
+            self._obstacles.registerObjects(self._obstacle_objects)
+        self._obstacles.setup()
+        self._spheres_model = spheres
+        self._sphere_manager = None
+        self._lock = threading.Lock()
+
+    @property
+    def n_obstacle_shapes(self) -> int:
+        """Number of fcl shapes standing for obstacles."""
+        return len(self._obstacle_objects)
+
+    def _terrain(self) -> fcl.DynamicAABBTreeCollisionManager:
+        # built on first use: 40k spheres take ~0.15 s, which terrains never queried skip
+        with self._lock:
+            if self._sphere_manager is None:
+                sm = self._spheres_model
+                geom = fcl.Sphere(sm.radius)
+                objs = [fcl.CollisionObject(geom, fcl.Transform(c))
+                        for c in sm.centers[sm.valid]]
+                mgr = fcl.DynamicAABBTreeCollisionManager()
+                if objs:
+                    mgr.registerObjects(objs)
+                mgr.setup()
+                self._sphere_objects = objs
+                self._sphere_manager = mgr
+            return self._sphere_manager
+
+    @staticmethod
+    def _box(center, rotation, half_extents) -> fcl.CollisionObject:
+        center = np.asarray(center, dtype=np.float64).reshape(3)
+        rotation = np.asarray(rotation, dtype=np.float64).reshape(3, 3)
+        h = 2.0 * np.asarray(half_extents, dtype=np.float64).reshape(3)
+        return fcl.CollisionObject(fcl.Box(*h), fcl.Transform(rotation, center))
+
+    @staticmethod
+    def _signed(mgr, box: fcl.CollisionObject) -> float:
+        cdata = fcl.CollisionData(request=fcl.CollisionRequest(num_max_contacts=_MAX_CONTACTS,
+                                                               enable_contact=True))
+        mgr.collide(box, cdata, fcl.defaultCollisionCallback)
+        if cdata.result.is_collision:
+            depth = max((c.penetration_depth for c in cdata.result.contacts), default=0.0)
+            return -float(depth)
+        ddata = fcl.DistanceData()
+        mgr.distance(box, ddata, fcl.defaultDistanceCallback)
+        return float(ddata.result.min_distance)
+
+    def box_distance(self, center, rotation, half_extents, *, terrain: bool = True,
+                     obstacles: bool = True) -> float:
+        """Signed distance of an oriented box to the obstacles and terrain spheres.
+
+        :param center: (3,) box centre in the world [m]
+        :param rotation: (3, 3) rotation matrix, box frame -> world
+        :param half_extents: (3,) half sizes along the box axes [m]
+        :param terrain: include the terrain spheres
+        :param obstacles: include the obstacles
+        :return: clearance [m] (> 0), or minus the penetration depth [m] (< 0); inf if the
+            world holds nothing to collide with
+        """
+        box = self._box(center, rotation, half_extents)
+        best = float('inf')
+        if obstacles and self._obstacle_objects:
+            best = min(best, self._signed(self._obstacles, box))
+        if terrain and self._spheres_model.valid.any():
+            best = min(best, self._signed(self._terrain(), box))
+        return best
+
+    def box_collides(self, center, rotation, half_extents, **kwargs) -> bool:
+        """True when the box touches or penetrates an obstacle or a terrain sphere."""
+        return self.box_distance(center, rotation, half_extents, **kwargs) <= 0.0
