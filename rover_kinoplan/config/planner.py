@@ -27,3 +27,34 @@ class PlannerConfig:
                                      hi=10.0, lo_open=True)
     goal_tolerance_theta: float = param(0.35, 'rad', 'goal reached within this yaw error',
                                         lo=0.0, hi=3.2, lo_open=True)
+    nominal_speed: float = param(0.4, 'm/s', 'nominal translation speed of the high-level '
+                                 'extreme motions (<= rover.v_max)', lo=0.0, hi=20.0,
+                                 lo_open=True)
+    heuristic_weight: float = param(1.5, '-', 'weight of the Reeds-Shepp heuristic in the '
+                                    'high-level A* (1 = admissible A*)', lo=1.0, hi=10.0)
+    goal_reach_factor: float = param(1.5, '-', 'the goal becomes a sub-goal when its '
+                                     'Reeds-Shepp distance is within this many motion lengths',
+                                     lo=0.5, hi=10.0)
+    cell_xy: float = param(0.3, 'm', 'edge delta_x of a local 5D cell in x and y', lo=0.02,
+                           hi=5.0)
+    cell_theta: float = param(0.25, 'rad', 'edge of a local cell in yaw', lo=0.01, hi=3.2)
+    cell_v: float = param(0.1, 'm/s', 'edge of a local cell in translation speed', lo=0.005,
+                          hi=5.0)
+    cell_omega: float = param(0.15, 'rad/s', 'edge of a local cell in yaw rate', lo=0.005,
+                              hi=5.0)
+    domain_margin: float = param(1.0, 'm', 'half-width of the local domain around the '
+                                 'parent-to-sub-goal canonical path', lo=0.05, hi=20.0)
+    converge_tolerance: float = param(0.5, 'm', 'a CSC path counts as near the canonical '
+                                      'path when its start lies within this distance of it',
+                                      lo=0.01, hi=20.0)
+    cells_per_subgoal: int = param(80, '-', 'local cell expansions allowed per sub-goal',
+                                   lo=1, hi=1_000_000)
+    n_accelerations: int = param(5, '-', 'nominal accelerations tried per cell expansion',
+                                 lo=1, hi=9)
+    rest_speed: float = param(0.05, 'm/s', 'at rest: |v| below this', lo=0.0, hi=5.0,
+                              lo_open=True)
+    rest_yaw_rate: float = param(0.05, 'rad/s', 'at rest: |omega| below this', lo=0.0,
+                                 hi=5.0, lo_open=True)
+    wheel_rate_gain: float = param(20.0, 'N*m*s/rad', 'wheel-rate feedback added to the '
+                                   'inverse-dynamics torque to track the nominal profile',
+                                   lo=0.0, hi=1e4)

@@ -1,0 +1,315 @@
+"""High planning level (paper §4.1): A* over sub-configurations (x, y, θ).
+
+A node of the graph G is a sub-goal q with its neighbourhood V(q) = {d_xy ≤ h_xy} ×
+{|Δθ| ≤ h_θ}.  N⁻ nodes wait in the open list (their incoming arcs are nominal planar arcs);
+processing one calls the local planner from the full state reached at its parent, turning it
+into an N⁺ node that is either reached (incoming arc = feasible trajectory) or recorded as not
+reachable and never retried.  Expanding a reached N⁺ creates up to six new sub-goals — the
+extreme kinematic motions forward/backward × (left turn at ρ_min, straight, right turn) held
+for ΔT — in neighbourhoods not visited yet, with free footprints along their arcs.  The goal
+itself is added (to be reached at rest) once it is within a motion's reach.
+
+The local planner is an interface (:class:`LocalPlanner`) so this search can be tested with
+a kinematic double on tiny maps; the product uses the physics-based one (``low_level``).
+"""
+
+from __future__ import annotations
+
+import heapq
+import math
+from dataclasses import dataclass, field
+from typing import Any, Callable, Protocol
+
+import numpy as np
+
+from rover_kinoplan.types import wrap_angle
+
+#: (direction, turn) of the six extreme motions: direction +1 forward / −1 backward,
+#: turn +1 left (yaw grows along the arc), 0 straight, −1 right
+MOTIONS = ((1, 1), (1, 0), (1, -1), (-1, 1), (-1, 0), (-1, -1))
+
+
+@dataclass
+class SubGoal:
+    """A sub-goal q_i handed to the local planner.
+
+    :param q: target sub-configuration (x [m], y [m], θ [rad]), array (3,)
+    :param direction: +1 reached driving forward, −1 backward
+    :param turn: +1 left arc, 0 straight, −1 right arc (of radius ρ_min)
+    :param v: desired translation speed at q (signed) [m/s]
+    :param omega: desired yaw rate at q [rad/s]
+    :param canonical: the nominal planar path from the parent to q, array (n, 3)
+    :param tol_xy: neighbourhood radius to reach [m]
+    :param tol_theta: neighbourhood yaw half-width to reach [rad]
+    :param is_goal: True for the final goal (to be reached at rest)
+    """
+
+    q: np.ndarray
+    direction: int
+    turn: int
+    v: float
+    omega: float
+    canonical: np.ndarray
+    tol_xy: float
+    tol_theta: float
+    is_goal: bool = False
+
+
+@dataclass
+class LocalResult:
+    """A sub-goal reached by the local planner.
+
+    :param state: the full state at the end (opaque to this module)
+    :param pose: reached sub-configuration (x, y, θ), array (3,)
+    :param v: translation speed at the end [m/s]
+    :param omega: yaw rate at the end [rad/s]
+    :param segment: trajectory rows after the start state, array (k, 15)
+    :param length: planar length of the segment [m]
+    """
+
+    state: Any
+    pose: np.ndarray
+    v: float
+    omega: float
+    segment: np.ndarray
+    length: float
+
+
+class LocalPlanner(Protocol):
+    """What the high level needs from a local planner."""
+
+    def connect(self, state: Any, subgoal: SubGoal,
+                should_stop: Callable[[], bool]) -> LocalResult | None:
+        """Steer from ``state`` into V(subgoal.q) with the desired velocity, or return None."""
+
+
+@dataclass
+class Node:
+    """One node of G (an N⁻ sub-goal, later an N⁺ reached or unreached one)."""
+
+    subgoal: SubGoal
+    parent: 'Node | None'
+    g_parent: float
+    result: LocalResult | None = None
+    processed: bool = False
+    depth: int = 0
+
+    @property
+    def g(self) -> float:
+        """Cost of the feasible trajectory from the start to this node [m]."""
+        return self.g_parent + (self.result.length if self.result is not None else 0.0)
+
+
+@dataclass
+class SearchOutcome:
+    """What :meth:`HighLevelSearch.search` returns."""
+
+    goal_node: Node | None
+    best_node: Node
+    stop_reason: str | None           # None, 'timeout', 'canceled', 'iterations', 'exhausted'
+    processed: list = field(default_factory=list)   # every N⁺ node, in processing order
+    reached: int = 0
+    unreached: int = 0
+
+    def chain(self, node: Node | None = None) -> list[Node]:
+        """Nodes from the start to ``node`` (default: the goal, else the best partial)."""
+        node = node or self.goal_node or self.best_node
+        out = []
+        while node is not None:
+            out.append(node)
+            node = node.parent
+        return out[::-1]
+
+
+def motion_end(q, direction: int, turn: int, s: float, rho: float) -> np.ndarray:
+    """End pose of a planar motion of arc length s from q (exact arc geometry).
+
+    :param q: start (x [m], y [m], θ [rad])
+    :param direction: +1 forward, −1 backward
+    :param turn: +1 left, 0 straight, −1 right
+    :param s: arc length [m]
+    :param rho: turning radius [m]
+    :return: end pose array (3,)
+    """
+    x, y, th = float(q[0]), float(q[1]), float(q[2])
+    if turn == 0:
+        return np.array([x + direction * s * math.cos(th), y + direction * s * math.sin(th), th])
+    th1 = th + turn * s / rho
+    r = direction * rho / turn
+    return np.array([x + r * (math.sin(th1) - math.sin(th)),
+                     y - r * (math.cos(th1) - math.cos(th)), wrap_angle(th1)])
+
+
+def motion_samples(q, direction: int, turn: int, s: float, rho: float, step: float) -> np.ndarray:
+    """Poses along a planar motion, array (n, 3), first row q, last row its end."""
+    n = max(2, int(math.ceil(s / step)) + 1)
+    return np.array([motion_end(q, direction, turn, s * k / (n - 1), rho) for k in range(n)])
+
+
+class _Neighbourhoods:
+    """Spatial hash of visited sub-configurations answering "q lies in some V(q')"."""
+
+    def __init__(self, h_xy: float, h_theta: float):
+        self.h_xy, self.h_theta = h_xy, h_theta
+        self._cells: dict[tuple[int, int], list] = {}
+
+    def _key(self, q) -> tuple[int, int]:
+        return int(math.floor(q[0] / self.h_xy)), int(math.floor(q[1] / self.h_xy))
+
+    def add(self, q) -> None:
+        self._cells.setdefault(self._key(q), []).append((float(q[0]), float(q[1]), float(q[2])))
+
+    def visited(self, q) -> bool:
+        i, j = self._key(q)
+        for di in (-1, 0, 1):
+            for dj in (-1, 0, 1):
+                for (x, y, th) in self._cells.get((i + di, j + dj), ()):
+                    if (math.hypot(q[0] - x, q[1] - y) <= self.h_xy
+                            and abs(wrap_angle(q[2] - th)) <= self.h_theta):
+                        return True
+        return False
+
+
+class HighLevelSearch:
+    """A* over sub-goals with a pluggable local planner.
+
+    :param local: the local planner
+    :param is_free: ``is_free(x, y) -> bool`` — rover footprint free, known and on the map
+    :param heuristic: ``heuristic(q, goal) -> float`` — cost-to-go estimate [m] (Reeds–Shepp)
+    :param rho: minimum turning radius ρ_min [m]
+    :param motion_length: arc length ṽ·ΔT of one extreme motion [m]
+    :param speed: nominal speed ṽ at non-reversal sub-goals [m/s]
+    :param h_xy: neighbourhood radius [m]
+    :param h_theta: neighbourhood yaw half-width [rad]
+    :param goal_tol_xy: goal neighbourhood radius [m]
+    :param goal_tol_theta: goal neighbourhood yaw half-width [rad]
+    :param heuristic_weight: weight w of f = g + arc + w·h (1 = plain A*)
+    :param goal_reach_factor: goal becomes a sub-goal when h ≤ factor · motion_length
+    """
+
+    def __init__(self, local: LocalPlanner, is_free: Callable[[float, float], bool],
+                 heuristic: Callable, *, rho: float, motion_length: float, speed: float,
+                 h_xy: float, h_theta: float, goal_tol_xy: float, goal_tol_theta: float,
+                 heuristic_weight: float = 1.0, goal_reach_factor: float = 1.5):
+        self.local, self.is_free, self.heuristic = local, is_free, heuristic
+        self.rho, self.s, self.speed = rho, motion_length, speed
+        self.h_xy, self.h_theta = h_xy, h_theta
+        self.goal_tol_xy, self.goal_tol_theta = goal_tol_xy, goal_tol_theta
+        self.w, self.goal_reach = heuristic_weight, goal_reach_factor
+
+    def _arc_free(self, path: np.ndarray) -> bool:
+        return all(self.is_free(float(p[0]), float(p[1])) for p in path)
+
+    def children(self, node: Node, goal: np.ndarray) -> list[SubGoal]:
+        """Sub-goals generated by expanding a reached N⁺ node (visited test excluded).
+
+        :param node: the reached node
+        :param goal: goal pose (3,)
+        :return: the sub-goals whose arcs are collision-free, goal first when in reach
+        """
+        q = node.result.pose
+        prev_dir = node.subgoal.direction
+        out = []
+        step = 0.5 * self.h_xy
+        if self.heuristic(q, goal) <= self.goal_reach * self.s:
+            d = goal[:2] - q[:2]
+            fwd = 1 if d[0] * math.cos(q[2]) + d[1] * math.sin(q[2]) >= 0.0 else -1
+            canon = np.array([q, goal], dtype=float)
+            if self.is_free(float(goal[0]), float(goal[1])):
+                out.append(SubGoal(np.asarray(goal, float), fwd, 0, 0.0, 0.0, canon,
+                                   self.goal_tol_xy, self.goal_tol_theta, is_goal=True))
+        for direction, turn in MOTIONS:
+            path = motion_samples(q, direction, turn, self.s, self.rho, step)
+            if not self._arc_free(path):
+                continue
+            # A sub-goal reached by reversing the direction of motion is a cusp: the rover
+            # is asked to arrive there at rest, otherwise at the nominal velocity of its arc.
+            reversal = direction != prev_dir
+            v = 0.0 if reversal else direction * self.speed
+            omega = 0.0 if reversal else turn * self.speed / self.rho
+            out.append(SubGoal(path[-1], direction, turn, v, omega, path, self.h_xy,
+                               self.h_theta))
+        return out
+
+    def search(self, start_state: Any, start_pose, goal, *, should_stop: Callable[[], str | None],
+               max_iterations: int = 100_000,
+               on_processed: Callable[[Node], None] | None = None) -> SearchOutcome:
+        """Run A* from the (reached) start to the goal.
+
+        :param start_state: full state at the start (passed to the local planner)
+        :param start_pose: start (x, y, θ)
+        :param goal: goal (x, y, θ)
+        :param should_stop: returns 'timeout'/'canceled' when the search must end, else None
+        :param max_iterations: bound on sub-goals processed
+        :param on_processed: called after each local-planner call with the processed node
+        :return: the outcome (goal node or None, best partial node, stop reason, counters)
+        """
+        start_pose = np.asarray(start_pose, float)
+        goal = np.asarray(goal, float)
+        root_sg = SubGoal(start_pose, 1, 0, 0.0, 0.0, start_pose[None, :], self.h_xy,
+                          self.h_theta)
+        root = Node(root_sg, None, 0.0, LocalResult(start_state, start_pose, 0.0, 0.0,
+                                                    np.zeros((0, 15)), 0.0), True)
+        outcome = SearchOutcome(None, root, None)
+        best_h = self.heuristic(start_pose, goal)
+        visited = _Neighbourhoods(self.h_xy, self.h_theta)
+        visited.add(start_pose)
+        open_list: list = []
+        counter = 0
+
+        def expand(node: Node) -> None:
+            nonlocal counter
+            for sg in self.children(node, goal):
+                if not sg.is_goal:
+                    if visited.visited(sg.q):
+                        continue
+                    visited.add(sg.q)
+                # g of the parent + nominal arc to the sub-goal + weighted cost-to-go
+                arc = self.heuristic(node.result.pose, sg.q) if sg.is_goal else self.s
+                f = node.g + arc + self.w * self.heuristic(sg.q, goal)
+                counter += 1
+                heapq.heappush(open_list, (f, counter, Node(sg, node, node.g,
+                                                            depth=node.depth + 1)))
+
+        expand(root)
+        stop_flag = [None]
+
+        def local_stop() -> bool:
+            if stop_flag[0] is None:
+                stop_flag[0] = should_stop()
+            return stop_flag[0] is not None
+
+        iterations = 0
+        while open_list:
+            reason = should_stop()
+            if reason is not None:
+                outcome.stop_reason = reason
+                return outcome
+            if iterations >= max_iterations:
+                outcome.stop_reason = 'iterations'
+                return outcome
+            _, _, node = heapq.heappop(open_list)
+            iterations += 1
+            node.result = self.local.connect(node.parent.result.state, node.subgoal, local_stop)
+            node.processed = True
+            outcome.processed.append(node)
+            if on_processed is not None:
+                on_processed(node)
+            if stop_flag[0] is not None and node.result is None:
+                outcome.stop_reason = stop_flag[0]
+                return outcome
+            if node.result is None:
+                outcome.unreached += 1
+                continue
+            outcome.reached += 1
+            visited.add(node.result.pose)
+            if node.subgoal.is_goal:
+                outcome.goal_node = node
+                outcome.best_node = node
+                return outcome
+            h = self.heuristic(node.result.pose, goal)
+            if h < best_h:
+                best_h, outcome.best_node = h, node
+            expand(node)
+        outcome.stop_reason = 'exhausted'
+        return outcome

@@ -1,0 +1,124 @@
+"""High-level A* on tiny maps with a kinematic local-planner double (exact answers)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from rover_kinoplan.planning.high_level import (HighLevelSearch, LocalResult, motion_end,
+                                                motion_samples)
+from rover_kinoplan.planning.ompl_adapter import curve_space
+
+
+class KinematicDouble:
+    """Reaches every sub-goal exactly along its canonical arc, except those it refuses."""
+
+    def __init__(self, refuse=lambda q: False):
+        self.refuse = refuse
+        self.calls = []
+
+    def connect(self, state, sg, should_stop):
+        self.calls.append(tuple(np.round(sg.q, 6)))
+        if self.refuse(sg.q):
+            return None
+        path = sg.canonical
+        length = float(np.hypot(*np.diff(path[:, :2], axis=0).T).sum())
+        seg = np.zeros((len(path) - 1, 15))
+        seg[:, 1:3], seg[:, 4] = path[1:, :2], path[1:, 2]
+        return LocalResult(sg.q.copy(), np.asarray(sg.q, float), sg.v, sg.omega, seg, length)
+
+
+def make(local, is_free=lambda x, y: True, rho=1.0, s=1.0, w=1.0):
+    rs = curve_space(rho)
+    return HighLevelSearch(local, is_free, rs.length, rho=rho, motion_length=s, speed=0.4,
+                           h_xy=0.4, h_theta=0.3, goal_tol_xy=0.2, goal_tol_theta=0.2,
+                           heuristic_weight=w, goal_reach_factor=1.5)
+
+
+def never():
+    return None
+
+
+def test_motion_end_geometry():
+    # left quarter circle of radius 2 from the origin ends at (2, 2, π/2)
+    assert np.allclose(motion_end((0, 0, 0), 1, 1, math.pi, 2.0), (2.0, 2.0, math.pi / 2))
+    # backward right turn mirrors the forward left one in x: ends at (−2, 2, −π/2)... check
+    # by the nonholonomic relation dx = direction·cosθ ds along sampled points
+    pts = motion_samples((0, 0, 0), -1, -1, 1.0, 2.0, 0.01)
+    d = np.diff(pts, axis=0)
+    heading = pts[:-1, 2] + 0.5 * d[:, 2]
+    assert np.allclose(d[:, 0], -np.cos(heading) * 0.01, atol=1e-6)
+    assert np.all(d[:, 2] < 0)        # backward with right turn: yaw decreases
+
+
+def test_straight_corridor_exact_answer():
+    local = KinematicDouble()
+    out = make(local).search(None, (0, 0, 0), (3.0, 0, 0), should_stop=never)
+    chain = out.chain()
+    assert out.goal_node is not None and out.stop_reason is None
+    xs = [round(n.result.pose[0], 9) for n in chain]
+    assert xs == [0.0, 1.0, 2.0, 3.0]
+    assert chain[-1].subgoal.is_goal and chain[-1].subgoal.v == 0.0
+    # A*: exactly the three sub-goals on the path were processed, nothing else
+    assert len(local.calls) == 3 and out.unreached == 0
+    assert chain[-1].g == pytest.approx(3.0)
+
+
+def test_goal_behind_uses_backward_motions():
+    out = make(KinematicDouble()).search(None, (0, 0, 0), (-2.0, 0, 0), should_stop=never)
+    chain = out.chain()
+    assert out.goal_node is not None
+    assert [n.subgoal.direction for n in chain[1:]] == [-1, -1]
+    assert chain[-1].g == pytest.approx(2.0)
+
+
+def test_wall_is_avoided_and_refused_subgoals_never_retried():
+    wall = lambda x, y: not (1.2 < x < 1.8 and -0.8 < y < 0.8)
+    refuse = lambda q: 2.2 < q[0] < 3.2 and q[1] > 0.7     # the left detour is refused
+    local = KinematicDouble(refuse)
+    out = make(local, is_free=wall, w=1.5).search(None, (0, 0, 0), (5.0, 0, 0),
+                                                  should_stop=never)
+    assert out.goal_node is not None
+    for n in out.chain():
+        samples = n.subgoal.canonical
+        assert all(wall(x, y) for x, y in samples[:, :2])
+        assert not refuse(n.result.pose)
+    assert out.unreached >= 1
+    assert len(local.calls) == len(set(local.calls))     # nothing processed twice
+
+
+def test_enclosed_goal_exhausts():
+    box = lambda x, y: not (max(abs(x - 4.0), abs(y)) < 1.5 and max(abs(x - 4.0), abs(y)) > 1.0)
+    out = make(KinematicDouble(), is_free=lambda x, y: box(x, y) and abs(x) < 8 and abs(y) < 4
+               ).search(None, (0, 0, 0), (4.0, 0, 0), should_stop=never)
+    assert out.goal_node is None and out.stop_reason == 'exhausted'
+    assert out.best_node.result is not None
+
+
+def test_stop_and_iteration_limit():
+    calls = {'n': 0}
+
+    def stop_after_two():
+        calls['n'] += 1
+        return 'canceled' if calls['n'] > 2 else None
+
+    out = make(KinematicDouble()).search(None, (0, 0, 0), (9.0, 0, 0),
+                                         should_stop=stop_after_two)
+    assert out.stop_reason == 'canceled' and out.goal_node is None
+    out = make(KinematicDouble()).search(None, (0, 0, 0), (9.0, 0, 0), should_stop=never,
+                                         max_iterations=3)
+    assert out.stop_reason == 'iterations' and len(out.processed) == 3
+    assert out.best_node.result.pose[0] == pytest.approx(3.0)
+
+
+def test_reversal_subgoals_are_at_rest_others_nominal():
+    search = make(KinematicDouble())
+    out = search.search(None, (0, 0, 0), (1.0, 0, 0), should_stop=never)
+    first = out.chain()[1]
+    kids = search.children(first, np.array([9.0, 9.0, 0.0]))
+    fwd = [k for k in kids if k.direction == 1]
+    back = [k for k in kids if k.direction == -1]
+    assert len(fwd) == 3 and len(back) == 3
+    assert all(k.v == pytest.approx(0.4) for k in fwd)
+    assert {round(k.omega, 6) for k in fwd} == {0.4, 0.0, -0.4}
+    assert all(k.v == 0.0 and k.omega == 0.0 for k in back)
