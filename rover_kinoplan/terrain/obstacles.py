@@ -224,10 +224,10 @@ def footprint_of(spec: Mapping[str, Any], where: str = 'obstacle',
         if pts.ndim != 2 or pts.shape[1] != 2 or len(pts) < 3:
             raise TerrainError(f'{where}.points: expected >= 3 points [x, y], got {spec["points"]!r}')
         poly = _vec(f'{where}.points', spec['points'], None).reshape(-1, 2)
-        if abs(polygon_area(poly)) < 1e-9:
-            raise TerrainError(f'{where}.points: polygon has zero area')
         if _self_intersects(poly):
             raise TerrainError(f'{where}.points: polygon edges cross each other')
+        if abs(polygon_area(poly)) < 1e-9:
+            raise TerrainError(f'{where}.points: polygon has zero area')
         params = {'points': poly.copy()}
     if polygon_area(poly) < 0:
         poly = poly[::-1].copy()
