@@ -26,3 +26,16 @@ class NodeConfig:
     progress_rate: float = param(2.0, 'Hz', 'rate of ~/progress while planning', lo=0.1,
                                  hi=100.0)
     diagnostics_period: float = param(1.0, 's', 'period of /diagnostics', lo=0.05, hi=60.0)
+    executor_threads: int = param(6, '-', 'threads of the MultiThreadedExecutor (planning, '
+                                  'BUSY answers, terrain ingest, timers)', lo=3, hi=64,
+                                  read_only=True)
+    trajectory_effort: bool = param(True, '-', 'fill JointTrajectory effort [N*m]; false for '
+                                    'a stock joint_trajectory_controller, which rejects effort')
+    particle_mass: float = param(2.0, 'kg', 'particle mass of deformable cells of a terrain '
+                                 'cloud (stiffness field > 0)', lo=0.01, hi=1000.0)
+    tree_marker_limit: int = param(20000, '-', 'most region cells drawn in ~/search_tree',
+                                   lo=0, hi=1_000_000)
+    max_region_classes: int = param(256, '-', 'most distinct property combinations (region '
+                                    'classes) in one terrain cloud', lo=1, hi=65535)
+    quaternion_tolerance: float = param(1e-3, '-', 'largest accepted | |q| - 1 | of a request '
+                                        'orientation', lo=1e-9, hi=0.5)

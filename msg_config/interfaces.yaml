@@ -1,0 +1,99 @@
+# rover_kinoplan node interface contract (DESIGN §6). Loaded and validated at start-up by
+# rover_kinoplan/ros/interfaces.py: every topic/service name, type and QoS the node uses
+# comes from here. Names starting with "~/" are private to the node (/rover_kinoplan/...).
+#
+# qos.durability may name a node parameter instead of a fixed value: "param:node.terrain_qos".
+# qos.depth may name one too ("param:node.service_queue_depth").
+version: 1
+node: rover_kinoplan
+
+frames:
+  global: param:node.global_frame
+  rule: >-
+    Every request pose (start, goal), every terrain cloud and traversability grid must carry
+    header.frame_id equal to the global frame parameter; an empty or different frame_id is
+    rejected (requests: error_code 202; maps: rejected, previous terrain kept). Every published
+    message is stamped in the global frame (JointTrajectory: joint space, frame_id empty).
+
+services:
+  get_plan:
+    name: ~/get_plan
+    type: nav_msgs/srv/GetPlan
+    qos: {depth: param:node.service_queue_depth, reliability: reliable, durability: volatile}
+    fields:
+      request: [start (PoseStamped), goal (PoseStamped), tolerance (float32, m, relaxes goal x/y)]
+      response: >-
+        plan (nav_msgs/Path); empty poses = failure, the error code and message are published
+        on ~/plan_result (its goal_stamp value echoes goal.header.stamp for correlation)
+  cancel:
+    name: ~/cancel
+    type: std_srvs/srv/Trigger
+    qos: {depth: 10, reliability: reliable, durability: volatile}
+    fields:
+      response: [success (a plan was running and is being cancelled), message]
+
+publishers:
+  plan:
+    name: ~/plan
+    type: nav_msgs/msg/Path
+    qos: {depth: 1, reliability: reliable, durability: transient_local}
+    fields: >-
+      header.stamp = trajectory start time; poses[k].header.stamp = start + t_k (planned
+      time); position x, y from the plan, z = terrain height; orientation = yaw quaternion
+  wheel_trajectory:
+    name: ~/wheel_trajectory
+    type: trajectory_msgs/msg/JointTrajectory
+    qos: {depth: 1, reliability: reliable, durability: transient_local}
+    fields: >-
+      joint_names = wheel_<fl|fr|ml|mr|rl|rr>_joint; header.stamp = 0 (execute on receipt);
+      per control tick: positions [rad] (integrated wheel angle), velocities [rad/s],
+      effort [N*m] (omitted when node.trajectory_effort is false); time_from_start strictly
+      increasing; velocities of the last point exactly zero
+  plan_result:
+    name: ~/plan_result
+    type: diagnostic_msgs/msg/DiagnosticStatus
+    qos: {depth: 10, reliability: reliable, durability: volatile}
+    fields: >-
+      name "rover_kinoplan: plan"; level OK on success else ERROR; message = error message;
+      values error_code, status, planning_time_s, subgoals_processed, subgoals_on_path,
+      subgoals_not_reached, cells_expanded, sim_steps, trajectory_duration_s, path_length_m,
+      goal_reached, terrain_stamp, terrain_source, request_id, goal_stamp
+  progress:
+    name: ~/progress
+    type: diagnostic_msgs/msg/DiagnosticStatus
+    qos: {depth: 10, reliability: reliable, durability: volatile}
+    fields: >-
+      name "rover_kinoplan: progress"; values request_id, elapsed_s, subgoals_processed,
+      subgoals_not_reached, best_cost_to_go_m; at node.progress_rate while planning
+  diagnostics:
+    name: /diagnostics
+    type: diagnostic_msgs/msg/DiagnosticArray
+    qos: {depth: 10, reliability: reliable, durability: volatile}
+    fields: >-
+      one status "rover_kinoplan: node" with values terrain_source, terrain_stamp,
+      terrain_age_s, terrain_cells, last_error_code, last_message, busy, busy_count,
+      plans_served, rejected_maps, last_rejection; every node.diagnostics_period
+  search_tree:
+    name: ~/search_tree
+    type: visualization_msgs/msg/MarkerArray
+    qos: {depth: 1, reliability: reliable, durability: transient_local}
+    fields: >-
+      first marker DELETEALL; LINE_LIST markers (one segment per pose, from (x, y) along the
+      heading theta) in namespaces subgoals, reached, unreached; CUBE_LIST namespace regions
+      (cells of non-default region classes)
+
+subscriptions:
+  terrain:
+    name: ~/terrain
+    type: sensor_msgs/msg/PointCloud2
+    qos: {depth: 1, reliability: reliable, durability: param:node.terrain_qos}
+    fields: >-
+      FLOAT32 x, y, z [m] required; optional FLOAT32 mu_static, mu_kinetic [-],
+      stiffness [N/m], damping [N*s/m], region [-]; organised (height > 1): a regular lattice,
+      row/column order free (axes found from x, y); unorganised (height == 1): binned at
+      node.terrain_resolution; little-endian only; NaN z = unknown cell
+  traversability:
+    name: ~/traversability
+    type: nav_msgs/msg/OccupancyGrid
+    qos: {depth: 1, reliability: reliable, durability: param:node.terrain_qos}
+    fields: data 100 = obstacle, -1 unknown (ignored), 0..99 free; resampled onto the terrain grid

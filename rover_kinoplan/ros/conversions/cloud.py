@@ -1,0 +1,418 @@
+"""Terrain messages <-> arrays: ``sensor_msgs/PointCloud2`` and ``nav_msgs/OccupancyGrid``.
+
+Decoding validates everything a map message can get wrong and raises
+:class:`~rover_kinoplan.errors.TerrainError` with one line naming the problem; the node then
+keeps its previous terrain.  Arrays follow DESIGN §3: ``elevation[i, j]`` is the height at
+world ``(origin_x + j*r, origin_y + i*r)`` (row <-> +y, column <-> +x), whatever row/column
+order the sender used, so an asymmetric ramp arrives unmirrored.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from nav_msgs.msg import MapMetaData, OccupancyGrid
+from sensor_msgs.msg import PointCloud2, PointField
+
+from rover_kinoplan.errors import TerrainError
+
+REQUIRED_FIELDS = ('x', 'y', 'z')
+OPTIONAL_FIELDS = ('mu_static', 'mu_kinetic', 'stiffness', 'damping', 'region')
+#: occupancy value marking an obstacle (nav_msgs convention)
+OBSTACLE = 100
+
+
+@dataclass
+class TerrainArrays:
+    """A decoded terrain message, ready for :func:`rover_kinoplan.terrain.build_terrain`.
+
+    :param elevation: (ny, nx) float64 heights [m], NaN = unknown
+    :param resolution: grid spacing [m]
+    :param origin: world (x, y) of sample [0, 0] [m]
+    :param labels: (ny, nx) int32 region labels, or None when the cloud had no property fields
+    :param classes: ``{label: {name, mu_static, mu_kinetic, deformable?}}`` for ``labels``
+    :param stamp: header stamp ``(sec, nanosec)`` of the message
+    :param organised: True when decoded by the organised-grid fast path
+    """
+
+    elevation: np.ndarray
+    resolution: float
+    origin: tuple[float, float]
+    labels: np.ndarray | None = None
+    classes: dict = field(default_factory=dict)
+    stamp: tuple[int, int] = (0, 0)
+    organised: bool = True
+
+    @property
+    def cells(self) -> int:
+        """Number of grid samples [-]."""
+        return int(self.elevation.size)
+
+
+@dataclass(frozen=True)
+class CloudLimits:
+    """What the node accepts (values from the ``node`` / ``terrain`` config sections).
+
+    :param frame: required header.frame_id
+    :param bin_resolution: bin size of unorganised clouds [m]
+    :param max_cells: largest accepted grid [-]
+    :param particle_mass: particle mass of deformable cells [kg]
+    :param mu_static: static friction where the cloud has no ``mu_static`` field [-]
+    :param mu_kinetic: kinetic friction where the cloud has no ``mu_kinetic`` field [-]
+    :param max_classes: most distinct property combinations (region classes) [-]
+    """
+
+    frame: str
+    bin_resolution: float
+    max_cells: int
+    particle_mass: float = 2.0
+    mu_static: float = 0.8
+    mu_kinetic: float = 0.6
+    max_classes: int = 256
+
+
+def check_frame(frame_id: str, frame: str, what: str) -> None:
+    """Reject an empty or foreign frame_id.
+
+    :raises TerrainError: naming ``what``
+    """
+    if not frame_id:
+        raise TerrainError(f'{what}: header.frame_id is empty (expected {frame!r})')
+    if frame_id != frame:
+        raise TerrainError(f'{what}: frame_id {frame_id!r} differs from the global frame '
+                           f'{frame!r}')
+
+
+def _fields(msg: PointCloud2) -> dict[str, PointField]:
+    out = {}
+    for f in msg.fields:
+        if f.name in out:
+            raise TerrainError(f'terrain cloud: field {f.name!r} appears twice')
+        out[f.name] = f
+    for name in REQUIRED_FIELDS:
+        if name not in out:
+            raise TerrainError(f'terrain cloud: required field {name!r} missing')
+    for name, f in out.items():
+        if name in REQUIRED_FIELDS or name in OPTIONAL_FIELDS:
+            if f.datatype != PointField.FLOAT32 or f.count != 1:
+                raise TerrainError(f'terrain cloud: field {name!r} must be one FLOAT32 '
+                                   f'(datatype {PointField.FLOAT32}), got datatype '
+                                   f'{f.datatype} count {f.count}')
+            if f.offset + 4 > msg.point_step:
+                raise TerrainError(f'terrain cloud: field {name!r} at offset {f.offset} does '
+                                   f'not fit point_step {msg.point_step}')
+    return {k: v for k, v in out.items() if k in REQUIRED_FIELDS or k in OPTIONAL_FIELDS}
+
+
+def _layout(msg: PointCloud2, max_cells: int) -> dict[str, PointField]:
+    if msg.height == 0 or msg.width == 0:
+        raise TerrainError(f'terrain cloud: zero size (height {msg.height}, width {msg.width})')
+    if msg.is_bigendian:
+        raise TerrainError('terrain cloud: big-endian data is not supported (is_bigendian '
+                           'must be false)')
+    n = int(msg.height) * int(msg.width)
+    if msg.height > 1 and msg.width > 1 and n > max_cells:
+        raise TerrainError(f'terrain cloud: {msg.height} x {msg.width} = {n} cells exceed '
+                           f'the limit node.max_terrain_cells = {max_cells}')
+    fields = _fields(msg)
+    if msg.row_step < msg.width * msg.point_step:
+        raise TerrainError(f'terrain cloud: row_step {msg.row_step} < width {msg.width} x '
+                           f'point_step {msg.point_step}')
+    if len(msg.data) != msg.row_step * msg.height:
+        raise TerrainError(f'terrain cloud: data length {len(msg.data)} != row_step '
+                           f'{msg.row_step} x height {msg.height}')
+    return fields
+
+
+def _column(msg: PointCloud2, f: PointField) -> np.ndarray:
+    """Zero-copy strided (height, width) float32 view of one field."""
+    buf = np.frombuffer(msg.data, dtype=np.uint8)
+    return np.ndarray((msg.height, msg.width), dtype='<f4', buffer=buf, offset=f.offset,
+                      strides=(msg.row_step, msg.point_step))
+
+
+def _orient(x: np.ndarray, y: np.ndarray, arrays: dict[str, np.ndarray]):
+    """Bring an organised lattice into DESIGN §3 order (columns +x, rows +y)."""
+    cx, cy = x[0, 1] - x[0, 0], y[0, 1] - y[0, 0]
+    if abs(cy) > abs(cx):                       # columns run along y: transpose
+        x, y = x.T, y.T
+        arrays = {k: v.T for k, v in arrays.items()}
+    if x[0, -1] < x[0, 0]:
+        x, y = x[:, ::-1], y[:, ::-1]
+        arrays = {k: v[:, ::-1] for k, v in arrays.items()}
+    if y[-1, 0] < y[0, 0]:
+        x, y = x[::-1, :], y[::-1, :]
+        arrays = {k: v[::-1, :] for k, v in arrays.items()}
+    return x, y, arrays
+
+
+def _organised(msg: PointCloud2, fields: dict, limits: CloudLimits) -> TerrainArrays:
+    x = _column(msg, fields['x']).astype(np.float64)
+    y = _column(msg, fields['y']).astype(np.float64)
+    if not (np.isfinite(x).all() and np.isfinite(y).all()):
+        raise TerrainError('terrain cloud: non-finite values in x/y')
+    arrays = {k: _column(msg, f) for k, f in fields.items() if k not in ('x', 'y')}
+    x, y, arrays = _orient(x, y, arrays)
+    ny, nx = x.shape
+    r = (x[0, -1] - x[0, 0]) / (nx - 1)
+    ry = (y[-1, 0] - y[0, 0]) / (ny - 1)
+    if not (math.isfinite(r) and r > 0 and math.isfinite(ry) and ry > 0):
+        raise TerrainError(f'terrain cloud: lattice resolution must be finite and > 0, got '
+                           f'{r!r} (x) / {ry!r} (y)')
+    # float32 coordinates: allow their rounding plus 1 % of a cell
+    tol = 0.01 * r + 4e-7 * max(float(np.abs(x).max()), float(np.abs(y).max()), 1.0)
+    if abs(ry - r) > tol:
+        raise TerrainError(f'terrain cloud: cell size differs along x ({r:.6g} m) and y '
+                           f'({ry:.6g} m)')
+    x0, y0 = float(x[0, 0]), float(y[0, 0])
+    jj = np.arange(nx)[None, :]
+    ii = np.arange(ny)[:, None]
+    if np.abs(x - (x0 + jj * r)).max() > tol or np.abs(y - (y0 + ii * r)).max() > tol:
+        raise TerrainError('terrain cloud: organised points do not form a regular lattice')
+    z = np.array(arrays.pop('z'), dtype=np.float64)
+    props = {k: np.asarray(v, dtype=np.float64) for k, v in arrays.items()}
+    return _finish(z, float(r), (x0, y0), props, msg, limits, organised=True)
+
+
+def _unorganised(msg: PointCloud2, fields: dict, limits: CloudLimits) -> TerrainArrays:
+    x = _column(msg, fields['x']).astype(np.float64).ravel()
+    y = _column(msg, fields['y']).astype(np.float64).ravel()
+    if not (np.isfinite(x).all() and np.isfinite(y).all()):
+        raise TerrainError('terrain cloud: non-finite values in x/y')
+    r = limits.bin_resolution
+    if not (math.isfinite(r) and r > 0):
+        raise TerrainError(f'terrain cloud: bin resolution must be finite and > 0, got {r!r}')
+    ox = math.floor(x.min() / r + 0.5) * r
+    oy = math.floor(y.min() / r + 0.5) * r
+    j = np.rint((x - ox) / r).astype(np.int64)
+    i = np.rint((y - oy) / r).astype(np.int64)
+    nx, ny = int(j.max()) + 1, int(i.max()) + 1
+    if nx * ny > limits.max_cells:
+        raise TerrainError(f'terrain cloud: binning at {r} m gives {ny} x {nx} = {nx * ny} '
+                           f'cells, more than node.max_terrain_cells = {limits.max_cells}')
+    flat = i * nx + j
+    z = _column(msg, fields['z']).astype(np.float64).ravel()
+    ok = np.isfinite(z)
+    count = np.bincount(flat[ok], minlength=nx * ny)
+    with np.errstate(invalid='ignore', divide='ignore'):
+        zc = np.bincount(flat[ok], weights=z[ok], minlength=nx * ny) / count
+        props = {}
+        for k, f in fields.items():
+            if k in REQUIRED_FIELDS:
+                continue
+            v = _column(msg, f).astype(np.float64).ravel()
+            if k == 'region':       # a label: keep the largest one binned into the cell
+                out = np.full(nx * ny, -np.inf)
+                np.maximum.at(out, flat[ok], v[ok])
+                out[count == 0] = np.nan
+            else:
+                out = np.bincount(flat[ok], weights=v[ok], minlength=nx * ny) / count
+            props[k] = out.reshape(ny, nx)
+    zc[count == 0] = np.nan
+    return _finish(zc.reshape(ny, nx), float(r), (ox, oy), props, msg, limits,
+                   organised=False)
+
+
+def _regions(props: dict[str, np.ndarray], known: np.ndarray, limits: CloudLimits):
+    """Turn per-cell property fields into labels + classes for build_terrain."""
+    if not props:
+        return None, {}
+    shape = known.shape
+    cols = []
+    for k in OPTIONAL_FIELDS:
+        if k in props:
+            v = props[k][known]
+            if not np.isfinite(v).all():
+                raise TerrainError(f'terrain cloud: non-finite values in field {k!r} at known '
+                                   'cells')
+            if k != 'region' and (v < 0).any():
+                raise TerrainError(f'terrain cloud: negative values in field {k!r}')
+            cols.append(np.round(v, 4))
+        else:
+            cols.append(np.full(int(known.sum()), np.nan))
+    keys, inverse = np.unique(np.stack(cols, axis=1), axis=0, return_inverse=True)
+    if len(keys) > limits.max_classes:
+        raise TerrainError(f'terrain cloud: {len(keys)} distinct property combinations exceed '
+                           f'the limit of {limits.max_classes} region classes')
+    labels = np.zeros(shape, dtype=np.int32)
+    labels[known] = inverse.ravel().astype(np.int32) + 1
+    classes = {}
+    for n, (mu_s, mu_k, stiff, damp, region) in enumerate(keys, start=1):
+        mu_s = limits.mu_static if math.isnan(mu_s) else float(mu_s)
+        mu_k = min(limits.mu_kinetic, mu_s) if math.isnan(mu_k) else float(mu_k)
+        name = f'region{int(region)}' if not math.isnan(region) else f'cloud{n}'
+        spec = {'name': name, 'mu_static': mu_s, 'mu_kinetic': mu_k}
+        if not math.isnan(stiff) and stiff > 0:
+            spec['deformable'] = {'stiffness': float(stiff),
+                                  'damping': 0.0 if math.isnan(damp) else float(damp),
+                                  'particle_mass': limits.particle_mass}
+        classes[n] = spec
+    return labels, classes
+
+
+def _finish(z, r, origin, props, msg, limits, *, organised) -> TerrainArrays:
+    if np.isinf(z).any():
+        raise TerrainError('terrain cloud: z contains +-inf (use NaN for unknown cells)')
+    known = np.isfinite(z)
+    if not known.any():
+        raise TerrainError('terrain cloud: every z is NaN (no known cell)')
+    labels, classes = _regions(props, known, limits)
+    return TerrainArrays(np.ascontiguousarray(z), r, (float(origin[0]), float(origin[1])),
+                         labels, classes, (int(msg.header.stamp.sec),
+                                           int(msg.header.stamp.nanosec)), organised)
+
+
+def cloud_to_arrays(msg: PointCloud2, limits: CloudLimits) -> TerrainArrays:
+    """Decode and validate a terrain cloud.
+
+    Organised clouds (height > 1 and width > 1) must be a regular lattice in x, y; any
+    row/column order is accepted.  Otherwise the points are binned at
+    ``limits.bin_resolution`` (mean z, mean properties, largest region label per cell).
+
+    :param msg: the message
+    :param limits: frame, resolution and size limits
+    :return: the decoded arrays
+    :raises TerrainError: one line naming the problem
+    """
+    check_frame(msg.header.frame_id, limits.frame, 'terrain cloud')
+    fields = _layout(msg, limits.max_cells)
+    if msg.height > 1 and msg.width > 1:
+        return _organised(msg, fields, limits)
+    return _unorganised(msg, fields, limits)
+
+
+def grid_to_cloud(elevation: np.ndarray, resolution: float, origin=(0.0, 0.0), *,
+                  frame: str = 'map', stamp=(0, 0), extra: dict | None = None,
+                  transpose: bool = False, flip_rows: bool = False) -> PointCloud2:
+    """Encode a DESIGN §3 grid as an organised FLOAT32 cloud (the inverse of the fast path).
+
+    :param elevation: (ny, nx) heights [m]
+    :param resolution: grid spacing [m]
+    :param origin: world (x, y) of sample [0, 0] [m]
+    :param frame: header.frame_id
+    :param stamp: header stamp (sec, nanosec)
+    :param extra: optional per-cell fields ``{name: (ny, nx)}`` (e.g. ``mu_static``)
+    :param transpose: send column-major (rows along x), as some mappers do
+    :param flip_rows: send the top row (max y) first, as images are stored
+    :return: the message
+    """
+    z = np.asarray(elevation, dtype=np.float64)
+    ny, nx = z.shape
+    xs = origin[0] + resolution * np.arange(nx)
+    ys = origin[1] + resolution * np.arange(ny)
+    gx, gy = np.meshgrid(xs, ys)
+    planes = {'x': gx, 'y': gy, 'z': z}
+    planes.update(extra or {})
+    if flip_rows:
+        planes = {k: v[::-1, :] for k, v in planes.items()}
+    if transpose:
+        planes = {k: v.T for k, v in planes.items()}
+    return _pack(planes, frame, stamp)
+
+
+def points_to_cloud(points: np.ndarray, *, frame: str = 'map', stamp=(0, 0),
+                    extra: dict | None = None) -> PointCloud2:
+    """Encode an (n, 3) point list as an unorganised cloud (height 1).
+
+    :param points: (n, 3) x, y, z [m]
+    :param extra: optional per-point fields ``{name: (n,)}``
+    """
+    p = np.asarray(points, dtype=np.float64)
+    planes = {'x': p[None, :, 0], 'y': p[None, :, 1], 'z': p[None, :, 2]}
+    planes.update({k: np.asarray(v)[None, :] for k, v in (extra or {}).items()})
+    return _pack(planes, frame, stamp)
+
+
+def _pack(planes: dict[str, np.ndarray], frame: str, stamp) -> PointCloud2:
+    names = list(planes)
+    h, w = planes['x'].shape
+    dtype = np.dtype({'names': names, 'formats': ['<f4'] * len(names)})
+    rec = np.empty((h, w), dtype=dtype)
+    for k in names:
+        rec[k] = planes[k]
+    msg = PointCloud2()
+    msg.header.frame_id = frame
+    msg.header.stamp.sec, msg.header.stamp.nanosec = int(stamp[0]), int(stamp[1])
+    msg.height, msg.width = h, w
+    msg.fields = [PointField(name=k, offset=4 * n, datatype=PointField.FLOAT32, count=1)
+                  for n, k in enumerate(names)]
+    msg.is_bigendian = False
+    msg.point_step = dtype.itemsize
+    msg.row_step = dtype.itemsize * w
+    msg.is_dense = bool(np.isfinite(planes['z']).all())
+    msg.data = rec.tobytes()      # bytes: assigning an ndarray is ~40x slower in rclpy
+    return msg
+
+
+@dataclass(frozen=True)
+class OccupancyMask:
+    """A decoded traversability grid: ``blocked[i, j]`` at world (ox + j*r, oy + i*r)."""
+
+    blocked: np.ndarray
+    resolution: float
+    origin: tuple[float, float]
+
+    def on_grid(self, shape: tuple[int, int], resolution: float,
+                origin: tuple[float, float]) -> np.ndarray:
+        """Resample onto a terrain grid (nearest cell; outside the mask = free).
+
+        :return: (ny, nx) bool, True = obstacle
+        """
+        ny, nx = shape
+        xs = origin[0] + resolution * np.arange(nx)
+        ys = origin[1] + resolution * np.arange(ny)
+        j = np.floor((xs - self.origin[0]) / self.resolution).astype(np.int64)
+        i = np.floor((ys - self.origin[1]) / self.resolution).astype(np.int64)
+        mh, mw = self.blocked.shape
+        vj, vi = (j >= 0) & (j < mw), (i >= 0) & (i < mh)
+        out = np.zeros(shape, dtype=bool)
+        sub = self.blocked[np.clip(i, 0, mh - 1)][:, np.clip(j, 0, mw - 1)]
+        out[:] = sub & vi[:, None] & vj[None, :]
+        return out
+
+
+def occupancy_to_mask(msg: OccupancyGrid, frame: str, max_cells: int) -> OccupancyMask:
+    """Decode and validate a traversability grid (100 = obstacle, -1 unknown, 0..99 free).
+
+    :raises TerrainError: one line naming the problem
+    """
+    check_frame(msg.header.frame_id, frame, 'traversability grid')
+    info = msg.info
+    r = float(info.resolution)
+    if not (math.isfinite(r) and r > 0):
+        raise TerrainError(f'traversability grid: resolution must be finite and > 0, got {r!r}')
+    if info.width == 0 or info.height == 0:
+        raise TerrainError(f'traversability grid: zero size ({info.height} x {info.width})')
+    if info.width * info.height > max_cells:
+        raise TerrainError(f'traversability grid: {info.height} x {info.width} cells exceed '
+                           f'node.max_terrain_cells = {max_cells}')
+    if len(msg.data) != info.width * info.height:
+        raise TerrainError(f'traversability grid: data length {len(msg.data)} != '
+                           f'{info.height} x {info.width}')
+    o = info.origin
+    vals = (o.position.x, o.position.y, o.orientation.z, o.orientation.w)
+    if not all(math.isfinite(v) for v in vals):
+        raise TerrainError('traversability grid: non-finite origin')
+    if abs(o.orientation.x) > 1e-6 or abs(o.orientation.y) > 1e-6 or \
+            abs(o.orientation.z) > 1e-6 or abs(abs(o.orientation.w) - 1.0) > 1e-6:
+        raise TerrainError('traversability grid: rotated origins are not supported '
+                           '(orientation must be identity)')
+    data = np.asarray(msg.data, dtype=np.int16).reshape(info.height, info.width)
+    if ((data < -1) | (data > 100)).any():
+        raise TerrainError('traversability grid: values must lie in -1..100')
+    return OccupancyMask(data >= OBSTACLE, r, (float(o.position.x), float(o.position.y)))
+
+
+def mask_to_occupancy(blocked: np.ndarray, resolution: float, origin=(0.0, 0.0), *,
+                      frame: str = 'map') -> OccupancyGrid:
+    """Encode a bool mask as an OccupancyGrid (True -> 100, False -> 0)."""
+    b = np.asarray(blocked, dtype=bool)
+    msg = OccupancyGrid()
+    msg.header.frame_id = frame
+    msg.info = MapMetaData(resolution=float(resolution), width=b.shape[1], height=b.shape[0])
+    msg.info.origin.position.x, msg.info.origin.position.y = float(origin[0]), float(origin[1])
+    msg.info.origin.orientation.w = 1.0
+    msg.data = np.where(b, OBSTACLE, 0).astype(np.int8).ravel().tolist()
+    return msg

@@ -1,0 +1,211 @@
+"""Plan -> ``nav_msgs/Path`` and ``trajectory_msgs/JointTrajectory``, and their decoders.
+
+The trajectory is the planner's (n, 15) array in :data:`rover_kinoplan.types.TRAJECTORY_COLUMNS`
+order, one row per control tick.  Wheel joint rates follow from the body's forward speed v and
+yaw rate omega by rolling without slip on each side:
+``rate_left = (v - omega*d/2) / R``, ``rate_right = (v + omega*d/2) / R`` (d = track, R = wheel
+radius); the planned torques go into ``effort``.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Callable
+
+import numpy as np
+from builtin_interfaces.msg import Duration, Time
+from geometry_msgs.msg import PoseStamped
+from nav_msgs.msg import Path
+from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
+
+from rover_kinoplan.config import RoverConfig
+from rover_kinoplan.types import TRAJECTORY_COLUMNS, WHEEL_NAMES
+
+COL = {name: k for k, name in enumerate(TRAJECTORY_COLUMNS)}
+#: joint names of the six wheels, in WHEEL_NAMES (torque) order
+JOINT_NAMES = tuple(f'wheel_{w}_joint' for w in WHEEL_NAMES)
+_LEFT = np.array([w.endswith('l') for w in WHEEL_NAMES])
+#: JointTrajectoryController tolerance for "zero" end velocity (float epsilon)
+JTC_ZERO = float(np.finfo(np.float32).eps)
+
+
+def time_plus(base: Time, seconds: float) -> Time:
+    """``base + seconds`` as a Time message (nanosecond rounding)."""
+    total = base.sec * 1_000_000_000 + base.nanosec + int(round(seconds * 1e9))
+    return Time(sec=total // 1_000_000_000, nanosec=total % 1_000_000_000)
+
+
+def time_seconds(t: Time) -> float:
+    """A Time or Duration message in seconds."""
+    return t.sec + t.nanosec * 1e-9
+
+
+def yaw_quaternion(yaw: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``(z, w)`` components of the rotation by ``yaw`` about +z [rad]."""
+    return np.sin(0.5 * yaw), np.cos(0.5 * yaw)
+
+
+def quaternion_yaw(x: float, y: float, z: float, w: float) -> float:
+    """Yaw [rad] of a (not necessarily planar) unit quaternion (ZYX convention)."""
+    return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+
+
+def trajectory_to_path(traj: np.ndarray, *, frame: str, start: Time,
+                       height: Callable | None = None) -> Path:
+    """Encode a planned trajectory as a Path.
+
+    :param traj: (n, 15) trajectory, columns TRAJECTORY_COLUMNS
+    :param frame: frame_id of the path and its poses
+    :param start: stamp of t = 0 (the header stamp); pose k is stamped ``start + t_k``
+    :param height: ``height(x, y)`` of the terrain [m] (vectorised); None keeps the plan's z
+    :return: the Path (one pose per row)
+    """
+    traj = np.asarray(traj, dtype=np.float64)
+    path = Path()
+    path.header.frame_id = frame
+    path.header.stamp = start
+    if not len(traj):
+        return path
+    x, y = traj[:, COL['x']], traj[:, COL['y']]
+    z = traj[:, COL['z']].copy()
+    if height is not None:
+        hz = np.asarray(height(x, y), dtype=np.float64)
+        z = np.where(np.isfinite(hz), hz, z)
+    qz, qw = yaw_quaternion(traj[:, COL['yaw']])
+    t0 = traj[0, COL['t']]
+    poses = []
+    for k in range(len(traj)):
+        p = PoseStamped()
+        p.header.frame_id = frame
+        p.header.stamp = time_plus(start, traj[k, COL['t']] - t0)
+        p.pose.position.x, p.pose.position.y, p.pose.position.z = \
+            float(x[k]), float(y[k]), float(z[k])
+        p.pose.orientation.z, p.pose.orientation.w = float(qz[k]), float(qw[k])
+        poses.append(p)
+    path.poses = poses
+    return path
+
+
+def path_to_arrays(path: Path) -> np.ndarray:
+    """Decode a Path to an (n, 5) array of ``t, x, y, z, yaw`` (t relative to the header)."""
+    t0 = time_seconds(path.header.stamp)
+    rows = [(time_seconds(p.header.stamp) - t0, p.pose.position.x, p.pose.position.y,
+             p.pose.position.z, quaternion_yaw(p.pose.orientation.x, p.pose.orientation.y,
+                                               p.pose.orientation.z, p.pose.orientation.w))
+            for p in path.poses]
+    return np.array(rows, dtype=np.float64).reshape(-1, 5)
+
+
+def wheel_rates(traj: np.ndarray, rover: RoverConfig) -> np.ndarray:
+    """Nominal wheel spin rates from v and omega, rolling without slip.
+
+    :param traj: (n, 15) trajectory
+    :param rover: geometry (track d, wheel radius R)
+    :return: (n, 6) rates [rad/s] in WHEEL_NAMES order
+    """
+    v, om = traj[:, COL['v']], traj[:, COL['omega']]
+    half = 0.5 * rover.track * om
+    left, right = (v - half) / rover.wheel_radius, (v + half) / rover.wheel_radius
+    return np.where(_LEFT[None, :], left[:, None], right[:, None])
+
+
+def trajectory_to_joint_trajectory(traj: np.ndarray, rover: RoverConfig, *,
+                                   effort: bool = True) -> JointTrajectory:
+    """Encode the wheel motion and torques as a JointTrajectory.
+
+    Rows whose time does not advance by at least 1 ns are dropped so ``time_from_start`` is
+    strictly increasing; the last point's velocities are set to exactly 0 (the planner ends
+    at rest, within its goal tolerance), as JointTrajectoryController requires.
+
+    :param traj: (n, 15) trajectory
+    :param rover: geometry for :func:`wheel_rates`
+    :param effort: include the wheel torques [N*m] as ``effort``
+    :return: the message (header.stamp = 0: execute on receipt)
+    """
+    traj = np.asarray(traj, dtype=np.float64)
+    msg = JointTrajectory()
+    msg.joint_names = list(JOINT_NAMES)
+    if not len(traj):
+        return msg
+    ns = np.rint((traj[:, COL['t']] - traj[0, COL['t']]) * 1e9).astype(np.int64)
+    keep = np.ones(len(ns), dtype=bool)
+    last = ns[0]
+    for k in range(1, len(ns)):
+        keep[k] = ns[k] > last
+        last = max(last, ns[k]) if keep[k] else last
+    traj, ns = traj[keep], ns[keep]
+    rates = wheel_rates(traj, rover)
+    dt = np.diff(ns) * 1e-9
+    angles = np.vstack([np.zeros((1, 6)),
+                        np.cumsum(0.5 * (rates[1:] + rates[:-1]) * dt[:, None], axis=0)])
+    rates[-1] = 0.0
+    torques = traj[:, COL['u_fl']:COL['u_rr'] + 1]
+    points = []
+    for k in range(len(traj)):
+        p = JointTrajectoryPoint()
+        p.positions = angles[k].tolist()
+        p.velocities = rates[k].tolist()
+        if effort:
+            p.effort = torques[k].tolist()
+        p.time_from_start = Duration(sec=int(ns[k] // 1_000_000_000),
+                                     nanosec=int(ns[k] % 1_000_000_000))
+        points.append(p)
+    msg.points = points
+    return msg
+
+
+def joint_trajectory_to_arrays(msg: JointTrajectory) -> dict[str, np.ndarray]:
+    """Decode to ``{'t': (n,), 'positions', 'velocities', 'effort': (n, joints)}``."""
+    n, j = len(msg.points), len(msg.joint_names)
+
+    def grab(attr):
+        rows = [list(getattr(p, attr)) for p in msg.points]
+        return np.array(rows, dtype=np.float64).reshape(n, -1) if n else np.zeros((0, j))
+    return {'t': np.array([time_seconds(p.time_from_start) for p in msg.points]),
+            'positions': grab('positions'), 'velocities': grab('velocities'),
+            'effort': grab('effort')}
+
+
+def check_joint_trajectory(msg: JointTrajectory, joints=JOINT_NAMES, *,
+                           allow_effort: bool = True) -> list[str]:
+    """Apply the checks of ros2_controllers' JointTrajectoryController (``validate_trajectory_msg``).
+
+    Stock JTC (Jazzy) rejects any non-empty ``effort`` field; ``allow_effort=False`` applies
+    that rule too (the node's ``node.trajectory_effort: false`` output passes it).
+
+    :param msg: the trajectory
+    :param joints: the controller's joints
+    :param allow_effort: accept an effort field of the right size
+    :return: the problems found (empty = accepted)
+    """
+    problems = []
+    names = list(msg.joint_names)
+    if not names:
+        problems.append('empty joint names')
+    if len(set(names)) != len(names):
+        problems.append('duplicate joint names')
+    if sorted(names) != sorted(joints):
+        problems.append(f'joints {names} do not match the controller joints {list(joints)}')
+    if not msg.points:
+        problems.append('empty trajectory')
+        return problems
+    if any(abs(v) > JTC_ZERO for v in msg.points[-1].velocities):
+        problems.append('velocity of the last point is not zero')
+    prev = None
+    for k, p in enumerate(msg.points):
+        t = p.time_from_start.sec * 1_000_000_000 + p.time_from_start.nanosec
+        if prev is not None and t <= prev:
+            problems.append(f'time_from_start not strictly increasing at point {k}')
+        prev = t
+        if len(p.positions) != len(names):
+            problems.append(f'positions size {len(p.positions)} != {len(names)} at point {k}')
+        for attr in ('velocities', 'accelerations') + (('effort',) if allow_effort else ()):
+            v = getattr(p, attr)
+            if len(v) and len(v) != len(names):
+                problems.append(f'{attr} size {len(v)} != {len(names)} at point {k}')
+        if not allow_effort and len(p.effort):
+            problems.append(f'effort field present at point {k} (not supported by JTC)')
+        vals = list(p.positions) + list(p.velocities) + list(p.accelerations) + list(p.effort)
+        if not all(math.isfinite(v) for v in vals):
+            problems.append(f'non-finite value at point {k}')
+    return problems

@@ -1,0 +1,362 @@
+"""The ``rover_kinoplan`` node: wiring between ROS interfaces and the planner facade.
+
+Callback groups (all on one MultiThreadedExecutor):
+
+- ``~/get_plan`` — reentrant group: one request plans (holding the planning lock), any
+  concurrent one is answered BUSY (252) at once instead of waiting in the queue;
+- ``~/cancel`` — its own group, so it runs while a plan blocks its thread;
+- ``~/terrain`` / ``~/traversability`` — a map group: maps are decoded and the terrain model
+  built there, then swapped in by reference (a running plan keeps its snapshot);
+- timers (``~/progress``, ``/diagnostics``) — their own group.
+
+Every callback is guarded: an exception never escapes into the executor.
+"""
+
+from __future__ import annotations
+
+import itertools
+import sys
+import threading
+import time
+import traceback
+
+import rclpy
+from nav_msgs.msg import Path
+from rclpy.callback_groups import MutuallyExclusiveCallbackGroup, ReentrantCallbackGroup
+from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
+from rclpy.node import Node
+
+from rover_kinoplan.config import KinoplanConfig
+from rover_kinoplan.errors import ErrorCode, KinoplanError
+from rover_kinoplan.ros import conversions as cv
+from rover_kinoplan.ros import interfaces, params
+from rover_kinoplan.ros.requests import parse_request, stamp_text
+from rover_kinoplan.ros.terrain_source import TerrainSource
+
+NODE_NAME = 'rover_kinoplan'
+
+
+def default_planner_factory(terrain, config: KinoplanConfig):
+    """The product planner: :class:`rover_kinoplan.planning.Planner`."""
+    from rover_kinoplan.planning import Planner
+    return Planner(terrain, config)
+
+
+class PlannerNode(Node):
+    """Plans on request; see the module docstring and ``msg_config/interfaces.yaml``.
+
+    :param planner_factory: ``factory(terrain, config) -> planner`` with the facade's
+        ``plan(start, goal, *, time_limit, max_iterations, seed, cancel, progress,
+        goal_tolerance_xy)``; default :func:`default_planner_factory`
+    :param kwargs: passed to :class:`rclpy.node.Node` (``context``, ``cli_args``,
+        ``parameter_overrides``, ...)
+    :raises ConfigError: on a bad parameter value (the message names the parameter)
+    """
+
+    def __init__(self, *, planner_factory=None, **kwargs):
+        super().__init__(NODE_NAME, **kwargs)
+        self._config = params.declare(self)
+        self._ifaces = interfaces.load(self._config)
+        self._factory = planner_factory or default_planner_factory
+        self._ids = itertools.count(1)
+        self._plan_lock = threading.Lock()
+        self._stats_lock = threading.Lock()
+        self._cancel = threading.Event()
+        self._closing = False
+        self._running = None            # (request_id, t0 monotonic) of the plan in progress
+        self._progress_info: dict = {}
+        self._planner_cache = (None, None, None)
+        self._stats = {'busy_count': 0, 'plans_served': 0, 'last_error_code': -1,
+                       'last_message': 'no request yet', 'requests': 0}
+        self.terrain = TerrainSource(lambda: self._config, self._log)
+        self._create_interfaces()
+        params.install_callbacks(self, lambda: self._config, self._set_config)
+        self.terrain.start_default()
+
+    # -- set-up -------------------------------------------------------------------------------
+    def _create_interfaces(self) -> None:
+        srv, pub, sub = (self._ifaces.services, self._ifaces.publishers,
+                         self._ifaces.subscriptions)
+        self._plan_group = ReentrantCallbackGroup()
+        self._cancel_group = MutuallyExclusiveCallbackGroup()
+        self._map_group = MutuallyExclusiveCallbackGroup()
+        self._timer_group = MutuallyExclusiveCallbackGroup()
+        self._pubs = {k: self.create_publisher(e.msg_type, e.name, e.qos) for k, e in pub.items()}
+        e = srv['get_plan']
+        self._srv_plan = self.create_service(e.msg_type, e.name, self._on_get_plan,
+                                             qos_profile=e.qos, callback_group=self._plan_group)
+        e = srv['cancel']
+        self._srv_cancel = self.create_service(e.msg_type, e.name, self._on_cancel,
+                                               qos_profile=e.qos,
+                                               callback_group=self._cancel_group)
+        e = sub['terrain']
+        self._sub_terrain = self.create_subscription(
+            e.msg_type, e.name, self._guard(self.terrain.on_cloud), e.qos,
+            callback_group=self._map_group)
+        e = sub['traversability']
+        self._sub_trav = self.create_subscription(
+            e.msg_type, e.name, self._guard(self.terrain.on_traversability), e.qos,
+            callback_group=self._map_group)
+        self._kp_timers = {}
+        self._make_timers()
+
+    def _make_timers(self) -> None:
+        for t in self._kp_timers.values():
+            self.destroy_timer(t)
+        n = self._config.node
+        self._kp_timers = {
+            'progress': self.create_timer(1.0 / n.progress_rate, self._guard(self._on_progress_tick),
+                                          callback_group=self._timer_group),
+            'diagnostics': self.create_timer(n.diagnostics_period,
+                                             self._guard(self._on_diagnostics_tick),
+                                             callback_group=self._timer_group)}
+
+    def _set_config(self, new: KinoplanConfig) -> None:
+        old, self._config = self._config, new
+        if (old.node.progress_rate, old.node.diagnostics_period) != \
+                (new.node.progress_rate, new.node.diagnostics_period):
+            self._make_timers()
+        if old.node.default_scenario != new.node.default_scenario:
+            self.terrain.start_default()
+
+    @property
+    def config(self) -> KinoplanConfig:
+        """The current (validated) configuration."""
+        return self._config
+
+    @property
+    def interfaces(self) -> interfaces.Interfaces:
+        """The loaded interface contract."""
+        return self._ifaces
+
+    def _log(self, level: str, text: str) -> None:
+        # one call site per severity: rclpy refuses a call site whose severity changes
+        try:
+            if level == 'error':
+                self.get_logger().error(text)
+            elif level == 'warn':
+                self.get_logger().warning(text)
+            else:
+                self.get_logger().info(text)
+        except Exception:     # logging after shutdown must not raise into a callback
+            pass
+
+    def _guard(self, fn):
+        """Wrap a subscription/timer callback so nothing escapes into the executor."""
+        def run(*args):
+            try:
+                fn(*args)
+            except Exception as exc:
+                if not self._closing:
+                    self._log('error', f'{fn.__name__}: {type(exc).__name__}: {exc}\n'
+                                       f'{traceback.format_exc()}')
+        run.__name__ = fn.__name__
+        return run
+
+    def _publish(self, key: str, msg) -> None:
+        try:
+            self._pubs[key].publish(msg)
+        except Exception as exc:      # e.g. context shut down by SIGINT during a plan
+            if not self._closing:
+                self._log('error', f'publishing {key} failed: {exc}')
+
+    # -- planning -----------------------------------------------------------------------------
+    def _on_get_plan(self, request, response):
+        rid = next(self._ids)
+        t0 = time.monotonic()
+        frame = self._config.node.global_frame
+        response.plan = Path()
+        response.plan.header.frame_id = frame
+        goal_stamp = ''
+        try:
+            goal_stamp = stamp_text(request.goal.header.stamp)
+            response.plan.header.stamp = self.get_clock().now().to_msg()
+            req = parse_request(request, frame, self._config.node.quaternion_tolerance)
+            if self._closing:
+                raise KinoplanError('node is shutting down', ErrorCode.CANCELED)
+            if not self._plan_lock.acquire(blocking=False):
+                with self._stats_lock:
+                    self._stats['busy_count'] += 1
+                running = self._running[0] if self._running else '?'
+                raise KinoplanError(f'busy: request {running} is being planned; one plan at a '
+                                    'time, try again later', ErrorCode.BUSY)
+            try:
+                self._plan(rid, t0, req, response)
+            finally:
+                self._running = None
+                self._plan_lock.release()
+        except KinoplanError as exc:
+            self._report(rid, t0, int(exc.code), exc.message, goal_stamp=goal_stamp)
+        except Exception as exc:      # internal error: answer 200 and keep serving
+            self._log('error', f'get_plan request {rid}: {traceback.format_exc()}')
+            self._report(rid, t0, int(ErrorCode.UNKNOWN),
+                         f'internal error: {type(exc).__name__}: {exc}', goal_stamp=goal_stamp)
+        return response
+
+    def _planner(self, snap, config):
+        """Reuse the planner while terrain and configuration are unchanged (saves set-up)."""
+        terrain, cfg, planner = self._planner_cache
+        if terrain is not snap.terrain or cfg != config:
+            planner = self._factory(snap.terrain, config)
+            self._planner_cache = (snap.terrain, config, planner)
+        return planner
+
+    def _plan(self, rid: int, t0: float, req, response) -> None:
+        snap = self.terrain.current()
+        config = snap.planning_config(self._config)
+        planner = self._planner(snap, config)
+        self._cancel.clear()
+        self._progress_info = {}
+        self._running = (rid, t0)
+        tol = max(req.tolerance, config.planner.goal_tolerance_xy) if req.tolerance > 0 else None
+        result = planner.plan(req.start, req.goal, time_limit=config.planner.time_limit,
+                              max_iterations=config.planner.max_iterations,
+                              seed=config.planner.seed, cancel=self._cancel.is_set,
+                              progress=self._on_progress, goal_tolerance_xy=tol)
+        planning_time = time.monotonic() - t0
+        code, message = int(result.error_code), result.message
+        if result.success and not len(result.trajectory):
+            code, message = int(ErrorCode.UNKNOWN), 'planner returned an empty trajectory'
+        if code == 0:
+            frame = config.node.global_frame
+            start = self.get_clock().now().to_msg()
+            path = cv.trajectory_to_path(result.trajectory, frame=frame, start=start,
+                                         height=snap.terrain.grid.height)
+            response.plan = path
+            self._publish('plan', path)
+            self._publish('wheel_trajectory', cv.trajectory_to_joint_trajectory(
+                result.trajectory, config.rover, effort=self._config.node.trajectory_effort))
+        if result.tree:
+            self._publish('search_tree', self._markers(result, snap, config))
+        self._report(rid, t0, code, message or result.message, goal_stamp=req.goal_stamp,
+                     result=result, planning_time=planning_time, snap=snap)
+
+    def _markers(self, result, snap, config):
+        g = snap.terrain.grid
+        return cv.tree_to_markers(result.tree, frame=config.node.global_frame,
+                                  stamp=self.get_clock().now().to_msg(), height=g.height,
+                                  regions=snap.terrain.regions, resolution=g.resolution,
+                                  origin=g.origin, region_limit=self._config.node.tree_marker_limit)
+
+    def _report(self, rid, t0, code, message, *, goal_stamp='', result=None,
+                planning_time=None, snap=None) -> None:
+        """Publish ~/plan_result for one request and update the counters."""
+        with self._stats_lock:
+            self._stats['requests'] += 1
+            if code != int(ErrorCode.BUSY):
+                self._stats['last_error_code'] = code
+                self._stats['last_message'] = message or 'success'
+            if code == 0:
+                self._stats['plans_served'] += 1
+        fin = result.final_pose if result is not None else None
+        goal = result.goal if result is not None else None
+        reached = code == 0 and fin is not None and goal is not None
+        status = cv.plan_result_status(
+            code, message, planning_time_s=planning_time if planning_time is not None
+            else time.monotonic() - t0, stats=result.stats if result is not None else None,
+            terrain_stamp=snap.stamp if snap else '', terrain_source=snap.source if snap else '',
+            request_id=rid, goal_stamp=goal_stamp,
+            status=result.status.value if result is not None else '',
+            trajectory_duration_s=result.duration_s if result is not None else 0.0,
+            path_length_m=result.path_length_m if result is not None else 0.0,
+            goal_reached=reached)
+        self._publish('plan_result', status)
+        level = 'info' if code == 0 else 'warn'
+        self._log(level, f'request {rid}: error_code {code} {message}'.rstrip())
+
+    def _on_progress(self, info: dict) -> None:
+        """Planner progress callback (planning thread): keep the latest numbers."""
+        self._progress_info = dict(info)
+
+    def _on_progress_tick(self) -> None:
+        running = self._running
+        if running is None:
+            return
+        info = dict(self._progress_info)
+        info['elapsed_s'] = time.monotonic() - running[1]
+        self._publish('progress', cv.progress_status(info, running[0]))
+
+    def _on_cancel(self, request, response):
+        try:
+            running = self._running
+            if running is None:
+                response.success, response.message = False, 'no plan is running'
+            else:
+                self._cancel.set()
+                response.success = True
+                response.message = f'cancelling request {running[0]}'
+        except Exception as exc:
+            response.success, response.message = False, f'internal error: {exc}'
+        return response
+
+    # -- diagnostics --------------------------------------------------------------------------
+    def diagnostics_values(self) -> dict:
+        """Numbers published on /diagnostics (terrain age, last result, busy, rejections)."""
+        snap = self.terrain.peek()
+        c = self.terrain.counters
+        with self._stats_lock:
+            values = dict(self._stats)
+        values.update({
+            'terrain_source': snap.source if snap else 'none',
+            'terrain_stamp': snap.stamp if snap else '',
+            'terrain_age_s': round(time.monotonic() - snap.received, 3) if snap else -1.0,
+            'terrain_cells': int(snap.terrain.grid.elevation.size) if snap else 0,
+            'busy': self._running is not None, 'maps_accepted': c.accepted,
+            'rejected_maps': c.rejected, 'last_rejection': c.last_rejection,
+            'last_ingest_s': round(c.last_ingest_s, 4)})
+        return values
+
+    def _on_diagnostics_tick(self) -> None:
+        values = self.diagnostics_values()
+        ok = values['terrain_source'] != 'none'
+        self._publish('diagnostics', cv.node_diagnostics(
+            values, self.get_clock().now().to_msg(), ok=ok,
+            message='ready' if ok else 'no terrain yet'))
+
+    # -- shutdown -----------------------------------------------------------------------------
+    def stop_planning(self, timeout: float = 10.0) -> bool:
+        """Cancel a running plan and wait for it to return (used on shutdown).
+
+        :param timeout: longest wait [s]
+        :return: True when no plan is running any more
+        """
+        self._closing = True
+        self._cancel.set()
+        if self._plan_lock.acquire(timeout=timeout):
+            self._plan_lock.release()
+            return True
+        return False
+
+
+def main(args=None, *, planner_factory=None) -> int:
+    """Entry point of ``planner_node`` (Jazzy idiom: try/spin, except, finally clean up).
+
+    :param args: command-line arguments for rclpy (default ``sys.argv``)
+    :param planner_factory: planner factory for :class:`PlannerNode` (default: the real one)
+    :return: exit code: 0 after a clean shutdown (SIGINT included), 1 on bad parameters
+    """
+    rclpy.init(args=args)
+    node = executor = None
+    rc = 0
+    try:
+        node = PlannerNode(planner_factory=planner_factory)
+        executor = MultiThreadedExecutor(num_threads=node.config.node.executor_threads)
+        executor.add_node(node)
+        node.get_logger().info(f'ready: {node.interfaces.services["get_plan"].name} '
+                               f'(frame {node.config.node.global_frame!r}, default scenario '
+                               f'{node.config.node.default_scenario!r})')
+        executor.spin()
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    except KinoplanError as exc:
+        print(f'planner_node: error: {exc.message}', file=sys.stderr)
+        rc = 1
+    finally:
+        if node is not None:
+            node.stop_planning()
+        if executor is not None:
+            executor.shutdown(timeout_sec=5.0)
+        if node is not None:
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return rc

@@ -1,0 +1,231 @@
+"""Where the node's terrain comes from: received maps, else the default built-in scenario.
+
+The node holds one :class:`TerrainSnapshot` reference at a time.  Maps are decoded and the
+terrain model (spheres, particles, disc covers, collision world) is built in the map callback
+thread, then the reference is swapped; a running plan keeps the snapshot it started with, so
+it never sees its terrain change.  Nothing here imports rclpy message packages except through
+:mod:`rover_kinoplan.ros.conversions`.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+from dataclasses import dataclass, field
+
+from rover_kinoplan.config import KinoplanConfig
+from rover_kinoplan.errors import ErrorCode, KinoplanError
+from rover_kinoplan.ros.conversions import (CloudLimits, OccupancyMask, TerrainArrays,
+                                            cloud_to_arrays, occupancy_to_mask)
+
+
+@dataclass(frozen=True)
+class TerrainSnapshot:
+    """An immutable terrain in use, with where it came from.
+
+    :param terrain: the :class:`~rover_kinoplan.terrain.Terrain`
+    :param source: ``"cloud"`` or ``"scenario:NAME"``
+    :param stamp: ``sec.nanosec`` of the map message, or the scenario name
+    :param received: ``time.monotonic()`` when it became current [s]
+    :param arrays: the decoded cloud (to re-apply a later traversability grid), or None
+    :param scenario_config: the scenario's own configuration (scenario terrains only)
+    :param start: the scenario's start pose (scenario terrains only)
+    :param goal: the scenario's goal pose (scenario terrains only)
+    """
+
+    terrain: object
+    source: str
+    stamp: str
+    received: float
+    arrays: TerrainArrays | None = None
+    scenario_config: KinoplanConfig | None = None
+    start: object = None
+    goal: object = None
+
+    def planning_config(self, node_config: KinoplanConfig) -> KinoplanConfig:
+        """The configuration a plan on this terrain uses.
+
+        A built-in scenario brings its own rover/physics/terrain/planner sections (as
+        ``rover-kinoplan plan NAME`` uses them); the node's ``planner.time_limit``,
+        ``max_iterations`` and ``seed`` still apply.  Received maps use the node's parameters.
+        """
+        if self.scenario_config is None:
+            return node_config
+        p = node_config.planner
+        return self.scenario_config.with_overrides(
+            planner={'time_limit': p.time_limit, 'max_iterations': p.max_iterations,
+                     'seed': p.seed})
+
+
+def _stamp(stamp) -> str:
+    return f'{int(stamp[0])}.{int(stamp[1]):09d}'
+
+
+@dataclass
+class MapCounters:
+    """Ingest statistics for /diagnostics."""
+
+    accepted: int = 0
+    rejected: int = 0
+    last_rejection: str = ''
+    last_ingest_s: float = 0.0
+    lock: threading.Lock = field(default_factory=threading.Lock)
+
+
+class TerrainSource:
+    """Current terrain of the node: received cloud (+ traversability) or the default scenario.
+
+    :param get_config: returns the node's current configuration
+    :param log: ``log(level, text)`` with level ``'info'``, ``'warn'`` or ``'error'``
+    """
+
+    def __init__(self, get_config, log):
+        self._get_config = get_config
+        self._log = log
+        self._cloud: TerrainSnapshot | None = None
+        self._mask: OccupancyMask | None = None
+        self._default: TerrainSnapshot | None = None
+        self._default_error = ''
+        self._default_name = None
+        self._default_ready = threading.Event()
+        self._default_lock = threading.Lock()
+        self.counters = MapCounters()
+
+    # -- default scenario ---------------------------------------------------------------------
+    def start_default(self) -> None:
+        """Load ``node.default_scenario`` in a background thread (start-up stays fast)."""
+        name = self._get_config().node.default_scenario
+        with self._default_lock:
+            self._default_name = name
+            self._default, self._default_error = None, ''
+            self._default_ready.clear()
+        if not name:
+            self._default_ready.set()
+            return
+        threading.Thread(target=self._load_default, args=(name,), daemon=True,
+                         name='default-scenario').start()
+
+    def _load_default(self, name: str) -> None:
+        try:
+            from rover_kinoplan.scenario import load_scenario
+            sc = load_scenario(name)
+            snap = TerrainSnapshot(sc.terrain, f'scenario:{sc.name}', sc.name, time.monotonic(),
+                                   scenario_config=sc.config, start=sc.start, goal=sc.goal)
+            err = ''
+            self._log('info', f'default scenario {name!r} loaded '
+                              f'({sc.terrain.grid.shape[0]} x {sc.terrain.grid.shape[1]} cells)')
+        except KinoplanError as exc:
+            snap, err = None, exc.message
+        except Exception as exc:   # a thread must not die silently
+            snap, err = None, f'{type(exc).__name__}: {exc}'
+        if err:
+            self._log('error', f'default scenario {name!r} failed to load: {err}')
+        with self._default_lock:
+            if self._default_name == name:
+                self._default, self._default_error = snap, err
+                self._default_ready.set()
+
+    def default_snapshot(self, timeout: float | None = None) -> TerrainSnapshot | None:
+        """The loaded default scenario (waits for the loader), or None."""
+        self._default_ready.wait(timeout)
+        return self._default
+
+    # -- current terrain ----------------------------------------------------------------------
+    def current(self) -> TerrainSnapshot:
+        """The terrain a new plan uses.
+
+        :raises KinoplanError: code 251 when no map arrived and no default scenario is usable
+        """
+        snap = self._cloud
+        if snap is not None:
+            return snap
+        name = self._get_config().node.default_scenario
+        if not name:
+            raise KinoplanError('no terrain received on ~/terrain and node.default_scenario is '
+                                'empty', ErrorCode.NO_TERRAIN)
+        snap = self.default_snapshot()
+        if snap is None:
+            raise KinoplanError(f'no terrain received and the default scenario {name!r} is '
+                                f'unusable: {self._default_error}', ErrorCode.NO_TERRAIN)
+        return snap
+
+    def peek(self) -> TerrainSnapshot | None:
+        """The current terrain without waiting or raising (for diagnostics)."""
+        return self._cloud or (self._default if self._default_ready.is_set() else None)
+
+    # -- maps ---------------------------------------------------------------------------------
+    def limits(self) -> CloudLimits:
+        """Decoding limits from the current configuration."""
+        c = self._get_config()
+        return CloudLimits(frame=c.node.global_frame, bin_resolution=c.node.terrain_resolution,
+                           max_cells=min(c.node.max_terrain_cells, c.terrain.max_cells),
+                           particle_mass=c.node.particle_mass, mu_static=c.terrain.mu_static,
+                           mu_kinetic=c.terrain.mu_kinetic,
+                           max_classes=c.node.max_region_classes)
+
+    def _build(self, arrays: TerrainArrays, mask: OccupancyMask | None):
+        from rover_kinoplan.terrain import build_terrain
+        trav = None
+        if mask is not None:
+            trav = mask.on_grid(arrays.elevation.shape, arrays.resolution, arrays.origin)
+        return build_terrain(arrays.elevation, arrays.resolution, arrays.origin,
+                             labels=arrays.labels, classes=arrays.classes or None,
+                             traversability=trav, config=self._get_config().terrain)
+
+    def _guarded(self, what: str, fn) -> bool:
+        t0 = time.perf_counter()
+        try:
+            fn()
+        except KinoplanError as exc:
+            return self._reject(f'{what} rejected: {exc.message}')
+        except MemoryError:
+            return self._reject(f'{what} rejected: out of memory while building the terrain')
+        except Exception as exc:     # keep the node alive and the previous terrain in use
+            return self._reject(f'{what} rejected: internal error {type(exc).__name__}: {exc}')
+        with self.counters.lock:
+            self.counters.accepted += 1
+            self.counters.last_ingest_s = time.perf_counter() - t0
+        return True
+
+    def _reject(self, text: str) -> bool:
+        with self.counters.lock:
+            self.counters.rejected += 1
+            self.counters.last_rejection = text
+        self._log('error', text + ' (previous terrain kept)')
+        return False
+
+    def on_cloud(self, msg) -> bool:
+        """Decode, build and swap in a terrain cloud.
+
+        :return: True when accepted; False when rejected (error logged, counter raised)
+        """
+        def work():
+            arrays = cloud_to_arrays(msg, self.limits())
+            terrain = self._build(arrays, self._mask)
+            self._cloud = TerrainSnapshot(terrain, 'cloud', _stamp(arrays.stamp),
+                                          time.monotonic(), arrays)
+            ny, nx = arrays.elevation.shape
+            self._log('info', f'terrain accepted: {ny} x {nx} cells at {arrays.resolution:g} m '
+                              f'({"organised" if arrays.organised else "binned"})')
+        return self._guarded('terrain cloud', work)
+
+    def on_traversability(self, msg) -> bool:
+        """Decode a traversability grid; rebuild the received terrain with it.
+
+        :return: True when accepted
+        """
+        def work():
+            c = self._get_config()
+            mask = occupancy_to_mask(msg, c.node.global_frame,
+                                     min(c.node.max_terrain_cells, c.terrain.max_cells))
+            snap = self._cloud
+            if snap is not None and snap.arrays is not None:
+                terrain = self._build(snap.arrays, mask)
+                self._cloud = TerrainSnapshot(terrain, 'cloud', snap.stamp, time.monotonic(),
+                                              snap.arrays)
+            self._mask = mask
+            if snap is None:
+                self._log('info', 'traversability grid stored; applied to the next terrain '
+                                  'cloud')
+        return self._guarded('traversability grid', work)
+
