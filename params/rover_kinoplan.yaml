@@ -51,7 +51,7 @@ rover_kinoplan:
       limit_stiffness: 20000.0  # stiffness of the joint-limit springs (roll, pitch, front yaw) [N*m/rad] [1, 10000000]
       particle_capacity: 64  # max simultaneously displaced soil particles in a state [-] [1, 4096]
       particle_wake_force: 0.5  # an edge force above this wakes a resting neighbour particle [N] (0, 10000]
-      particle_rest_disp: 2e-05  # a particle closer than this to its rest position (and slow) is retired [m] [0, 0.01]
+      particle_rest_disp: 0.0001  # a particle closer than this to its rest position (and slow) is retired [m] [0, 0.01]
       particle_rest_speed: 0.001  # speed below which a particle may be retired [m/s] [0, 1]
       contact_grace: 0.1  # one side may lose all wheel contact this long before contact_left/right is violated [s] [0, 5]
       speed_tolerance: 0.02  # tolerance added to V_max in the speed constraint [m/s] [0, 1]
@@ -86,6 +86,8 @@ rover_kinoplan:
       rest_speed: 0.05  # at rest: |v| below this [m/s] (0, 5]
       rest_yaw_rate: 0.05  # at rest: |omega| below this [rad/s] (0, 5]
       wheel_rate_gain: 20.0  # wheel-rate feedback added to the inverse-dynamics torque to track the nominal profile [N*m*s/rad] [0, 10000]
+      accel_max: 0.5  # cap on the magnitude of the nominal translation accelerations (extremes of inequalities (4)-(5)) [m/s^2] [0.01, 50]
+      yaw_accel_max: 0.5  # cap on the magnitude of the nominal yaw accelerations (extremes of inequality (8)) [rad/s^2] [0.01, 50]
     node:
       global_frame: 'map'  # frame_id every request and terrain must use [-] any, read-only
       default_scenario: 'fig5_slippery'  # built-in scenario (or scenario file) served until a terrain arrives; empty = none [-] any
@@ -99,3 +101,5 @@ rover_kinoplan:
       trajectory_effort: true  # fill JointTrajectory effort [N*m]; false for a stock joint_trajectory_controller, which rejects effort [-] {true, false}
       particle_mass: 2.0  # particle mass of deformable cells of a terrain cloud (stiffness field > 0) [kg] [0.01, 1000]
       tree_marker_limit: 20000  # most region cells drawn in ~/search_tree [-] [0, 1000000]
+      max_region_classes: 256  # most distinct property combinations (region classes) in one terrain cloud [-] [1, 65535]
+      quaternion_tolerance: 0.001  # largest accepted | |q| - 1 | of a request orientation [-] [1e-09, 0.5]

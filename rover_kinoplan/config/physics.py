@@ -31,6 +31,57 @@ class PhysicsConfig:
                                 hi=10.0, lo_open=True)
     settle_time: float = param(1.5, 's', 'simulated time used to settle the rover at a pose',
                                lo=0.0, hi=30.0)
+    # --- friction model details ---
+    stick_speed: float = param(0.01, 'm/s', 'a sliding sticky contact re-sticks below this slip '
+                               'speed', lo=0.0, hi=1.0, lo_open=True)
+    friction_reg_speed: float = param(1e-3, 'm/s', 'regularisation speed of kinetic friction '
+                                      '(force ramps linearly below it)', lo=1e-6, hi=0.1)
+    # --- chassis: pivot of each axle (body point vs axle centre), body frame ---
+    pivot_stiffness_h: float = param(2.0e5, 'N/m', 'horizontal stiffness of an axle pivot',
+                                     lo=1e2, hi=1e8)
+    pivot_damping_h: float = param(2.0e3, 'N*s/m', 'horizontal damping of an axle pivot',
+                                   lo=0.0, hi=1e6)
+    pivot_stiffness_v: float = param(6.0e3, 'N/m', 'vertical (suspension) stiffness of an axle '
+                                     'pivot (preloaded with the body weight share)',
+                                     lo=1e2, hi=1e8)
+    pivot_damping_v: float = param(400.0, 'N*s/m', 'vertical damping of an axle pivot', lo=0.0,
+                                   hi=1e6)
+    roll_stiffness: float = param(1.5e3, 'N*m/rad', 'torsional stiffness of an axle roll joint',
+                                  lo=1.0, hi=1e7)
+    roll_damping: float = param(60.0, 'N*m*s/rad', 'torsional damping of an axle roll joint',
+                                lo=0.0, hi=1e5)
+    pitch_stiffness: float = param(3.0e3, 'N*m/rad', 'torsional stiffness of an axle pitch '
+                                   'joint', lo=1.0, hi=1e7)
+    pitch_damping: float = param(20.0, 'N*m*s/rad', 'torsional damping of an axle pitch joint',
+                                 lo=0.0, hi=1e5)
+    yaw_stiffness: float = param(2.0e4, 'N*m/rad', 'torsional stiffness holding the yaw of '
+                                 'the middle/rear axles', lo=1.0, hi=1e7)
+    yaw_damping: float = param(150.0, 'N*m*s/rad', 'torsional damping of the yaw of the '
+                               'middle/rear axles', lo=0.0, hi=1e5)
+    steer_stiffness: float = param(20.0, 'N*m/rad', 'weak centring stiffness of the front axle '
+                                   'yaw within +-phi_max', lo=0.0, hi=1e6)
+    steer_damping: float = param(15.0, 'N*m*s/rad', 'damping of the front axle yaw', lo=0.0,
+                                 hi=1e5)
+    joint_limit_roll: float = param(0.35, 'rad', 'axle roll travel relative to the body', lo=0.01,
+                                    hi=1.5)
+    joint_limit_pitch: float = param(0.5, 'rad', 'axle pitch travel relative to the body',
+                                     lo=0.01, hi=1.5)
+    limit_stiffness: float = param(2.0e4, 'N*m/rad', 'stiffness of the joint-limit springs '
+                                   '(roll, pitch, front yaw)', lo=1.0, hi=1e7)
+    # --- deformable soil (active-particle table) ---
+    particle_capacity: int = param(64, '-', 'max simultaneously displaced soil particles in a '
+                                   'state', lo=1, hi=4096)
+    particle_wake_force: float = param(0.5, 'N', 'an edge force above this wakes a resting '
+                                       'neighbour particle', lo=0.0, hi=1e4, lo_open=True)
+    particle_rest_disp: float = param(1e-4, 'm', 'a particle closer than this to its rest '
+                                      'position (and slow) is retired', lo=0.0, hi=0.01)
+    particle_rest_speed: float = param(1e-3, 'm/s', 'speed below which a particle may be '
+                                       'retired', lo=0.0, hi=1.0)
+    # --- constraint evaluation ---
+    contact_grace: float = param(0.1, 's', 'one side may lose all wheel contact this long before '
+                                 'contact_left/right is violated', lo=0.0, hi=5.0)
+    speed_tolerance: float = param(0.02, 'm/s', 'tolerance added to V_max in the speed '
+                                   'constraint', lo=0.0, hi=1.0)
 
     def validate(self) -> None:
         """Cross-field checks.

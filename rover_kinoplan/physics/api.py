@@ -1,0 +1,207 @@
+"""The small physics API of DESIGN §4: :func:`init`, :func:`step`, :func:`rollout`.
+
+All per-step work runs in the compiled kernels of :mod:`.kernels`; these functions only check
+inputs, place the rover and unpack results.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from rover_kinoplan.errors import ErrorCode, KinoplanError
+from rover_kinoplan.physics import layout as L
+from rover_kinoplan.physics.constraints import Violation, first_violation, violations_from
+from rover_kinoplan.physics.kernels import rollout_kernel, step_kernel
+from rover_kinoplan.physics.rigid import set_quat_from_euler
+from rover_kinoplan.physics.state import RoverState
+from rover_kinoplan.types import TRAJECTORY_COLUMNS
+
+
+@dataclass
+class Rollout:
+    """Result of :func:`rollout`.
+
+    :param log: (ticks + 1, 15) rows in ``TRAJECTORY_COLUMNS`` order: the state at the start
+        of every tick with the torques applied during it, then the final state (torques 0);
+        empty (0, 15) when not recorded
+    :param violation: the first violated constraint, or None
+    :param violations: first violation of every violated constraint, by name
+    :param ticks: control ticks simulated
+    """
+
+    log: np.ndarray
+    violation: Violation | None
+    violations: dict = field(default_factory=dict)
+    ticks: int = 0
+
+    @property
+    def feasible(self) -> bool:
+        """True when no constraint was violated."""
+        return self.violation is None
+
+
+def _torques(model, torques, ndim: int) -> np.ndarray:
+    u = np.ascontiguousarray(torques, dtype=np.float64)
+    nw = model.n_wheels
+    if ndim == 1:
+        u = u.reshape(-1)
+        if u.shape != (nw,):
+            raise KinoplanError(f'torques: expected {nw} values (one per wheel), got {u.size}')
+    else:
+        if u.ndim == 1 and u.size == nw:
+            u = u.reshape(1, nw)
+        if u.ndim != 2 or u.shape[1] != nw:
+            raise KinoplanError(f'torques: expected shape (ticks, {nw}), got {u.shape}')
+    if not np.all(np.isfinite(u)):
+        raise KinoplanError('torques: contain NaN or infinite values')
+    return u
+
+
+def step(model, terrain_arrays, state: RoverState, torques) -> None:
+    """Advance ``state`` by one physics step δt in place.
+
+    :param model: :class:`~.model.RoverModel`
+    :param terrain_arrays: :class:`~.world.TerrainArrays`
+    :param state: the state (modified)
+    :param torques: (2·n_a,) wheel torques [N·m], order FL, FR, ML, MR, RL, RR
+    """
+    u = _torques(model, torques, 1)
+    step_kernel(model.P, *terrain_arrays.args, state.xs, state.xi, u)
+
+
+def rollout(model, terrain_arrays, state: RoverState, torques, *, check: bool = True,
+            record: bool = True, stop: bool = True, brake=None) -> Rollout:
+    """Simulate control ticks with torques held per tick (zero-order hold), in place.
+
+    :param model: :class:`~.model.RoverModel`
+    :param terrain_arrays: :class:`~.world.TerrainArrays`
+    :param state: the state (advanced in place)
+    :param torques: (k, 2·n_a) torques per control tick [N·m]
+    :param check: evaluate the constraints after every step
+    :param record: fill :attr:`Rollout.log`
+    :param stop: return at the first violation (only with ``check``)
+    :param brake: None keeps the state's brake flags; else a bool or (2·n_a,) bools set before
+        simulating (a braked wheel is held at zero rate and its torque ignored; the flags stay
+        set in the state)
+    :return: the :class:`Rollout`
+    """
+    U = _torques(model, torques, 2)
+    if brake is not None:
+        state.set_brakes(brake)
+    k = U.shape[0]
+    log = np.zeros((k + 1 if record else 0, len(TRAJECTORY_COLUMNS)))
+    viol = np.zeros((L.N_VIOLATIONS, 3))
+    ticks = rollout_kernel(model.P, *terrain_arrays.args, state.xs, state.xi, U, bool(check),
+                           bool(stop), log, viol)
+    if record:
+        log = log[:ticks + 1]
+    return Rollout(log, first_violation(viol), violations_from(viol), int(ticks))
+
+
+def _surface(terrain, x: float, y: float) -> tuple[float, np.ndarray]:
+    h = float(terrain.grid.height(x, y))
+    n = np.asarray(terrain.grid.normal(x, y), dtype=np.float64).reshape(3)
+    return h, n
+
+
+def place(model, terrain_arrays, pose) -> RoverState:
+    """Place the rover just above the terrain at ``pose`` (not settled, at rest).
+
+    Each axle sits on the bilinear surface under its wheels (wheel centre R above it along
+    the local normal, rolled to the two wheel heights); the body frame is fitted to the axle
+    centres (pitch from front vs rear, roll = mean axle roll).
+
+    :raises KinoplanError: (START_OUTSIDE_MAP) when a wheel is off the map or on unknown
+        terrain
+    """
+    terrain = terrain_arrays.terrain
+    rv = model.rover
+    x, y, th = float(pose.x), float(pose.y), float(pose.theta)
+    if not all(map(math.isfinite, (x, y, th))):
+        raise KinoplanError('pose: x, y and theta must be finite', ErrorCode.INVALID_REQUEST)
+    c, s = math.cos(th), math.sin(th)
+    ht = rv.track / 2.0
+    R = rv.wheel_radius
+    xs = np.zeros(model.sizes['xs'])
+    xi = np.zeros(model.sizes['xi'], dtype=np.int64)
+    centres, rolls = [], []
+    for a, xa in enumerate(model.axle_x):
+        zs = []
+        for side in (1.0, -1.0):
+            wx = x + c * xa - s * side * ht
+            wy = y + s * xa + c * side * ht
+            if not bool(terrain.is_known(wx, wy)):
+                raise KinoplanError(f'pose: wheel {2 * a + (side < 0)} at ({wx:.2f}, {wy:.2f}) '
+                                    'is off the map or on unknown terrain',
+                                    ErrorCode.START_OUTSIDE_MAP)
+            h, n = _surface(terrain, wx, wy)
+            zs.append(h + R / max(abs(n[2]), 0.2) + 0.002)
+        centres.append((x + c * xa, y + s * xa, 0.5 * (zs[0] + zs[1])))
+        rolls.append(math.atan2(zs[0] - zs[1], rv.track))
+    centres = np.array(centres)
+    dz = centres[0, 2] - centres[-1, 2]
+    pitch = -math.atan2(dz, model.axle_x[0] - model.axle_x[-1])
+    roll = float(np.mean(rolls))
+    set_quat_from_euler(xs, L.S_BODY, th, roll, pitch)
+    from rover_kinoplan.physics.rigid import rotation_matrix
+    Rb = rotation_matrix(xs[L.S_BODY + L.RB_Q:L.S_BODY + L.RB_Q + 4])
+    pb = np.zeros(3)
+    for a, xa in enumerate(model.axle_x):
+        o = L.S_AXLE + L.RB * a
+        xs[o + L.RB_P:o + L.RB_P + 3] = centres[a]
+        set_quat_from_euler(xs, o, th, rolls[a], pitch)
+        pb += centres[a] - Rb @ np.array([xa, 0.0, model.axle_z])
+    xs[L.S_BODY + L.RB_P:L.S_BODY + L.RB_P + 3] = pb / model.n_axles
+    return RoverState(model, xs, xi)
+
+
+def zero_velocities(state: RoverState) -> None:
+    """Set every velocity of ``state`` to zero (bodies, wheel rates, soil particles)."""
+    xs = state.xs
+    m = state.model
+    for o in [L.S_BODY] + [L.S_AXLE + L.RB * a for a in range(m.n_axles)]:
+        xs[o + L.RB_V:o + L.RB_V + 6] = 0.0
+    so = m.sizes['spin']
+    xs[so + 1:so + 2 * m.n_wheels:2] = 0.0
+    po = m.sizes['part']
+    n = state.n_active_particles
+    tab = xs[po:po + L.PT_SIZE * n].reshape(n, L.PT_SIZE)
+    tab[:, 3:] = 0.0
+    wo = m.sizes['wout']
+    for w in range(m.n_wheels):
+        xs[wo + L.W_SIZE * w + L.W_SLIP_LONG] = 0.0
+        xs[wo + L.W_SIZE * w + L.W_SLIP_LAT] = 0.0
+    bo = m.sizes['bout']
+    xs[bo + L.B_V] = 0.0
+    xs[bo + L.B_OMEGA] = 0.0
+
+
+def init(model, terrain_arrays, pose, *, settle_time: float | None = None) -> RoverState:
+    """Settle the rover on the terrain at ``pose`` = (x, y, θ) into a full resting state.
+
+    The rover is placed just above the surface (:func:`place`), simulated with all wheels
+    braked for ``settle_time`` (default ``physics.settle_time``), then every residual velocity
+    is zeroed, the clock reset to 0 and the brakes released.  Sticky contacts keep their
+    anchors, soil particles their sinkage.
+
+    :param model: :class:`~.model.RoverModel`
+    :param terrain_arrays: :class:`~.world.TerrainArrays`
+    :param pose: :class:`~rover_kinoplan.types.Pose2D` (or anything with x, y, theta)
+    :param settle_time: simulated settling time [s]
+    :return: the settled state
+    """
+    state = place(model, terrain_arrays, pose)
+    T = model.physics.settle_time if settle_time is None else float(settle_time)
+    ticks = int(round(T / model.physics.control_dt))
+    if ticks > 0:
+        rollout(model, terrain_arrays, state, np.zeros((ticks, model.n_wheels)), check=False,
+                record=False, brake=True)
+    zero_velocities(state)
+    state.xs[L.S_T] = 0.0
+    state.xi[L.I_GRACE_L] = 0
+    state.xi[L.I_GRACE_R] = 0
+    state.set_brakes(False)
+    return state

@@ -1,0 +1,143 @@
+"""Obstacles and the rover body in compiled code: wheel push-back and body clearance.
+
+Obstacles are packed as their hierarchical disc covers (DESIGN §3): one coarse bounding disc
+per obstacle (``obs`` rows: cx, cy, r, top z, first fine disc, count) and the finest-level discs
+(``obs_fine`` rows: cx, cy, r).  Every disc is a vertical cylinder from the ground to the
+obstacle top.
+
+- A wheel (seen from above: the segment c ± R·f along its rolling direction f) that overlaps a
+  disc below the obstacle top is pushed out horizontally by a penalty spring–damper, so a wheel
+  cannot drive through an obstacle.
+- :func:`body_clearance` is the smallest signed distance between the body box and the terrain
+  spheres / obstacle discs (< 0: collision), used by the ``collision`` constraint.
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+from rover_kinoplan.physics.layout import (OB_COUNT, OB_FIRST, OB_TOP, P_BOX_HX, P_BOX_HY,
+                                           P_BOX_HZ, P_C_CONTACT, P_HALF_TRACK, P_K_CONTACT,
+                                           P_WHEEL_R, RB, RB_P, S_AXLE, S_BODY, SPI_VALID,
+                                           T_NX, T_NY, T_RES, T_SPHERE_R, T_X0, T_Y0)
+from rover_kinoplan.physics.rigid import add_force_at, point_velocity
+
+
+@njit(cache=True)
+def _segment_disc(cx, cy, fx, fy, half, dx, dy):
+    """Closest point of the segment c ± half·f to (dx, dy) and its distance [m]."""
+    t = (dx - cx) * fx + (dy - cy) * fy
+    t = half if t > half else (-half if t < -half else t)
+    px = cx + t * fx
+    py = cy + t * fy
+    return px, py, math.hypot(px - dx, py - dy)
+
+
+@njit(cache=True)
+def wheel_obstacles(P, obs, obs_fine, xs, w, R, F, T):
+    """Accumulate the horizontal push of obstacle discs on wheel ``w`` onto its axle."""
+    if obs.shape[0] == 0:
+        return
+    a = w // 2
+    oa = S_AXLE + RB * a
+    side = 1.0 if w % 2 == 0 else -1.0
+    ht = P[P_HALF_TRACK] * side
+    cx = xs[oa + RB_P] + R[0, 1] * ht
+    cy = xs[oa + RB_P + 1] + R[1, 1] * ht
+    cz = xs[oa + RB_P + 2] + R[2, 1] * ht
+    rad = P[P_WHEEL_R]
+    # rolling direction seen from above = axle axis × z
+    fx, fy = R[1, 1], -R[0, 1]
+    fn = math.hypot(fx, fy)
+    if fn < 1e-9:
+        return
+    fx /= fn
+    fy /= fn
+    for b in range(obs.shape[0]):
+        if cz - rad >= obs[b, OB_TOP]:
+            continue
+        _, _, d = _segment_disc(cx, cy, fx, fy, rad, obs[b, 0], obs[b, 1])
+        if d >= obs[b, 2]:
+            continue
+        first = int(obs[b, OB_FIRST])
+        for m in range(first, first + int(obs[b, OB_COUNT])):
+            px, py, d = _segment_disc(cx, cy, fx, fy, rad, obs_fine[m, 0], obs_fine[m, 1])
+            pen = obs_fine[m, 2] - d
+            if pen <= 0.0 or d < 1e-12:
+                continue
+            ex = (px - obs_fine[m, 0]) / d
+            ey = (py - obs_fine[m, 1]) / d
+            vx, vy, _ = point_velocity(xs, oa, px, py, cz)
+            f = P[P_K_CONTACT] * pen - P[P_C_CONTACT] * (vx * ex + vy * ey)
+            if f > 0.0:
+                add_force_at(F, T, xs, oa, f * ex, f * ey, 0.0, px, py, cz)
+
+
+@njit(cache=True)
+def body_clearance(P, tp, sph, sphi, obs, obs_fine, xs, Rb):
+    """Smallest signed distance between the body box and terrain spheres / obstacles [m].
+
+    The box (half extents ``P_BOX_H*``) is centred at the body reference point.  Spheres are
+    tested exactly (point-to-box distance minus radius) inside the grid window under the box;
+    obstacle discs as vertical cylinders against the box footprint below the obstacle top.
+
+    :return: clearance [m]; negative when penetrating
+    """
+    hx, hy, hz = P[P_BOX_HX], P[P_BOX_HY], P[P_BOX_HZ]
+    bx, by, bz = xs[S_BODY + RB_P], xs[S_BODY + RB_P + 1], xs[S_BODY + RB_P + 2]
+    # horizontal and vertical reach of the box
+    ex = abs(Rb[0, 0]) * hx + abs(Rb[0, 1]) * hy + abs(Rb[0, 2]) * hz
+    ey = abs(Rb[1, 0]) * hx + abs(Rb[1, 1]) * hy + abs(Rb[1, 2]) * hz
+    ez = abs(Rb[2, 0]) * hx + abs(Rb[2, 1]) * hy + abs(Rb[2, 2]) * hz
+    zlow = bz - ez
+    rs = tp[T_SPHERE_R]
+    res = tp[T_RES]
+    best = 1e9
+    j0 = max(0, int(math.floor((bx - ex - rs - tp[T_X0]) / res)))
+    j1 = min(int(tp[T_NX]) - 1, int(math.ceil((bx + ex + rs - tp[T_X0]) / res)))
+    i0 = max(0, int(math.floor((by - ey - rs - tp[T_Y0]) / res)))
+    i1 = min(int(tp[T_NY]) - 1, int(math.ceil((by + ey + rs - tp[T_Y0]) / res)))
+    nx = int(tp[T_NX])
+    for i in range(i0, i1 + 1):
+        for j in range(j0, j1 + 1):
+            k = i * nx + j
+            if sphi[k, SPI_VALID] == 0:
+                continue
+            sz = sph[k, 2]
+            if zlow - (sz + rs) > best:
+                continue      # its top is farther below the box than the best clearance yet
+            dx, dy, dz = sph[k, 0] - bx, sph[k, 1] - by, sz - bz
+            # into box axes, clamp, distance
+            u = Rb[0, 0] * dx + Rb[1, 0] * dy + Rb[2, 0] * dz
+            v = Rb[0, 1] * dx + Rb[1, 1] * dy + Rb[2, 1] * dz
+            s = Rb[0, 2] * dx + Rb[1, 2] * dy + Rb[2, 2] * dz
+            ou = max(abs(u) - hx, 0.0)
+            ov = max(abs(v) - hy, 0.0)
+            os = max(abs(s) - hz, 0.0)
+            dist = math.sqrt(ou * ou + ov * ov + os * os)
+            if dist == 0.0:
+                dist = -min(hx - abs(u), hy - abs(v), hz - abs(s))
+            c = dist - rs
+            if c < best:
+                best = c
+    for b in range(obs.shape[0]):
+        if zlow >= obs[b, OB_TOP]:
+            continue
+        first = int(obs[b, OB_FIRST])
+        for m in range(first, first + int(obs[b, OB_COUNT])):
+            dx, dy = obs_fine[m, 0] - bx, obs_fine[m, 1] - by
+            # footprint of the box in its own horizontal axes (yaw only)
+            cyaw = math.hypot(Rb[0, 0], Rb[1, 0])
+            fx, fy = Rb[0, 0] / cyaw, Rb[1, 0] / cyaw
+            u = dx * fx + dy * fy
+            v = -dx * fy + dy * fx
+            ou = max(abs(u) - hx, 0.0)
+            ov = max(abs(v) - hy, 0.0)
+            c = math.hypot(ou, ov) - obs_fine[m, 2]
+            if ou == 0.0 and ov == 0.0:
+                c = -min(hx - abs(u), hy - abs(v)) - obs_fine[m, 2]
+            if c < best:
+                best = c
+    return best

@@ -1,0 +1,127 @@
+"""Deformable soil: Newton dynamics of the displaced particles of a deformable region.
+
+Each particle of :class:`~rover_kinoplan.terrain.ParticleNetwork` is tied to its rest position
+by an anchor spring–damper preloaded with the particle weight (so the unloaded terrain is in
+exact equilibrium: gravity and preload cancel at rest) and to its neighbours by visco-elastic
+edges.  Only *active* particles are simulated; they live in a fixed-capacity table inside the
+state (index, position, velocity), which keeps state copies cheap for search branches.
+
+- A particle is activated when a wheel first touches its sphere (:mod:`.contact`) or when an
+  active neighbour pulls it through an edge harder than ``particle_wake_force``.
+- An inactive neighbour is treated as fixed at its rest position.
+- A particle that is untouched this step, within ``particle_rest_disp`` of its rest position and
+  slower than ``particle_rest_speed`` is retired (snapped back to rest, slot freed).
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+from rover_kinoplan.physics.contact import activate_particle
+from rover_kinoplan.physics.layout import (I_NACTIVE, I_PART, P_G, P_OFF_PART, P_REST_DISP,
+                                           P_REST_SPEED, P_WAKE_FORCE, PA_C, PA_K, PA_M,
+                                           PT_SIZE)
+
+
+@njit(cache=True)
+def soil_step(P, part, adj_ptr, adj, edges, scratch, xs, xi, pf, ptouch, dt):
+    """Advance the active particles by one semi-implicit Euler step.
+
+    :param P: model parameters
+    :param part: (p, 6) rest x, y, z [m], mass [kg], anchor stiffness [N/m], damping [N*s/m]
+    :param adj_ptr: (p + 1,) CSR row pointers into ``adj``
+    :param adj: (2e, 2) neighbour particle, edge index
+    :param edges: (e, 3) rest length [m], stiffness [N/m], damping [N*s/m]
+    :param scratch: (p,) particle → slot map (kept consistent with the table)
+    :param xs: float state; ``xi`` int state
+    :param pf: (capacity, 4) wheel reaction forces on the slots [N] (columns 0..2 are used and
+        then cleared)
+    :param ptouch: (capacity,) 1 where a wheel touched the slot this step (cleared)
+    :param dt: step [s]
+    """
+    g = P[P_G]
+    op = int(P[P_OFF_PART])
+    wake = P[P_WAKE_FORCE]
+    # pass 1: forces on every active slot (the table may grow while waking neighbours)
+    i = 0
+    while i < xi[I_NACTIVE]:
+        p = xi[I_PART + i]
+        o = op + PT_SIZE * i
+        m = part[p, PA_M]
+        k = part[p, PA_K]
+        c = part[p, PA_C]
+        fx = pf[i, 0] - k * (xs[o] - part[p, 0]) - c * xs[o + 3]
+        fy = pf[i, 1] - k * (xs[o + 1] - part[p, 1]) - c * xs[o + 4]
+        fz = pf[i, 2] - k * (xs[o + 2] - part[p, 2]) - c * xs[o + 5]
+        fz += m * g        # anchor preload = particle weight ...
+        fz -= m * g        # ... balancing gravity exactly at rest
+        for e in range(adj_ptr[p], adj_ptr[p + 1]):
+            q = adj[e, 0]
+            ei = adj[e, 1]
+            sq = scratch[q]
+            if sq >= 0:
+                oq = op + PT_SIZE * sq
+                qx, qy, qz = xs[oq], xs[oq + 1], xs[oq + 2]
+                qvx, qvy, qvz = xs[oq + 3], xs[oq + 4], xs[oq + 5]
+            else:
+                qx, qy, qz = part[q, 0], part[q, 1], part[q, 2]
+                qvx, qvy, qvz = 0.0, 0.0, 0.0
+            dx = qx - xs[o]
+            dy = qy - xs[o + 1]
+            dz = qz - xs[o + 2]
+            ln = math.sqrt(dx * dx + dy * dy + dz * dz)
+            if ln < 1e-12:
+                continue
+            dx /= ln
+            dy /= ln
+            dz /= ln
+            rate = (qvx - xs[o + 3]) * dx + (qvy - xs[o + 4]) * dy + (qvz - xs[o + 5]) * dz
+            f = edges[ei, 1] * (ln - edges[ei, 0]) + edges[ei, 2] * rate
+            fx += f * dx
+            fy += f * dy
+            fz += f * dz
+            if sq < 0 and abs(f) > wake:
+                activate_particle(P, part, scratch, xs, xi, q)
+        pf[i, 0] = fx
+        pf[i, 1] = fy
+        pf[i, 2] = fz
+        i += 1
+    # pass 2: integrate (velocities first, then positions)
+    n = xi[I_NACTIVE]
+    for i in range(n):
+        p = xi[I_PART + i]
+        o = op + PT_SIZE * i
+        inv_m = dt / part[p, PA_M]
+        for k in range(3):
+            xs[o + 3 + k] += pf[i, k] * inv_m
+            xs[o + k] += xs[o + 3 + k] * dt
+            pf[i, k] = 0.0
+    # pass 3: retire particles back at rest (from the end so that moves stay deterministic)
+    eps_x = P[P_REST_DISP]
+    eps_v = P[P_REST_SPEED]
+    for i in range(n - 1, -1, -1):
+        p = xi[I_PART + i]
+        o = op + PT_SIZE * i
+        touched = ptouch[i]
+        ptouch[i] = 0
+        if touched != 0:
+            continue
+        dx = xs[o] - part[p, 0]
+        dy = xs[o + 1] - part[p, 1]
+        dz = xs[o + 2] - part[p, 2]
+        v2 = xs[o + 3] ** 2 + xs[o + 4] ** 2 + xs[o + 5] ** 2
+        if dx * dx + dy * dy + dz * dz < eps_x * eps_x and v2 < eps_v * eps_v:
+            last = xi[I_NACTIVE] - 1
+            scratch[p] = -1
+            if i != last:
+                ol = op + PT_SIZE * last
+                for k in range(PT_SIZE):
+                    xs[o + k] = xs[ol + k]
+                q = xi[I_PART + last]
+                xi[I_PART + i] = q
+                scratch[q] = i
+                ptouch[i] = ptouch[last]
+                ptouch[last] = 0
+            xi[I_NACTIVE] = last

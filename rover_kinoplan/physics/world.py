@@ -1,0 +1,132 @@
+"""Terrain packed into flat arrays for the compiled kernels.
+
+:func:`pack_terrain` reads a :class:`~rover_kinoplan.terrain.Terrain` (attribute names of
+docs/ARCHITECTURE.md layer 1) once and keeps only contiguous numpy arrays; the kernels never
+touch Python objects.  Layout (slot names in :mod:`.layout`):
+
+- ``tp`` (T_SIZE,): x0, y0, resolution, nx, ny, sphere radius, particles, obstacles
+- ``sph`` (ny·nx, 5): sphere centre (3) [m], μ_s, μ_k of its cell; ``sphi`` (ny·nx, 3) int64:
+  valid, sticky, particle index (−1 = rigid); sphere k = i·nx + j as in the terrain
+- ``part`` (p, 6): rest (3) [m], mass [kg], anchor stiffness [N/m], anchor damping [N·s/m]
+- ``adj_ptr`` (p+1,), ``adj`` (2e, 2): CSR adjacency (neighbour, edge) of the particles;
+  ``edges`` (e, 3): rest length [m], stiffness [N/m], damping [N·s/m]
+- ``obs`` (m, 6): per obstacle its coarsest disc cx, cy, r [m], top z [m], first fine disc,
+  fine disc count; ``obs_fine`` (f, 3): finest-level discs cx, cy, r [m]
+- ``scratch`` (p,) int64 all −1: the per-step particle → slot map (restored after each step)
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from rover_kinoplan.physics import layout as L
+
+
+@dataclass
+class TerrainArrays:
+    """The packed terrain (see the module docstring for shapes and units)."""
+
+    tp: np.ndarray
+    sph: np.ndarray
+    sphi: np.ndarray
+    part: np.ndarray
+    adj_ptr: np.ndarray
+    adj: np.ndarray
+    edges: np.ndarray
+    obs: np.ndarray
+    obs_fine: np.ndarray
+    scratch: np.ndarray
+    elevation: np.ndarray
+    terrain: object = None
+
+    @property
+    def args(self) -> tuple:
+        """The terrain arguments of the kernels, in signature order."""
+        return (self.tp, self.sph, self.sphi, self.part, self.adj_ptr, self.adj, self.edges,
+                self.obs, self.obs_fine, self.scratch)
+
+    @property
+    def resolution(self) -> float:
+        """Grid resolution [m]."""
+        return float(self.tp[L.T_RES])
+
+    @property
+    def origin(self) -> tuple[float, float]:
+        """World (x, y) of sample [0, 0] [m]."""
+        return float(self.tp[L.T_X0]), float(self.tp[L.T_Y0])
+
+    @property
+    def n_particles(self) -> int:
+        """Number of deformable particles p."""
+        return int(self.tp[L.T_NPART])
+
+
+def pack_terrain(terrain) -> TerrainArrays:
+    """Pack a terrain for the kernels.
+
+    :param terrain: :class:`~rover_kinoplan.terrain.Terrain`
+    :return: the arrays (the terrain object is kept as ``.terrain`` for Python-side helpers)
+    """
+    grid, regions, spheres, parts = terrain.grid, terrain.regions, terrain.spheres, \
+        terrain.particles
+    ny, nx = grid.shape
+    n = ny * nx
+    tp = np.zeros(L.T_SIZE)
+    tp[L.T_X0], tp[L.T_Y0] = grid.origin
+    tp[L.T_RES] = grid.resolution
+    tp[L.T_NX], tp[L.T_NY] = nx, ny
+    tp[L.T_SPHERE_R] = spheres.radius
+    sph = np.zeros((n, 5))
+    sph[:, :3] = np.nan_to_num(np.asarray(spheres.centers, dtype=np.float64), nan=-1e9)
+    sph[:, L.SPH_MU_S] = np.asarray(regions.mu_static, dtype=np.float64).reshape(-1)
+    sph[:, L.SPH_MU_K] = np.asarray(regions.mu_kinetic, dtype=np.float64).reshape(-1)
+    sphi = np.zeros((n, 3), dtype=np.int64)
+    sphi[:, L.SPI_VALID] = np.asarray(spheres.valid, dtype=bool).reshape(-1)
+    sphi[:, L.SPI_STICKY] = np.asarray(regions.sticky, dtype=bool).reshape(-1)
+    sphi[:, L.SPI_PART] = np.asarray(parts.particle_of_sphere, dtype=np.int64)
+    p = len(parts.sphere_index)
+    tp[L.T_NPART] = p
+    part = np.zeros((p, 6))
+    if p:
+        part[:, :3] = parts.rest
+        part[:, L.PA_M] = parts.mass
+        part[:, L.PA_K] = parts.anchor_stiffness
+        part[:, L.PA_C] = parts.anchor_damping
+    e_pairs = np.asarray(parts.edges, dtype=np.int64).reshape(-1, 2)
+    e = len(e_pairs)
+    edges = np.zeros((e, 3))
+    if e:
+        edges[:, 0] = parts.edge_rest
+        edges[:, 1] = parts.edge_stiffness
+        edges[:, 2] = parts.edge_damping
+    # CSR adjacency: every edge listed under both of its particles, sorted for determinism
+    src = np.concatenate([e_pairs[:, 0], e_pairs[:, 1]])
+    dst = np.concatenate([e_pairs[:, 1], e_pairs[:, 0]])
+    eid = np.concatenate([np.arange(e), np.arange(e)])
+    order = np.lexsort((dst, src))
+    adj = np.stack([dst[order], eid[order]], axis=1).astype(np.int64).reshape(-1, 2)
+    adj_ptr = np.zeros(p + 1, dtype=np.int64)
+    if p:
+        np.cumsum(np.bincount(src, minlength=p), out=adj_ptr[1:])
+    obs_rows, fine = [], []
+    for ob in terrain.obstacles:
+        centers, radii = ob.cover.levels[0]
+        fc, fr = ob.cover.levels[-1]
+        top = float(ob.base_z + ob.height)
+        for c, r in zip(np.asarray(centers).reshape(-1, 2), np.asarray(radii).reshape(-1)):
+            obs_rows.append([c[0], c[1], r, top, len(fine), len(fr)])
+        # fine discs listed once per obstacle; every coarse disc of it refers to all of them
+        first = len(fine)
+        for c, r in zip(np.asarray(fc).reshape(-1, 2), np.asarray(fr).reshape(-1)):
+            fine.append([c[0], c[1], r])
+        for row in obs_rows[-len(np.asarray(radii).reshape(-1)):]:
+            row[4] = first
+    obs = np.array(obs_rows, dtype=np.float64).reshape(-1, 6)
+    obs_fine = np.array(fine, dtype=np.float64).reshape(-1, 3)
+    tp[L.T_NOBS] = len(obs)
+    scratch = np.full(p, -1, dtype=np.int64)
+    elevation = np.ascontiguousarray(grid.elevation, dtype=np.float64)
+    return TerrainArrays(tp, sph, sphi, part, adj_ptr, adj, edges, obs, obs_fine, scratch,
+                         elevation, terrain)

@@ -1,0 +1,60 @@
+"""API contract of the physics layer: shapes, copies, errors, logs."""
+
+import numpy as np
+import pytest
+
+from rover_kinoplan.errors import KinoplanError
+from rover_kinoplan.physics import RoverState, check, init, rollout, step
+from rover_kinoplan.types import TRAJECTORY_COLUMNS, Pose2D
+
+
+def test_init_gives_resting_state_on_the_ground(model, flat):
+    s = init(model, flat, Pose2D(4.0, 4.0, 0.3))
+    x, y, z, yaw, roll, pitch = s.pose()
+    assert abs(x - 4.0) < 0.01 and abs(y - 4.0) < 0.01
+    assert abs(yaw - 0.3) < 1e-3 and abs(roll) < 1e-3 and abs(pitch) < 1e-2
+    assert s.t == 0.0 and s.v == 0.0 and s.omega == 0.0
+    assert s.in_contact.all() and (s.normal_force > 100.0).all()
+    assert not s.brakes.any()
+
+
+def test_copy_is_independent_and_cheap(model, flat):
+    s = init(model, flat, Pose2D(4.0, 4.0, 0.0))
+    c = s.copy()
+    rollout(model, flat, c, np.full((10, 6), 5.0))
+    assert c.t > 0.09 and s.t == 0.0
+    assert s.nbytes < 8000
+
+
+def test_step_advances_one_dt(model, flat):
+    s = init(model, flat, Pose2D(4.0, 4.0, 0.0))
+    step(model, flat, s, np.zeros(6))
+    assert s.t == pytest.approx(model.dt)
+
+
+def test_rollout_log_rows_and_columns(model, flat):
+    s = init(model, flat, Pose2D(4.0, 4.0, 0.0))
+    U = np.full((20, 6), 3.0)
+    r = rollout(model, flat, s, U)
+    assert r.log.shape == (21, len(TRAJECTORY_COLUMNS))
+    assert np.allclose(np.diff(r.log[:, 0]), model.physics.control_dt)
+    assert np.all(r.log[:-1, 9:] == 3.0) and np.all(r.log[-1, 9:] == 0.0)
+    assert r.violation is None and r.ticks == 20
+
+
+def test_bad_inputs_raise_one_line_errors(model, flat):
+    s = init(model, flat, Pose2D(4.0, 4.0, 0.0))
+    with pytest.raises(KinoplanError, match='torques'):
+        rollout(model, flat, s, np.zeros((3, 5)))
+    with pytest.raises(KinoplanError, match='off the map'):
+        init(model, flat, Pose2D(-3.0, 4.0, 0.0))
+    with pytest.raises(KinoplanError, match='NaN'):
+        step(model, flat, s, np.array([np.nan] * 6))
+
+
+def test_torque_constraint_reported(model, flat):
+    s = init(model, flat, Pose2D(4.0, 4.0, 0.0))
+    v = check(model, flat, s, np.full(6, 2 * model.rover.u_max))
+    assert v is not None and v.name == 'torque' and v.limit == model.rover.u_max
+    assert check(model, flat, s, np.zeros(6)) is None
+    assert isinstance(s, RoverState)
