@@ -40,6 +40,11 @@ class Terrain:
         from rover_kinoplan.terrain.collision import CollisionWorld
         return CollisionWorld(self.obstacles, self.spheres)
 
+    @property
+    def blocked(self) -> np.ndarray:
+        """(ny, nx) bool: traversability-mask and unknown samples (obstacles excluded)."""
+        return self._blocked
+
     def is_known(self, x, y):
         """True where (x, y) is on the map and its surrounding four samples are known."""
         return self.grid.is_known(x, y)

@@ -6,8 +6,9 @@ terrain: ``base_z`` is the lowest terrain height under its footprint, its top is
 ``base_z + height``.
 
 Disc cover: level 0 is one disc around the whole footprint; level l >= 1 splits the footprint's
-bounding square into 2^l x 2^l cells, keeps the cells that touch the footprint and covers each
-by its circumscribed circle.  Every footprint point lies in a kept (closed) cell, so every level
+bounding square into 2^l x 2^l cells (the finest level further, down to half the footprint's
+short side, for thin shapes), keeps the cells that touch the footprint and covers each by its
+circumscribed circle.  Every footprint point lies in a kept (closed) cell, so every level
 covers the footprint.
 """
 
@@ -136,7 +137,8 @@ def disc_cover(poly: np.ndarray, levels: int) -> DiscCover:
     """Hierarchical disc cover of a footprint polygon.
 
     :param poly: (k, 2) footprint [m]
-    :param levels: number of levels (>= 1); level l >= 1 has up to 4^l discs
+    :param levels: number of levels (>= 1); level l >= 1 has up to 4^l discs (more at the
+        finest level of a thin footprint)
     :return: the cover
     """
     lo, hi = poly.min(axis=0), poly.max(axis=0)
@@ -144,9 +146,14 @@ def disc_cover(poly: np.ndarray, levels: int) -> DiscCover:
     out = [(mid[None, :].copy(), np.array([float(np.max(np.linalg.norm(poly - mid, axis=1)))]))]
     side0 = float(np.max(hi - lo))
     corner = mid - 0.5 * side0
+    short = float(np.min(hi - lo))
     for level in range(1, levels):
-        n = 2 ** level
-        side = side0 / n
+        side = side0 / 2 ** level
+        if level == levels - 1:
+            # thin shapes (walls): refine the last level down to half the short side, so the
+            # finest discs hug the footprint instead of a row of discs far wider than it
+            side = min(side, max(0.5 * short, side0 / 64.0))
+        n = int(math.ceil(side0 / side - 1e-9))
         ii, jj = np.meshgrid(np.arange(n), np.arange(n), indexing='ij')
         cell_lo = corner + side * np.stack([jj.ravel(), ii.ravel()], axis=1)
         keep = squares_touch_polygon(cell_lo, side, poly)
