@@ -220,18 +220,16 @@ def _regions(props: dict[str, np.ndarray], known: np.ndarray, limits: CloudLimit
     if not props:
         return None, {}
     shape = known.shape
+    present = [k for k in OPTIONAL_FIELDS if k in props]
     cols = []
-    for k in OPTIONAL_FIELDS:
-        if k in props:
-            v = props[k][known]
-            if not np.isfinite(v).all():
-                raise TerrainError(f'terrain cloud: non-finite values in field {k!r} at known '
-                                   'cells')
-            if k != 'region' and (v < 0).any():
-                raise TerrainError(f'terrain cloud: negative values in field {k!r}')
-            cols.append(np.round(v, 4))
-        else:
-            cols.append(np.full(int(known.sum()), np.nan))
+    for k in present:
+        v = props[k][known]
+        if not np.isfinite(v).all():
+            raise TerrainError(f'terrain cloud: non-finite values in field {k!r} at known '
+                               'cells')
+        if k != 'region' and (v < 0).any():
+            raise TerrainError(f'terrain cloud: negative values in field {k!r}')
+        cols.append(np.round(v, 4))      # 1e-4 resolution keeps the class count bounded
     keys, inverse = np.unique(np.stack(cols, axis=1), axis=0, return_inverse=True)
     if len(keys) > limits.max_classes:
         raise TerrainError(f'terrain cloud: {len(keys)} distinct property combinations exceed '
@@ -239,14 +237,15 @@ def _regions(props: dict[str, np.ndarray], known: np.ndarray, limits: CloudLimit
     labels = np.zeros(shape, dtype=np.int32)
     labels[known] = inverse.ravel().astype(np.int32) + 1
     classes = {}
-    for n, (mu_s, mu_k, stiff, damp, region) in enumerate(keys, start=1):
-        mu_s = limits.mu_static if math.isnan(mu_s) else float(mu_s)
-        mu_k = min(limits.mu_kinetic, mu_s) if math.isnan(mu_k) else float(mu_k)
-        name = f'region{int(region)}' if not math.isnan(region) else f'cloud{n}'
+    for n, row in enumerate(keys, start=1):
+        v = dict(zip(present, (float(a) for a in row)))
+        mu_s = v.get('mu_static', limits.mu_static)
+        mu_k = v.get('mu_kinetic', min(limits.mu_kinetic, mu_s))
+        name = f'region{int(v["region"])}' if 'region' in v else f'cloud{n}'
         spec = {'name': name, 'mu_static': mu_s, 'mu_kinetic': mu_k}
-        if not math.isnan(stiff) and stiff > 0:
-            spec['deformable'] = {'stiffness': float(stiff),
-                                  'damping': 0.0 if math.isnan(damp) else float(damp),
+        if v.get('stiffness', 0.0) > 0:
+            spec['deformable'] = {'stiffness': v['stiffness'],
+                                  'damping': v.get('damping', 0.0),
                                   'particle_mass': limits.particle_mass}
         classes[n] = spec
     return labels, classes
@@ -363,8 +362,10 @@ class OccupancyMask:
         ny, nx = shape
         xs = origin[0] + resolution * np.arange(nx)
         ys = origin[1] + resolution * np.arange(ny)
-        j = np.floor((xs - self.origin[0]) / self.resolution).astype(np.int64)
-        i = np.floor((ys - self.origin[1]) / self.resolution).astype(np.int64)
+        # cell (i, j) covers [o + j r, o + (j + 1) r); the epsilon keeps samples lying on a
+        # cell border (up to rounding) in the cell they start
+        j = np.floor((xs - self.origin[0]) / self.resolution + 1e-9).astype(np.int64)
+        i = np.floor((ys - self.origin[1]) / self.resolution + 1e-9).astype(np.int64)
         mh, mw = self.blocked.shape
         vj, vi = (j >= 0) & (j < mw), (i >= 0) & (i < mh)
         out = np.zeros(shape, dtype=bool)

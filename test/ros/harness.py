@@ -1,0 +1,204 @@
+"""Test harness: the node and a client in one private rclpy context, each spun in a thread."""
+
+from __future__ import annotations
+
+import itertools
+import math
+import os
+import threading
+import time
+
+import numpy as np
+import rclpy
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
+from geometry_msgs.msg import PoseStamped
+from nav_msgs.msg import OccupancyGrid, Path
+from nav_msgs.srv import GetPlan
+from rclpy.executors import MultiThreadedExecutor, SingleThreadedExecutor
+from rclpy.parameter import Parameter
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import PointCloud2
+from std_srvs.srv import Trigger
+from trajectory_msgs.msg import JointTrajectory
+from visualization_msgs.msg import MarkerArray
+
+from rover_kinoplan.ros.conversions import status_values
+from rover_kinoplan.ros.node import PlannerNode
+
+NS = '/rover_kinoplan'
+LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                     durability=DurabilityPolicy.TRANSIENT_LOCAL)
+VOLATILE = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE,
+                      durability=DurabilityPolicy.VOLATILE)
+_stamps = itertools.count(1000)
+
+
+def pose(x, y, theta=0.0, frame='map', quat=None, stamp=None) -> PoseStamped:
+    """A PoseStamped in ``frame`` with a yaw quaternion (or ``quat`` = (x, y, z, w) as given)."""
+    p = PoseStamped()
+    p.header.frame_id = frame
+    if stamp is not None:
+        p.header.stamp.sec, p.header.stamp.nanosec = stamp
+    p.pose.position.x, p.pose.position.y = float(x), float(y)
+    q = quat if quat is not None else (0.0, 0.0, math.sin(theta / 2), math.cos(theta / 2))
+    o = p.pose.orientation
+    o.x, o.y, o.z, o.w = (float(v) for v in q)
+    return p
+
+
+def request(start, goal, tolerance=0.0) -> GetPlan.Request:
+    """A GetPlan request; the goal gets a unique stamp (unless set) for correlation."""
+    r = GetPlan.Request()
+    r.start, r.goal, r.tolerance = start, goal, float(tolerance)
+    if r.goal.header.stamp.sec == 0 and r.goal.header.stamp.nanosec == 0:
+        r.goal.header.stamp.sec = next(_stamps)
+    return r
+
+
+def flat_cloud_arrays(n=61, r=0.1, z=0.0):
+    """(elevation, resolution) of a flat n x n terrain."""
+    return np.full((n, n), z, dtype=np.float64), r
+
+
+class Harness:
+    """A running node plus a client; call :meth:`close` (or use as a context manager)."""
+
+    def __init__(self, domain_id: int, overrides: dict | None = None, planner_factory=None,
+                 threads: int = 6):
+        self.ctx = rclpy.Context()
+        rclpy.init(context=self.ctx, domain_id=domain_id)
+        ov = [Parameter(k, value=v) for k, v in (overrides or {}).items()]
+        self.node = PlannerNode(context=self.ctx, parameter_overrides=ov,
+                                planner_factory=planner_factory)
+        self.executor = MultiThreadedExecutor(num_threads=threads, context=self.ctx)
+        self.executor.add_node(self.node)
+        self.client = rclpy.create_node('test_client', context=self.ctx)
+        self.cexec = SingleThreadedExecutor(context=self.ctx)
+        self.cexec.add_node(self.client)
+        self._lock = threading.Lock()
+        self.got = {k: [] for k in ('plan_result', 'progress', 'diagnostics', 'plan',
+                                    'wheel_trajectory', 'search_tree')}
+        c = self.client
+        c.create_subscription(DiagnosticStatus, f'{NS}/plan_result', self._keep('plan_result'),
+                              VOLATILE)
+        c.create_subscription(DiagnosticStatus, f'{NS}/progress', self._keep('progress'),
+                              VOLATILE)
+        c.create_subscription(DiagnosticArray, '/diagnostics', self._keep('diagnostics'),
+                              VOLATILE)
+        c.create_subscription(Path, f'{NS}/plan', self._keep('plan'), LATCHED)
+        c.create_subscription(JointTrajectory, f'{NS}/wheel_trajectory',
+                              self._keep('wheel_trajectory'), LATCHED)
+        c.create_subscription(MarkerArray, f'{NS}/search_tree', self._keep('search_tree'),
+                              LATCHED)
+        self.terrain_pub = c.create_publisher(PointCloud2, f'{NS}/terrain', LATCHED)
+        self.trav_pub = c.create_publisher(OccupancyGrid, f'{NS}/traversability', LATCHED)
+        self.plan_cli = c.create_client(GetPlan, f'{NS}/get_plan')
+        self.cancel_cli = c.create_client(Trigger, f'{NS}/cancel')
+        self._threads = [threading.Thread(target=self._spin, args=(e,), daemon=True)
+                         for e in (self.executor, self.cexec)]
+        for t in self._threads:
+            t.start()
+        assert self.plan_cli.wait_for_service(timeout_sec=20.0), 'get_plan never appeared'
+        assert self.cancel_cli.wait_for_service(timeout_sec=20.0), 'cancel never appeared'
+        # volatile outputs published before discovery completes would be lost
+        pubs = self.node._pubs
+        self.wait_for(lambda: all(p.get_subscription_count() > 0 for p in pubs.values()) and
+                      self.terrain_pub.get_subscription_count() > 0 and
+                      self.trav_pub.get_subscription_count() > 0, 20.0, 'topic discovery')
+
+    @staticmethod
+    def _spin(executor):
+        try:
+            executor.spin()
+        except Exception as exc:        # context shut down at close()
+            import traceback; traceback.print_exc()
+
+    def _keep(self, key):
+        def cb(msg):
+            with self._lock:
+                self.got[key].append(msg)
+        return cb
+
+    def messages(self, key):
+        """Copy of the messages received on one output."""
+        with self._lock:
+            return list(self.got[key])
+
+    def clear(self, key):
+        with self._lock:
+            self.got[key].clear()
+
+    def wait_for(self, pred, timeout=30.0, what='condition'):
+        """Poll ``pred()`` until truthy; return its value."""
+        end = time.monotonic() + timeout
+        while time.monotonic() < end:
+            v = pred()
+            if v:
+                return v
+            time.sleep(0.02)
+        raise AssertionError(f'timed out after {timeout} s waiting for {what}')
+
+    def call_async(self, req):
+        return self.plan_cli.call_async(req)
+
+    def result_for(self, req, timeout=60.0) -> dict:
+        """The ~/plan_result values published for ``req`` (matched by its goal stamp)."""
+        key = f'{req.goal.header.stamp.sec}.{req.goal.header.stamp.nanosec:09d}'
+
+        def find():
+            for m in self.messages('plan_result'):
+                v = status_values(m)
+                if v.get('goal_stamp') == key:
+                    v['message'], v['level'] = m.message, m.level
+                    return v
+            return None
+        return self.wait_for(find, timeout, f'plan_result of {key}')
+
+    def plan(self, req, timeout=120.0):
+        """Call ~/get_plan and wait; return (response, plan_result values)."""
+        fut = self.call_async(req)
+        self.wait_for(fut.done, timeout, 'get_plan response')
+        return fut.result(), self.result_for(req, timeout=10.0)
+
+    def cancel(self, timeout=10.0):
+        fut = self.cancel_cli.call_async(Trigger.Request())
+        self.wait_for(fut.done, timeout, 'cancel response')
+        return fut.result()
+
+    def send_terrain(self, msg, timeout=60.0) -> bool:
+        """Publish a terrain cloud and wait until the node accepted or rejected it."""
+        c = self.node.terrain.counters
+        before = c.accepted + c.rejected
+        acc = c.accepted
+        self.terrain_pub.publish(msg)
+        self.wait_for(lambda: c.accepted + c.rejected > before, timeout, 'terrain ingest')
+        return c.accepted > acc
+
+    def send_traversability(self, msg, timeout=30.0) -> bool:
+        c = self.node.terrain.counters
+        before, acc = c.accepted + c.rejected, c.accepted
+        self.trav_pub.publish(msg)
+        self.wait_for(lambda: c.accepted + c.rejected > before, timeout, 'traversability')
+        return c.accepted > acc
+
+    def close(self):
+        self.node.stop_planning(timeout=10.0)
+        self.executor.shutdown(timeout_sec=5.0)
+        self.cexec.shutdown(timeout_sec=5.0)
+        self.client.destroy_node()
+        self.node.destroy_node()
+        rclpy.try_shutdown(context=self.ctx)
+        for t in self._threads:
+            t.join(timeout=5.0)
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc):
+        self.close()
+
+
+def rss_mb() -> float:
+    """Current resident set size of this process [MB] (Linux /proc)."""
+    with open(f'/proc/{os.getpid()}/statm') as f:
+        return int(f.read().split()[1]) * os.sysconf('SC_PAGE_SIZE') / 1e6

@@ -1,0 +1,271 @@
+"""Round trips of every message conversion, and the decoders' validation (no node needed)."""
+
+import math
+
+import numpy as np
+import pytest
+from builtin_interfaces.msg import Time
+from sensor_msgs.msg import PointField
+
+from rover_kinoplan.config import RoverConfig
+from rover_kinoplan.errors import TerrainError
+from rover_kinoplan.ros import conversions as cv
+from rover_kinoplan.types import PlanStats, TRAJECTORY_COLUMNS
+
+pytestmark = pytest.mark.timeout(60)
+LIMITS = cv.CloudLimits(frame='map', bin_resolution=0.1, max_cells=1_000_000)
+
+
+def _trajectory(n=40, dt=0.01):
+    """A curved drive that starts and ends at rest; columns TRAJECTORY_COLUMNS."""
+    t = np.arange(n) * dt
+    tr = np.zeros((n, len(TRAJECTORY_COLUMNS)))
+    tr[:, 0] = t
+    s = np.sin(np.pi * t / t[-1])
+    tr[:, 7] = 0.4 * s                       # v
+    tr[:, 8] = 0.2 * s                       # omega
+    tr[:, 4] = np.cumsum(tr[:, 8]) * dt + 0.3
+    tr[:, 1] = 1.0 + np.cumsum(tr[:, 7] * np.cos(tr[:, 4])) * dt
+    tr[:, 2] = 2.0 + np.cumsum(tr[:, 7] * np.sin(tr[:, 4])) * dt
+    tr[:, 3] = 0.35
+    tr[:, 9:15] = np.linspace(-30, 30, 6)[None, :] * s[:, None]
+    tr[-1, 7:9] = 1e-9                       # "at rest" within tolerance, not exactly 0
+    return tr
+
+
+def test_path_round_trip_stamps_yaw_and_terrain_z():
+    tr = _trajectory()
+    start = Time(sec=100, nanosec=900_000_000)
+    path = cv.trajectory_to_path(tr, frame='map', start=start,
+                                 height=lambda x, y: 0.1 * np.asarray(x))
+    assert path.header.frame_id == 'map' and len(path.poses) == len(tr)
+    assert all(p.header.frame_id == 'map' for p in path.poses)
+    back = cv.path_to_arrays(path)
+    np.testing.assert_allclose(back[:, 0], tr[:, 0], atol=1e-9)        # stamps = planned times
+    np.testing.assert_allclose(back[:, 1:3], tr[:, 1:3], atol=1e-12)
+    np.testing.assert_allclose(back[:, 3], 0.1 * tr[:, 1], atol=1e-12)  # z from the terrain
+    np.testing.assert_allclose(np.unwrap(back[:, 4]), tr[:, 4], atol=1e-9)
+    q = path.poses[5].pose.orientation
+    assert q.x == 0.0 and q.y == 0.0 and math.isclose(q.z ** 2 + q.w ** 2, 1.0, abs_tol=1e-12)
+    # stamp arithmetic carries nanoseconds into seconds
+    assert (path.poses[-1].header.stamp.sec, path.poses[-1].header.stamp.nanosec) == \
+        (101, 290_000_000)
+
+
+def test_joint_trajectory_round_trip_and_jtc_rules():
+    tr = _trajectory()
+    rover = RoverConfig()
+    msg = cv.trajectory_to_joint_trajectory(tr, rover)
+    assert list(msg.joint_names) == [f'wheel_{w}_joint' for w in ('fl', 'fr', 'ml', 'mr', 'rl',
+                                                                  'rr')]
+    assert cv.check_joint_trajectory(msg) == []
+    a = cv.joint_trajectory_to_arrays(msg)
+    np.testing.assert_allclose(a['t'], tr[:, 0], atol=1e-9)
+    assert (np.diff(a['t']) > 0).all()
+    np.testing.assert_allclose(a['effort'], tr[:, 9:15], atol=1e-12)
+    rates = cv.wheel_rates(tr, rover)
+    np.testing.assert_allclose(a['velocities'][:-1], rates[:-1], atol=1e-12)
+    assert (a['velocities'][-1] == 0.0).all()
+    # left/right rates reproduce v and omega: v = R (wl + wr)/2, omega = R (wr - wl)/d
+    wl, wr = rates[:, 0], rates[:, 1]
+    np.testing.assert_allclose(rover.wheel_radius * (wl + wr) / 2, tr[:, 7], atol=1e-12)
+    np.testing.assert_allclose(rover.wheel_radius * (wr - wl) / rover.track, tr[:, 8],
+                               atol=1e-12)
+    # positions integrate the rates (trapezoid rule)
+    np.testing.assert_allclose(a['positions'][-1, 0],
+                               np.trapezoid(rates[:, 0], tr[:, 0]), rtol=1e-9)
+    # stock JTC rejects effort; the effort-free variant passes its rules
+    assert any('effort' in p for p in cv.check_joint_trajectory(msg, allow_effort=False))
+    plain = cv.trajectory_to_joint_trajectory(tr, rover, effort=False)
+    assert cv.check_joint_trajectory(plain, allow_effort=False) == []
+
+
+def test_joint_trajectory_drops_repeated_times_and_single_point():
+    tr = _trajectory(10)
+    tr[4, 0] = tr[3, 0]                      # duplicate time stamp
+    msg = cv.trajectory_to_joint_trajectory(tr, RoverConfig())
+    assert len(msg.points) == 9 and cv.check_joint_trajectory(msg) == []
+    one = cv.trajectory_to_joint_trajectory(tr[:1], RoverConfig())
+    assert len(one.points) == 1 and cv.check_joint_trajectory(one) == []
+
+
+def test_jtc_check_catches_each_rule():
+    msg = cv.trajectory_to_joint_trajectory(_trajectory(5), RoverConfig())
+    msg.points[-1].velocities = [0.1] * 6
+    assert any('last point' in p for p in cv.check_joint_trajectory(msg))
+    msg = cv.trajectory_to_joint_trajectory(_trajectory(5), RoverConfig())
+    msg.points[2].time_from_start = msg.points[1].time_from_start
+    assert any('strictly increasing' in p for p in cv.check_joint_trajectory(msg))
+    msg.joint_names = msg.joint_names[:5]
+    assert any('positions size' in p for p in cv.check_joint_trajectory(msg))
+
+
+def test_plan_result_layout_round_trip():
+    stats = PlanStats(subgoals_processed=12, subgoals_on_path=5, subgoals_not_reached=3,
+                      cells_expanded=99, sim_steps=12345)
+    st = cv.plan_result_status(0, '', planning_time_s=1.25, stats=stats, terrain_stamp='7.5',
+                               request_id=4, goal_stamp='12.000000003')
+    assert st.name == 'rover_kinoplan: plan' and st.level == st.OK
+    v = cv.status_values(st)
+    assert v['error_code'] == 0 and v['planning_time_s'] == 1.25
+    assert (v['subgoals_processed'], v['subgoals_on_path'], v['subgoals_not_reached']) == \
+        (12, 5, 3)
+    assert v['terrain_stamp'] == '7.5' and v['goal_stamp'] == '12.000000003'
+    err = cv.plan_result_status(208, 'no path', planning_time_s=0.1)
+    assert err.level == err.ERROR and err.message == 'no path'
+    assert cv.status_values(err)['status'] == 'NO_VALID_PATH'
+
+
+def test_progress_and_node_diagnostics():
+    st = cv.progress_status({'elapsed_s': 2.5, 'subgoals_processed': 7,
+                             'subgoals_not_reached': 2, 'best_cost_to_go_m': 3.25}, 9)
+    v = cv.status_values(st)
+    assert v == {'request_id': 9, 'elapsed_s': 2.5, 'subgoals_processed': 7,
+                 'subgoals_not_reached': 2, 'best_cost_to_go_m': 3.25}
+    arr = cv.node_diagnostics({'rejected_maps': 3, 'busy': True}, Time(sec=1))
+    assert arr.status[0].name == 'rover_kinoplan: node'
+    assert cv.status_values(arr.status[0]) == {'rejected_maps': 3, 'busy': True}
+
+
+def test_markers_round_trip_with_deleteall_first():
+    from rover_kinoplan.terrain import build_terrain
+    labels = np.zeros((20, 30), dtype=np.int32)
+    labels[5:8, 10:14] = 1
+    terrain = build_terrain(np.zeros((20, 30)), 0.1, (1.0, 2.0), labels=labels,
+                            classes={1: {'name': 'ice', 'mu_static': 0.0, 'mu_kinetic': 0.0}})
+    tree = {'subgoals': np.array([[1.5, 2.5, 0.3], [2.0, 2.2, -2.0]]),
+            'reached': np.array([[1.5, 2.5, 0.3]]), 'unreached': np.zeros((0, 3))}
+    msg = cv.tree_to_markers(tree, frame='map', stamp=Time(), height=terrain.grid.height,
+                             regions=terrain.regions, resolution=0.1, origin=(1.0, 2.0))
+    assert msg.markers[0].action == msg.markers[0].DELETEALL
+    back = cv.markers_to_tree(msg)
+    for k in cv.TREE_KEYS:
+        np.testing.assert_allclose(back[k], tree[k].reshape(-1, 3), atol=1e-9)
+    assert len(back['regions']) == 12
+    np.testing.assert_allclose(back['regions'].min(axis=0), [2.0, 2.5], atol=1e-9)
+
+
+def _ramp(ny=12, nx=17):
+    """An asymmetric ramp: z rises 0.1 per column (+x) and 0.01 per row (+y)."""
+    ii, jj = np.mgrid[0:ny, 0:nx]
+    return 0.1 * jj + 0.01 * ii
+
+
+@pytest.mark.parametrize('transpose,flip', [(False, False), (True, False), (False, True),
+                                            (True, True)])
+def test_organised_cloud_ramp_arrives_unmirrored(transpose, flip):
+    z = _ramp()
+    msg = cv.grid_to_cloud(z, 0.2, (3.0, -1.0), stamp=(5, 7), transpose=transpose,
+                           flip_rows=flip)
+    out = cv.cloud_to_arrays(msg, LIMITS)
+    np.testing.assert_allclose(out.elevation, z, atol=1e-6)
+    assert out.resolution == pytest.approx(0.2, abs=1e-6)
+    assert out.origin == pytest.approx((3.0, -1.0), abs=1e-6)
+    assert out.stamp == (5, 7) and out.organised and out.labels is None
+
+
+def test_unorganised_cloud_is_binned():
+    rng = np.random.default_rng(1)
+    xy = rng.uniform([0, 0], [2, 1], size=(20000, 2))
+    pts = np.column_stack([xy, 0.5 * xy[:, 0] + 0.25 * xy[:, 1]])
+    out = cv.cloud_to_arrays(cv.points_to_cloud(pts), LIMITS)
+    assert not out.organised and out.resolution == 0.1
+    assert out.elevation.shape == (11, 21)
+    gx = out.origin[0] + 0.1 * np.arange(21)
+    gy = out.origin[1] + 0.1 * np.arange(11)
+    want = 0.5 * gx[None, :] + 0.25 * gy[:, None]
+    ok = np.isfinite(out.elevation)
+    assert ok.mean() > 0.95
+    # a bin's mean height differs from its centre's plane height by less than the slope
+    # times the half cell
+    assert np.abs(out.elevation[ok] - want[ok]).max() < 0.5 * 0.1 * 0.75 + 1e-6
+
+
+def test_property_fields_become_region_classes():
+    z = np.zeros((10, 10))
+    mu = np.full((10, 10), 0.8)
+    mu[:, 5:] = 0.0
+    stiff = np.zeros((10, 10))
+    stiff[:3] = 3.0e4
+    msg = cv.grid_to_cloud(z, 0.1, extra={'mu_static': mu, 'mu_kinetic': 0.75 * mu,
+                                          'stiffness': stiff,
+                                          'damping': np.full((10, 10), 800.0)})
+    out = cv.cloud_to_arrays(msg, LIMITS)
+    assert len(out.classes) == 4
+    from rover_kinoplan.terrain import build_terrain
+    t = build_terrain(out.elevation, out.resolution, out.origin, labels=out.labels,
+                      classes=out.classes)
+    np.testing.assert_allclose(t.regions.mu_static, mu)
+    np.testing.assert_allclose(t.regions.mu_kinetic, 0.75 * mu)
+    assert t.regions.deformable_mask[:3].all() and not t.regions.deformable_mask[3:].any()
+
+
+def _cloud(**change):
+    msg = cv.grid_to_cloud(_ramp(), 0.1)
+    for k, v in change.items():
+        setattr(msg, k, v)
+    return msg
+
+
+def _bad_field(name, datatype):
+    msg = _cloud()
+    msg.fields = [PointField(name=f.name, offset=f.offset,
+                             datatype=datatype if f.name == name else f.datatype, count=1)
+                  for f in msg.fields]
+    return msg
+
+
+def _nan_xy():
+    z = _ramp()
+    msg = cv.grid_to_cloud(z, 0.1)
+    a = np.frombuffer(bytes(msg.data), dtype='<f4').copy().reshape(z.shape + (3,))
+    a[2, 3, 0] = np.nan
+    msg.data = a.tobytes()
+    return msg
+
+
+def _header(frame):
+    msg = _cloud()
+    msg.header.frame_id = frame
+    return msg
+
+
+BAD_CLOUDS = {
+    'empty frame_id': (lambda: _header(''), 'frame_id is empty'),
+    'wrong frame_id': (lambda: _header('odom'), 'differs from the global frame'),
+    'zero width': (lambda: _cloud(width=0, data=b''), 'zero size'),
+    'zero height': (lambda: _cloud(height=0, data=b''), 'zero size'),
+    'data length': (lambda: _cloud(data=bytes(_cloud().data)[:-4]), 'data length'),
+    'missing z': (lambda: _cloud(fields=_cloud().fields[:2]), "required field 'z' missing"),
+    'non-float x': (lambda: _bad_field('x', PointField.FLOAT64), "field 'x' must be one FLOAT32"),
+    'big endian': (lambda: _cloud(is_bigendian=True), 'big-endian'),
+    'too many cells': (lambda: cv.grid_to_cloud(np.zeros((1001, 1001)), 0.1), 'exceed'),
+    'all NaN': (lambda: cv.grid_to_cloud(np.full((5, 5), np.nan), 0.1), 'every z is NaN'),
+    'non-finite x/y': (_nan_xy, 'non-finite values in x/y'),
+    'zero resolution': (lambda: cv.grid_to_cloud(_ramp(), 0.0), 'resolution must be finite'),
+}
+
+
+@pytest.mark.parametrize('case', sorted(BAD_CLOUDS))
+def test_bad_cloud_rejected_with_clear_message(case):
+    make, text = BAD_CLOUDS[case]
+    with pytest.raises(TerrainError, match=text) as info:
+        cv.cloud_to_arrays(make(), LIMITS)
+    assert '\n' not in info.value.message
+
+
+def test_occupancy_round_trip_and_resampling():
+    blocked = np.zeros((8, 10), dtype=bool)
+    blocked[2:4, 6:9] = True
+    msg = cv.mask_to_occupancy(blocked, 0.2, (1.0, 1.0))
+    m = cv.occupancy_to_mask(msg, 'map', 10_000)
+    np.testing.assert_array_equal(m.blocked, blocked)
+    on = m.on_grid((16, 20), 0.1, (1.0, 1.0))            # twice as fine
+    np.testing.assert_array_equal(on, np.repeat(np.repeat(blocked, 2, 0), 2, 1))
+    msg.info.resolution = float('nan')
+    with pytest.raises(TerrainError, match='resolution'):
+        cv.occupancy_to_mask(msg, 'map', 10_000)
+    msg = cv.mask_to_occupancy(blocked, 0.2)
+    msg.data = msg.data[:-1]
+    with pytest.raises(TerrainError, match='data length'):
+        cv.occupancy_to_mask(msg, 'map', 10_000)

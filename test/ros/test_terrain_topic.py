@@ -1,0 +1,110 @@
+"""Terrain messages over the real topics: accepted maps, every rejection with the previous
+terrain kept, traversability grids, orientation (no mirroring), big clouds, volatile QoS."""
+
+import gc
+
+import numpy as np
+import pytest
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from sensor_msgs.msg import PointCloud2
+
+from harness import NS, Harness, rss_mb
+from rover_kinoplan.ros import conversions as cv
+from test_conversions import BAD_CLOUDS, _ramp
+
+pytestmark = pytest.mark.timeout(180)
+
+
+@pytest.fixture(scope='module')
+def h(domain_id):
+    with Harness(domain_id, overrides={'node.default_scenario': ''}) as harness:
+        yield harness
+
+
+def _good(h, stamp=(1, 0)):
+    assert h.send_terrain(cv.grid_to_cloud(_ramp(30, 40), 0.1, (2.0, 1.0), stamp=stamp))
+    return h.node.terrain.current()
+
+
+def test_asymmetric_ramp_arrives_unmirrored(h):
+    z = _ramp(30, 40)
+    msg = cv.grid_to_cloud(z, 0.1, (2.0, 1.0), stamp=(3, 4), transpose=True, flip_rows=True)
+    assert h.send_terrain(msg)
+    snap = h.node.terrain.current()
+    g = snap.terrain.grid
+    np.testing.assert_allclose(g.elevation, z, atol=1e-6)
+    assert g.origin == pytest.approx((2.0, 1.0), abs=1e-6)
+    # the terrain's own bilinear height grows along +x by 0.1 per 0.1 m and along +y by 0.01
+    assert g.height(2.55, 1.0) == pytest.approx(0.55, abs=1e-5)
+    assert g.height(2.0, 1.55) == pytest.approx(0.055, abs=1e-5)
+    assert snap.stamp == '3.000000004' and snap.source == 'cloud'
+
+
+@pytest.mark.parametrize('case', sorted(BAD_CLOUDS))
+def test_rejected_cloud_keeps_previous_terrain(h, case):
+    before = _good(h)
+    rejected = h.node.terrain.counters.rejected
+    make, text = BAD_CLOUDS[case]
+    assert not h.send_terrain(make())
+    assert h.node.terrain.current() is before                  # previous terrain kept
+    d = h.node.diagnostics_values()
+    assert d['rejected_maps'] == rejected + 1
+    assert text in d['last_rejection']
+    # the rejection count reaches /diagnostics too
+    def published():
+        for m in reversed(h.messages('diagnostics')):
+            v = cv.status_values(m.status[0])
+            if v['rejected_maps'] == rejected + 1:
+                return v
+    assert h.wait_for(published, 5.0, '/diagnostics with the rejection')
+
+
+def test_traversability_grid_blocks_cells(h):
+    snap = _good(h)
+    assert not snap.terrain.occupancy.any()
+    blocked = np.zeros((15, 20), dtype=bool)
+    blocked[5:8, 10:12] = True                 # 0.2 m cells: x 4.0..4.4, y 2.0..2.6
+    assert h.send_traversability(cv.mask_to_occupancy(blocked, 0.2, (2.0, 1.0)))
+    occ = h.node.terrain.current().terrain.occupancy
+    assert occ.sum() == 6 * 4
+    ii, jj = np.nonzero(occ)
+    assert (ii.min(), ii.max(), jj.min(), jj.max()) == (10, 15, 20, 23)
+    bad = cv.mask_to_occupancy(blocked, 0.2, frame='odom')
+    keep = h.node.terrain.current()
+    assert not h.send_traversability(bad)
+    assert h.node.terrain.current() is keep
+    # a later cloud gets the stored mask applied
+    assert h.send_terrain(cv.grid_to_cloud(_ramp(30, 40), 0.1, (2.0, 1.0), stamp=(9, 0)))
+    assert h.node.terrain.current().terrain.occupancy.sum() == occ.sum()
+    h.send_traversability(cv.mask_to_occupancy(np.zeros((2, 2), bool), 0.2, (2.0, 1.0)))
+
+
+def test_2000x2000_cloud_rejected_by_cell_limit_with_bounded_memory(h):
+    before = _good(h)
+    z = np.zeros((2000, 2000), dtype=np.float32)
+    msg = cv.grid_to_cloud(z, 0.05)
+    del z
+    gc.collect()
+    assert len(msg.data) == 2000 * 2000 * 12
+    base = rss_mb()
+    assert not h.send_terrain(msg, timeout=120.0)
+    assert 'node.max_terrain_cells = 1000000' in h.node.diagnostics_values()['last_rejection']
+    assert h.node.terrain.current() is before
+    gc.collect()
+    # the node decoded nothing: growth stays well below one more copy of the 48 MB message
+    # plus DDS buffers (the received message itself is one copy)
+    assert rss_mb() - base < 200.0
+
+
+def test_volatile_qos_receives_live_clouds(domain_id):
+    live = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                      durability=DurabilityPolicy.VOLATILE)
+    with Harness(domain_id, overrides={'node.default_scenario': '',
+                                       'node.terrain_qos': 'volatile'}) as h2:
+        sub = h2.node.interfaces.subscriptions['terrain']
+        assert sub.qos.durability == DurabilityPolicy.VOLATILE
+        pub = h2.client.create_publisher(PointCloud2, f'{NS}/terrain', live)
+        h2.wait_for(lambda: pub.get_subscription_count() > 0, 10.0, 'volatile match')
+        c = h2.node.terrain.counters
+        pub.publish(cv.grid_to_cloud(_ramp(), 0.1))
+        h2.wait_for(lambda: c.accepted == 1, 30.0, 'volatile cloud accepted')
