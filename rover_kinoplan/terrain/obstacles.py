@@ -15,6 +15,7 @@ covers the footprint.
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass
 from typing import Any, Mapping
 
@@ -179,7 +180,8 @@ def _vec(where: str, v: Any, n: int | None = 2) -> np.ndarray:
 
 
 def _positive(where: str, v: Any) -> float:
-    if isinstance(v, bool) or not isinstance(v, (int, float)) or not math.isfinite(v) or v <= 0:
+    if (isinstance(v, (bool, np.bool_)) or not isinstance(v, numbers.Real) or not math.isfinite(v)
+            or v <= 0):
         raise TerrainError(f'{where}: expected a positive number [m], got {v!r}')
     return float(v)
 
@@ -271,4 +273,6 @@ def make_obstacle(spec: Mapping[str, Any], height_fn, *, levels: int, where: str
     z = np.asarray(height_fn(pts[:, 0], pts[:, 1]), dtype=np.float64)
     if not np.isfinite(z).all():
         raise TerrainError(f'{where}: footprint reaches outside the map or unknown terrain')
+    for v in (poly, *(a for a in params.values() if isinstance(a, np.ndarray))):
+        v.setflags(write=False)
     return Obstacle(shape, params, poly, height, float(z.min()), disc_cover(poly, levels))

@@ -7,6 +7,7 @@ appears in the array must be 0 (the default class) or a declared class.
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import dataclass
 from typing import Any, Mapping
 
@@ -60,7 +61,7 @@ _DEFORM_KEYS = ('stiffness', 'damping', 'particle_mass')
 
 
 def _number(where: str, value: Any, *, positive: bool = False) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float)):
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, numbers.Real):
         raise TerrainError(f'{where}: expected a number, got {value!r}')
     v = float(value)
     if not math.isfinite(v) or v < 0 or (positive and v == 0):
@@ -94,6 +95,8 @@ def region_class(spec: Mapping[str, Any] | RegionClass, where: str, name: str) -
     if mu_k > mu_s:
         raise TerrainError(f'{where}: mu_kinetic {mu_k} exceeds mu_static {mu_s}')
     sticky = spec.get('sticky', True)
+    if isinstance(sticky, np.bool_):
+        sticky = bool(sticky)
     if not isinstance(sticky, bool):
         raise TerrainError(f'{where}.sticky: expected true/false, got {sticky!r}')
     deform = spec.get('deformable')

@@ -123,9 +123,14 @@ def envelope_gap(grid: ElevationGrid, centers: np.ndarray, valid: np.ndarray, ra
     :param oversample: fine samples per grid interval (4 = a 4x finer sampling) [-]
     :return: the maximum gap [m] over known cells (inf if the envelope has holes)
     """
-    # Centres move sideways by at most r (vertical normal ... horizontal), so spheres from
-    # ceil(2r/res) cells away can still reach a point.
-    reach = int(math.ceil(2.0 * radius / grid.resolution)) + 1
+    # A sphere reaches points within r of its centre, and its centre sits up to r*sin(slope)
+    # sideways of its sample, so only samples that close (+1 cell for the cell corner) matter.
+    ny, nx = grid.shape
+    jj, ii = np.meshgrid(np.arange(nx), np.arange(ny))
+    sx, sy = grid.index_to_world(ii.ravel(), jj.ravel())
+    shift = np.hypot(centers[:, 0] - sx, centers[:, 1] - sy)
+    shift = float(np.max(shift[valid])) if valid.any() else 0.0
+    reach = int(math.ceil((radius + shift) / grid.resolution)) + 1
     local = centers.copy()
     local[:, 0] -= grid.origin[0]
     local[:, 1] -= grid.origin[1]
