@@ -71,8 +71,9 @@ def resolve(name_or_path) -> pathlib.Path:
     p = pathlib.Path(name_or_path)
     if p.is_file():
         return p
-    if p.suffix == '' and p.name == str(name_or_path) and (BUILTIN_DIR / f'{p.name}.yaml').is_file():
-        return BUILTIN_DIR / f'{p.name}.yaml'
+    builtin = BUILTIN_DIR / f'{p.name}.yaml'
+    if p.suffix == '' and p.name == str(name_or_path) and builtin.is_file():
+        return builtin
     raise ScenarioError(f'scenario {str(name_or_path)!r}: no such file or built-in scenario '
                         f'(built-ins: {", ".join(builtin_names())})')
 

@@ -92,7 +92,8 @@ def draw_terrain(ax, terrain, *, shade: bool = True, regions: bool = True,
         if zmax - zmin > contours:
             xs = g.origin[0] + np.arange(g.shape[1]) * g.resolution
             ys = g.origin[1] + np.arange(g.shape[0]) * g.resolution
-            levels = np.arange(math.ceil(zmin / contours), math.floor(zmax / contours) + 1) * contours
+            levels = contours * np.arange(math.ceil(zmin / contours),
+                                          math.floor(zmax / contours) + 1)
             ax.contour(xs, ys, g.elevation, levels=levels, colors='k', linewidths=0.3,
                        alpha=0.35, zorder=1)
     handles = []
@@ -104,7 +105,8 @@ def draw_terrain(ax, terrain, *, shade: bool = True, regions: bool = True,
                 continue
             rgba = SLIPPERY_RGBA if cls.slippery else (DEFORMABLE_RGBA if cls.deformable
                                                        else OTHER_RGBA)
-            handles.append(Patch(color=rgba, label=f'{cls.name} (mu={cls.mu_static:g})'))
+            kind = ', deformable' if cls.deformable else ''
+            handles.append(Patch(color=rgba, label=f'{cls.name} (mu={cls.mu_static:g}{kind})'))
     if obstacles and terrain.obstacles:
         polys = [Polygon(ob.footprint, closed=True) for ob in terrain.obstacles]
         ax.add_collection(PatchCollection(polys, facecolor=OBSTACLE_FACE, edgecolor='k',

@@ -29,7 +29,8 @@ class ElevationGrid:
         elev = np.asarray(elevation)
         if elev.ndim != 2:
             raise TerrainError(f'elevation: expected a 2-D array, got {elev.ndim}-D')
-        if not np.issubdtype(elev.dtype, np.number) or np.issubdtype(elev.dtype, np.complexfloating):
+        if (not np.issubdtype(elev.dtype, np.number)
+                or np.issubdtype(elev.dtype, np.complexfloating)):
             raise TerrainError(f'elevation: expected a real numeric array, got dtype {elev.dtype}')
         if min(elev.shape) < 2:
             raise TerrainError(f'elevation: need at least 2 x 2 samples, got {elev.shape}')
@@ -37,7 +38,8 @@ class ElevationGrid:
             raise TerrainError('elevation: contains inf (use NaN for unknown samples)')
         res = float(resolution)
         if not math.isfinite(res) or res <= 0.0:
-            raise TerrainError(f'resolution: must be a positive number of metres, got {resolution!r}')
+            raise TerrainError(f'resolution: must be a positive number of metres, '
+                               f'got {resolution!r}')
         org = tuple(float(v) for v in origin)
         if len(org) != 2 or not all(math.isfinite(v) for v in org):
             raise TerrainError(f'origin: expected two finite numbers, got {origin!r}')
@@ -108,8 +110,10 @@ class ElevationGrid:
         i0, j0, fy, fx = self._cell(x, y)
         e = self.elevation
         r = self.resolution
-        dzdx = ((1 - fy) * (e[i0, j0 + 1] - e[i0, j0]) + fy * (e[i0 + 1, j0 + 1] - e[i0 + 1, j0])) / r
-        dzdy = ((1 - fx) * (e[i0 + 1, j0] - e[i0, j0]) + fx * (e[i0 + 1, j0 + 1] - e[i0, j0 + 1])) / r
+        dzdx = ((1 - fy) * (e[i0, j0 + 1] - e[i0, j0])
+                + fy * (e[i0 + 1, j0 + 1] - e[i0 + 1, j0])) / r
+        dzdy = ((1 - fx) * (e[i0 + 1, j0] - e[i0, j0])
+                + fx * (e[i0 + 1, j0 + 1] - e[i0, j0 + 1])) / r
         g = np.stack([dzdx, dzdy], axis=-1)
         inside = np.asarray(self.contains(x, y))
         return np.where(inside[..., None], g, np.nan)
@@ -223,7 +227,8 @@ def load_elevation(path, elevation_range=None) -> np.ndarray:
     if suffix == '.npy':
         return load_npy(p).astype(np.float64)
     if suffix not in IMAGE_SUFFIXES:
-        raise TerrainError(f'elevation: unsupported file type {suffix!r} (use .npy, .png, .pgm, .tif)')
+        raise TerrainError(f'elevation: unsupported file type {suffix!r} '
+                           '(use .npy, .png, .pgm, .tif)')
     if elevation_range is None:
         raise TerrainError(f'elevation_range: required for image {p.name}')
     zmin, zmax = _range_pair(elevation_range)
@@ -235,7 +240,8 @@ def _range_pair(value) -> tuple[float, float]:
     try:
         lo, hi = (float(v) for v in value)
     except (TypeError, ValueError):
-        raise TerrainError(f'elevation_range: expected [min, max] in metres, got {value!r}') from None
+        raise TerrainError(f'elevation_range: expected [min, max] in metres, '
+                           f'got {value!r}') from None
     if not (math.isfinite(lo) and math.isfinite(hi)) or hi < lo:
         raise TerrainError(f'elevation_range: need finite min <= max, got {value!r}')
     return lo, hi

@@ -36,7 +36,7 @@ class Terrain:
 
     @cached_property
     def collision(self):
-        """The fcl :class:`~rover_kinoplan.terrain.collision.CollisionWorld` (built on first use)."""
+        """The fcl :class:`~rover_kinoplan.terrain.collision.CollisionWorld` (built lazily)."""
         from rover_kinoplan.terrain.collision import CollisionWorld
         return CollisionWorld(self.obstacles, self.spheres)
 
@@ -124,7 +124,8 @@ def _traversability_mask(traversability, shape) -> np.ndarray:
     if t.dtype == bool:
         return t.copy()
     if not np.issubdtype(t.dtype, np.number):
-        raise TerrainError(f'traversability: expected bool or occupancy values, got dtype {t.dtype}')
+        raise TerrainError(f'traversability: expected bool or occupancy values, '
+                           f'got dtype {t.dtype}')
     return t >= 100     # OccupancyGrid convention: 100 = obstacle, -1 = unknown, 0 = free
 
 

@@ -106,8 +106,9 @@ def _segments_intersect(p1, p2, q1, q2) -> np.ndarray:
                        - (b[..., 1] - a[..., 1]) * (c[..., 0] - a[..., 0]))
 
     def on_seg(a, b, c):   # c collinear with a-b: inside its bounding box?
-        return ((np.minimum(a[..., 0], b[..., 0]) <= c[..., 0]) & (c[..., 0] <= np.maximum(a[..., 0], b[..., 0]))
-                & (np.minimum(a[..., 1], b[..., 1]) <= c[..., 1]) & (c[..., 1] <= np.maximum(a[..., 1], b[..., 1])))
+        lo, hi = np.minimum(a, b), np.maximum(a, b)
+        return ((lo[..., 0] <= c[..., 0]) & (c[..., 0] <= hi[..., 0])
+                & (lo[..., 1] <= c[..., 1]) & (c[..., 1] <= hi[..., 1]))
     o1, o2 = orient(p1, p2, q1), orient(p1, p2, q2)
     o3, o4 = orient(q1, q2, p1), orient(q1, q2, p2)
     general = (o1 != o2) & (o3 != o4)
@@ -231,7 +232,8 @@ def footprint_of(spec: Mapping[str, Any], where: str = 'obstacle',
     else:
         pts = np.asarray(spec['points'], dtype=object)
         if pts.ndim != 2 or pts.shape[1] != 2 or len(pts) < 3:
-            raise TerrainError(f'{where}.points: expected >= 3 points [x, y], got {spec["points"]!r}')
+            raise TerrainError(f'{where}.points: expected >= 3 points [x, y], '
+                               f'got {spec["points"]!r}')
         poly = _vec(f'{where}.points', spec['points'], None).reshape(-1, 2)
         if _self_intersects(poly):
             raise TerrainError(f'{where}.points: polygon edges cross each other')
@@ -248,7 +250,8 @@ def _self_intersects(poly: np.ndarray) -> bool:
     a, b = poly, np.roll(poly, -1, axis=0)
     hit = _segments_intersect(a[:, None], b[:, None], a[None, :], b[None, :])
     idx = np.arange(k)
-    adjacent = (np.abs(idx[:, None] - idx[None, :]) <= 1) | (np.abs(idx[:, None] - idx[None, :]) == k - 1)
+    gap = np.abs(idx[:, None] - idx[None, :])
+    adjacent = (gap <= 1) | (gap == k - 1)
     return bool((hit & ~adjacent).any())
 
 

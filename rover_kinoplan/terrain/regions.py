@@ -86,7 +86,8 @@ def region_class(spec: Mapping[str, Any] | RegionClass, where: str, name: str) -
         raise TerrainError(f'{where}: expected a mapping, got {spec!r}')
     unknown = sorted(set(map(str, spec)) - _CLASS_KEYS)
     if unknown:
-        raise TerrainError(f'{where}: unknown key {unknown[0]!r} (known: {", ".join(sorted(_CLASS_KEYS))})')
+        raise TerrainError(f'{where}: unknown key {unknown[0]!r} '
+                           f'(known: {", ".join(sorted(_CLASS_KEYS))})')
     for key in ('mu_static', 'mu_kinetic'):
         if key not in spec:
             raise TerrainError(f'{where}: missing {key}')
@@ -109,8 +110,8 @@ def region_class(spec: Mapping[str, Any] | RegionClass, where: str, name: str) -
         missing = [k for k in _DEFORM_KEYS if k not in deform]
         if missing:
             raise TerrainError(f'{where}.deformable: missing {missing[0]}')
-        deform = Deformable(*(_number(f'{where}.deformable.{k}', deform[k], positive=(k != 'damping'))
-                              for k in _DEFORM_KEYS))
+        deform = Deformable(*(_number(f'{where}.deformable.{k}', deform[k],
+                                      positive=(k != 'damping')) for k in _DEFORM_KEYS))
     return RegionClass(str(spec.get('name', name)), mu_s, mu_k, sticky, deform)
 
 

@@ -127,9 +127,10 @@ def test_box_over_flat_terrain_spheres(flat):
     world = flat.collision
     half = [0.5, 0.25, 0.1]
     # sphere tops touch the surface z = 0.1 at every sample; box bottom at 0.3
-    assert world.box_distance([8.0, 2.0, 0.4], EYE, half, obstacles=False) == pytest.approx(0.2, abs=1e-6)
+    ground = lambda c: world.box_distance(c, EYE, half, obstacles=False)  # noqa: E731
+    assert ground([8.0, 2.0, 0.4]) == pytest.approx(0.2, abs=1e-6)
     # bottom 5 cm below the surface: penetration 5 cm
-    assert world.box_distance([8.0, 2.0, 0.15], EYE, half, obstacles=False) == pytest.approx(-0.05, abs=1e-6)
+    assert ground([8.0, 2.0, 0.15]) == pytest.approx(-0.05, abs=1e-6)
     assert world.box_collides([8.0, 2.0, 0.15], EYE, half)
     assert not world.box_collides([8.0, 2.0, 0.4], EYE, half)
 

@@ -39,7 +39,8 @@ def test_spheres_tangent_below_a_tilted_plane():
     # each sphere touches the surface at its own sample: centre + r n is the sample point
     top = c + r * n
     assert top[:, 2] == pytest.approx(a * top[:, 0] + b * top[:, 1], abs=1e-12)
-    assert top[:, :2] == pytest.approx(np.stack(np.meshgrid(np.arange(40) * 0.1, np.arange(30) * 0.1), -1).reshape(-1, 2))
+    samples = np.stack(np.meshgrid(np.arange(40) * 0.1, np.arange(30) * 0.1), -1)
+    assert top[:, :2] == pytest.approx(samples.reshape(-1, 2))
     # the gap on a 19.6 degree tilt stays below 2 cm at r = 0.25 (grows ~1/cos^3 of the tilt)
     assert 0.0102 < t.spheres.max_gap_m < 0.02
 
