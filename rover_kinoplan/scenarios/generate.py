@@ -4,7 +4,7 @@
 ``NAME.yaml`` + ``NAME_elevation.npy`` (float32 [m]) + ``NAME_regions.npy`` (uint8 labels)
 into ``rover_kinoplan/scenarios/data/``.  Every map is 20 m x 20 m at 0.1 m (201 x 201
 samples) with smooth seeded relief (hills and bumps, slopes <= 11 deg) plus the feature the
-scenario is about.  Same code + same seeds = byte-identical files (a test checks it).
+scenario is about.  Same code + same seeds = the same files (a test checks it).
 """
 
 from __future__ import annotations

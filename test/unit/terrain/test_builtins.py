@@ -167,8 +167,13 @@ def test_narrow_passage_needs_backing_out(loaded):
 
 
 def test_generator_is_deterministic(tmp_path):
+    """Regenerating reproduces the committed files (heights to 1e-5 m: libm/SIMD exp may
+    differ in the last bit between CPUs)."""
     for name in generate.SCENARIOS:
         generate.write(name, tmp_path)
-        for suffix in ('.yaml', '_elevation.npy', '_regions.npy'):
-            assert (tmp_path / f'{name}{suffix}').read_bytes() == \
-                (BUILTIN_DIR / f'{name}{suffix}').read_bytes(), f'{name}{suffix} is stale'
+        assert (tmp_path / f'{name}.yaml').read_text() == \
+            (BUILTIN_DIR / f'{name}.yaml').read_text(), f'{name}.yaml is stale'
+        new, old = (np.load(d / f'{name}_elevation.npy') for d in (tmp_path, BUILTIN_DIR))
+        assert new.dtype == old.dtype and np.allclose(new, old, rtol=0, atol=1e-5), name
+        new, old = (np.load(d / f'{name}_regions.npy') for d in (tmp_path, BUILTIN_DIR))
+        assert np.array_equal(new, old), name
