@@ -32,7 +32,7 @@ def _extent(grid) -> tuple[float, float, float, float]:
 
 def hillshade_rgb(elevation: np.ndarray, resolution: float) -> np.ndarray:
     """Hill-shaded colour image of a height grid (row 0 = min y), array (ny, nx, 3) in [0, 1]."""
-    import matplotlib.pyplot as plt
+    from matplotlib import colormaps
     from matplotlib.colors import LightSource
 
     z = np.asarray(elevation, dtype=np.float64)
@@ -42,7 +42,7 @@ def hillshade_rgb(elevation: np.ndarray, resolution: float) -> np.ndarray:
     lo, hi = float(zf.min()), float(zf.max())
     norm = colors.Normalize(lo, hi if hi > lo else lo + 1.0)
     # flipud: LightSource assumes image rows top-down, our row 0 is the bottom (min y)
-    rgb = ls.shade(np.flipud(zf), cmap=plt.get_cmap('gist_earth'), norm=norm, blend_mode='soft',
+    rgb = ls.shade(np.flipud(zf), cmap=colormaps['gist_earth'], norm=norm, blend_mode='soft',
                    vert_exag=1.0, dx=resolution, dy=resolution)[..., :3]
     rgb = np.flipud(rgb)
     rgb[~known] = 0.5
