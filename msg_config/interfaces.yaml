@@ -55,7 +55,8 @@ publishers:
     qos: {depth: 10, reliability: reliable, durability: volatile}
     fields: >-
       name "rover_kinoplan: plan"; level OK on success else ERROR; message = error message;
-      values error_code, status, planning_time_s, subgoals_processed, subgoals_on_path,
+      values error_code, status, planning_time_s (planner clock), node_time_s (request to
+      answer), subgoals_processed, subgoals_on_path,
       subgoals_not_reached, cells_expanded, sim_steps, trajectory_duration_s, path_length_m,
       goal_reached, terrain_stamp, terrain_source, request_id, goal_stamp
   progress:

@@ -38,7 +38,10 @@ NODE_NAME = 'rover_kinoplan'
 
 def default_planner_factory(terrain, config: KinoplanConfig):
     """The product planner: :class:`rover_kinoplan.planning.Planner`."""
-    from rover_kinoplan.planning import Planner
+    try:
+        from rover_kinoplan.planning import Planner
+    except ImportError:       # facade not re-exported by the package: take it from its module
+        from rover_kinoplan.planning.planner import Planner
     return Planner(terrain, config)
 
 
@@ -213,7 +216,8 @@ class PlannerNode(Node):
                               max_iterations=config.planner.max_iterations,
                               seed=config.planner.seed, cancel=self._cancel.is_set,
                               progress=self._on_progress, goal_tolerance_xy=tol)
-        planning_time = time.monotonic() - t0
+        # the planner's own clock; node_time_s (in plan_result) adds set-up and messaging
+        planning_time = result.stats.planning_time_s or (time.monotonic() - t0)
         code, message = int(result.error_code), result.message
         if result.success and not len(result.trajectory):
             code, message = int(ErrorCode.UNKNOWN), 'planner returned an empty trajectory'
@@ -259,7 +263,7 @@ class PlannerNode(Node):
             status=result.status.value if result is not None else '',
             trajectory_duration_s=result.duration_s if result is not None else 0.0,
             path_length_m=result.path_length_m if result is not None else 0.0,
-            goal_reached=reached)
+            goal_reached=reached, node_time_s=time.monotonic() - t0)
         self._publish('plan_result', status)
         level = 'info' if code == 0 else 'warn'
         self._log(level, f'request {rid}: error_code {code} {message}'.rstrip())

@@ -39,13 +39,14 @@ def plan_result_status(code: int, message: str, *, planning_time_s: float,
                        stats: PlanStats | None = None, terrain_stamp: str = '',
                        terrain_source: str = '', request_id: int = 0, goal_stamp: str = '',
                        status: str = '', trajectory_duration_s: float = 0.0,
-                       path_length_m: float = 0.0, goal_reached: bool = False
-                       ) -> DiagnosticStatus:
+                       path_length_m: float = 0.0, goal_reached: bool = False,
+                       node_time_s: float = 0.0) -> DiagnosticStatus:
     """The ``~/plan_result`` message (DESIGN §6).
 
     :param code: :class:`ErrorCode` value (0 = success)
     :param message: the error message ('' on success)
-    :param planning_time_s: wall-clock planning time [s]
+    :param planning_time_s: wall-clock planning time measured by the planner [s]
+    :param node_time_s: request arrival to answer in the node (planner set-up included) [s]
     :param stats: Table 1 statistics (zeros when the request never reached the planner)
     :param terrain_stamp: stamp ``sec.nanosec`` (or scenario name) of the terrain used
     :param terrain_source: ``cloud`` or ``scenario:NAME``
@@ -56,7 +57,7 @@ def plan_result_status(code: int, message: str, *, planning_time_s: float,
     s = stats or PlanStats()
     level = DiagnosticStatus.OK if int(code) == 0 else DiagnosticStatus.ERROR
     values = {'error_code': int(code), 'status': status or ErrorCode(int(code)).name,
-              'planning_time_s': float(planning_time_s),
+              'planning_time_s': float(planning_time_s), 'node_time_s': float(node_time_s),
               'subgoals_processed': s.subgoals_processed, 'subgoals_on_path': s.subgoals_on_path,
               'subgoals_not_reached': s.subgoals_not_reached,
               'cells_expanded': s.cells_expanded, 'sim_steps': s.sim_steps,

@@ -1,0 +1,203 @@
+"""``make demo``: drive the *installed* planner node like mission software would.
+
+Starts ``<prefix>/lib/rover_kinoplan/planner_node`` (what ``ros2 run rover_kinoplan
+planner_node`` executes) with the installed params file, calls ``~/get_plan`` for the default
+scenario's start and goal, receives the latched Path and JointTrajectory, writes
+``OUT/result.json`` (DESIGN §6 keys) and ``OUT/plan.png``, prints a summary and stops the node
+with SIGINT.  Exit code: 0 plan found, 2 no plan, 1 the demo itself failed.
+
+Usage: ``python -m rover_kinoplan.demo --out out/demo --prefix out/prefix``
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import pathlib
+import signal
+import subprocess
+import sys
+import time
+
+import numpy as np
+import yaml
+
+PACKAGE = 'rover_kinoplan'
+
+
+class DemoError(Exception):
+    """The demo cannot run (missing install, node died, no answer)."""
+
+
+def prefix_env(prefix: pathlib.Path, domain_id: int) -> dict:
+    """Environment of the node process: the install prefix on every search path.
+
+    :param prefix: pip/colcon install prefix
+    :param domain_id: ROS_DOMAIN_ID shared by node and client
+    """
+    env = dict(os.environ)
+    site = prefix / 'lib' / f'python{sys.version_info.major}.{sys.version_info.minor}' / \
+        'site-packages'
+    env['PATH'] = os.pathsep.join([str(prefix / 'bin'), str(pathlib.Path(sys.executable).parent),
+                                   env.get('PATH', '')])
+    env['PYTHONPATH'] = os.pathsep.join([str(site), env.get('PYTHONPATH', '')]).rstrip(os.pathsep)
+    env['AMENT_PREFIX_PATH'] = str(prefix)
+    env['ROS_DOMAIN_ID'] = str(domain_id)
+    env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    env.pop('ROS_LOCALHOST_ONLY', None)     # deprecated; it disables the variable above
+    return env
+
+
+def start_node(prefix: pathlib.Path, params: pathlib.Path, env: dict, log: pathlib.Path):
+    """Start the installed executable as ``ros2 run`` would; return the Popen."""
+    exe = prefix / 'lib' / PACKAGE / 'planner_node'
+    if not exe.is_file():
+        raise DemoError(f'{exe} not found: install the package into {prefix} first '
+                        f'(pip install --prefix {prefix} .)')
+    cmd = [str(exe)] if os.access(exe, os.X_OK) else [sys.executable, str(exe)]
+    cmd += ['--ros-args', '--params-file', str(params)]
+    return subprocess.Popen(cmd, env=env, stdout=log.open('w'), stderr=subprocess.STDOUT)
+
+
+def stop_node(proc, timeout: float = 30.0) -> int:
+    """SIGINT, then wait (the node's clean shutdown path); kill only if it hangs."""
+    if proc.poll() is None:
+        proc.send_signal(signal.SIGINT)
+        try:
+            proc.wait(timeout=timeout)
+        except subprocess.TimeoutExpired:
+            proc.kill()
+            proc.wait()
+            raise DemoError(f'node did not stop within {timeout} s of SIGINT') from None
+    return proc.returncode
+
+
+def result_json(res: dict, goal) -> dict:
+    """The DESIGN §6 ``result.json`` object from the node's outputs."""
+    from rover_kinoplan.ros.conversions import path_to_arrays
+    v = res['result']
+    arr = path_to_arrays(res['path']) if res['path'] is not None else np.zeros((0, 5))
+    final = None
+    if len(arr):
+        final = {'x': float(arr[-1, 1]), 'y': float(arr[-1, 2]), 'theta': float(arr[-1, 4])}
+    return {'status': v['status'], 'error_code': int(v['error_code']),
+            'error_msg': v['message'], 'planning_time_s': float(v['planning_time_s']),
+            'trajectory_duration_s': float(v['trajectory_duration_s']),
+            'path_length_m': float(v['path_length_m']), 'goal_reached': bool(v['goal_reached']),
+            'final_pose': final,
+            'stats': {k: int(v[k]) for k in ('subgoals_processed', 'subgoals_on_path',
+                                             'subgoals_not_reached', 'cells_expanded',
+                                             'sim_steps')}}
+
+
+def plot(scenario, res: dict, out: pathlib.Path) -> None:
+    """``plan.png``: the terrain with the received path, and the wheel rates and torques."""
+    import matplotlib
+    matplotlib.use('Agg')
+    import matplotlib.pyplot as plt
+
+    from rover_kinoplan.plotting import draw_pose, draw_terrain
+    from rover_kinoplan.ros.conversions import joint_trajectory_to_arrays, path_to_arrays
+
+    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(14, 6.5),
+                                  gridspec_kw={'width_ratios': [1.1, 1]})
+    draw_terrain(ax, scenario.terrain)
+    draw_pose(ax, scenario.start, label='start')
+    draw_pose(ax, scenario.goal, label='goal', color='yellow')
+    v = res['result']
+    if res['path'] is not None:
+        p = path_to_arrays(res['path'])
+        ax.plot(p[:, 1], p[:, 2], color='tab:red', lw=2, label='planned path (~/plan)')
+        ax.legend(loc='upper left', fontsize=8)
+    ax.set_title(f'{scenario.name}: error_code {v["error_code"]} {v["status"]}, '
+                 f'{v["planning_time_s"]:.1f} s planning')
+    if res['trajectory'] is not None:
+        j = joint_trajectory_to_arrays(res['trajectory'])
+        names = list(res['trajectory'].joint_names)
+        for k, n in enumerate(names):
+            if len(j['effort']):
+                ax2.plot(j['t'], j['effort'][:, k], lw=1, label=f'{n} effort [N m]')
+        ax3 = ax2.twinx()
+        ax3.plot(j['t'], j['velocities'][:, 0], 'k--', lw=1, label='left wheel rate [rad/s]')
+        ax3.plot(j['t'], j['velocities'][:, 1], 'k:', lw=1, label='right wheel rate [rad/s]')
+        ax3.set_ylabel('wheel rate [rad/s]')
+        ax3.legend(loc='lower right', fontsize=7)
+        ax2.set_xlabel('time from start [s]')
+        ax2.set_ylabel('wheel torque [N m]')
+        ax2.legend(loc='upper right', fontsize=7)
+        ax2.set_title('~/wheel_trajectory: torques and wheel rates')
+    else:
+        ax2.text(0.5, 0.5, v['message'] or 'no trajectory', ha='center', va='center',
+                 wrap=True, transform=ax2.transAxes)
+        ax2.set_axis_off()
+    fig.tight_layout()
+    fig.savefig(out, dpi=110)
+    plt.close(fig)
+
+
+def run(out: pathlib.Path, prefix: pathlib.Path, timeout: float) -> int:
+    """The demo; see the module docstring.  :return: exit code"""
+    from rover_kinoplan.ros.client import NodeTimeout, free_domain_id, request_plan
+    from rover_kinoplan.scenario import load_scenario
+    out.mkdir(parents=True, exist_ok=True)
+    prefix = prefix.resolve()
+    params = prefix / 'share' / PACKAGE / 'params' / f'{PACKAGE}.yaml'
+    if not params.is_file():
+        raise DemoError(f'{params} not found: install the package into {prefix} first')
+    name = yaml.safe_load(params.read_text())[PACKAGE]['ros__parameters']['node'][
+        'default_scenario']
+    scenario = load_scenario(name)
+    with free_domain_id() as domain:
+        t0 = time.monotonic()
+        proc = start_node(prefix, params, prefix_env(prefix, domain), out / 'node.log')
+        try:
+            res = request_plan(domain, scenario.start, scenario.goal, timeout,
+                               alive=lambda: proc.poll() is None)
+        except NodeTimeout as exc:
+            raise DemoError(f'{exc} (node log: {out / "node.log"})') from None
+        finally:
+            rc = stop_node(proc)
+        total = time.monotonic() - t0
+    data = result_json(res, scenario.goal)
+    (out / 'result.json').write_text(json.dumps(data, indent=2) + '\n')
+    plot(scenario, res, out / 'plan.png')
+    traj = res['trajectory']
+    print(f'rover_kinoplan demo: scenario {scenario.name}, start {scenario.start.as_dict()}, '
+          f'goal {scenario.goal.as_dict()}')
+    print(f'  node: {prefix / "lib" / PACKAGE / "planner_node"} (stopped by SIGINT, exit code '
+          f'{rc}; log {out / "node.log"})')
+    print(f'  result: {data["status"]} (error_code {data["error_code"]}) '
+          f'{data["error_msg"]}'.rstrip())
+    print(f'  planning {data["planning_time_s"]:.2f} s (service round trip '
+          f'{res["elapsed_s"]:.2f} s), trajectory {data["trajectory_duration_s"]:.2f} s, '
+          f'{data["path_length_m"]:.2f} m, {len(res["path"].poses) if res["path"] else 0} '
+          f'poses, {len(traj.points) if traj else 0} wheel-trajectory points')
+    print(f'  stats: {data["stats"]}')
+    print(f'  wrote {out / "result.json"} and {out / "plan.png"} ({total:.1f} s in all)')
+    if rc != 0:
+        raise DemoError(f'node exited with code {rc} after SIGINT (see {out / "node.log"})')
+    return 0 if data['error_code'] == 0 else 2
+
+
+def main(argv=None) -> int:
+    """Command line of the demo."""
+    ap = argparse.ArgumentParser(prog='python -m rover_kinoplan.demo', description=__doc__,
+                                 formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument('--out', type=pathlib.Path, default=pathlib.Path('out/demo'))
+    ap.add_argument('--prefix', type=pathlib.Path, default=pathlib.Path('out/prefix'))
+    ap.add_argument('--timeout', type=float, default=600.0,
+                    help='longest wait for the plan [s]')
+    args = ap.parse_args(argv)
+    try:
+        return run(args.out, args.prefix, args.timeout)
+    except DemoError as exc:
+        print(f'rover_kinoplan demo: error: {exc}', file=sys.stderr)
+        return 1
+    except Exception as exc:        # e.g. a ScenarioError: one line, not a traceback
+        print(f'rover_kinoplan demo: error: {type(exc).__name__}: {exc}', file=sys.stderr)
+        return 1
+
+
+if __name__ == '__main__':
+    sys.exit(main())

@@ -1,0 +1,137 @@
+"""A small GetPlan client for programs that drive the node from outside (demo, benchmarks).
+
+It runs in a private rclpy context, calls ``~/get_plan`` once and collects what the node
+publishes for that request: the ``~/plan_result`` values (matched by the goal stamp echoed in
+``goal_stamp``) and the latched ``~/plan`` and ``~/wheel_trajectory``.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import threading
+import time
+from typing import Callable
+
+import rclpy
+from diagnostic_msgs.msg import DiagnosticStatus
+from nav_msgs.msg import Path
+from nav_msgs.srv import GetPlan
+from rclpy.executors import SingleThreadedExecutor
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
+from trajectory_msgs.msg import JointTrajectory
+
+from rover_kinoplan.ros.conversions import status_values
+
+NS = '/rover_kinoplan'
+_LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
+                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+
+class NodeTimeout(RuntimeError):
+    """The node did not answer in time (or its process died)."""
+
+
+@contextlib.contextmanager
+def free_domain_id():
+    """A ROS_DOMAIN_ID no other process on this machine holds (domain_coordinator).
+
+    domain_coordinator's own context manager retries on OSError raised in its body, so it is
+    entered and left explicitly here: errors of the body propagate unchanged.
+    """
+    import domain_coordinator
+    cm = domain_coordinator.domain_id()
+    d = cm.__enter__()
+    try:
+        yield d
+    finally:
+        cm.__exit__(None, None, None)
+
+
+def _wait(pred, timeout: float, what: str, alive: Callable[[], bool] | None):
+    end = time.monotonic() + timeout
+    while time.monotonic() < end:
+        v = pred()
+        if v:
+            return v
+        if alive is not None and not alive():
+            raise NodeTimeout(f'node exited while waiting for {what}')
+        time.sleep(0.02)
+    raise NodeTimeout(f'timed out after {timeout:.0f} s waiting for {what}')
+
+
+def make_request(start, goal, frame: str = 'map', stamp_sec: int = 0) -> GetPlan.Request:
+    """GetPlan request between two planar poses (objects with x, y, theta)."""
+    req = GetPlan.Request()
+    for ps, p in ((req.start, start), (req.goal, goal)):
+        ps.header.frame_id = frame
+        ps.pose.position.x, ps.pose.position.y = float(p.x), float(p.y)
+        ps.pose.orientation.z = math.sin(p.theta / 2)
+        ps.pose.orientation.w = math.cos(p.theta / 2)
+    req.goal.header.stamp.sec = int(stamp_sec)
+    return req
+
+
+def request_plan(domain_id: int, start, goal, timeout: float, *,
+                 alive: Callable[[], bool] | None = None, repeats: int = 1) -> dict:
+    """Call ~/get_plan ``repeats`` times and collect the node's outputs for the last call.
+
+    :param domain_id: ROS domain of the node
+    :param start: start pose (x, y, theta)
+    :param goal: goal pose (x, y, theta)
+    :param timeout: longest wait for one answer [s]
+    :param alive: returns False when the node process died (stops waiting early)
+    :param repeats: number of identical calls (for timing)
+    :return: ``{'response', 'result' (plan_result values + 'message'), 'path', 'trajectory',
+        'elapsed_s' (round trip of each call), 'ready_s' (time until the service answered)}``
+    :raises NodeTimeout: when the node never answers
+    """
+    t_start = time.monotonic()
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx, domain_id=domain_id)
+    node = rclpy.create_node('kinoplan_client', context=ctx)
+    got = {'result': [], 'path': [], 'trajectory': []}
+    node.create_subscription(DiagnosticStatus, f'{NS}/plan_result', got['result'].append, 50)
+    node.create_subscription(Path, f'{NS}/plan', got['path'].append, _LATCHED)
+    node.create_subscription(JointTrajectory, f'{NS}/wheel_trajectory',
+                             got['trajectory'].append, _LATCHED)
+    cli = node.create_client(GetPlan, f'{NS}/get_plan')
+    ex = SingleThreadedExecutor(context=ctx)
+    ex.add_node(node)
+    spinner = threading.Thread(target=ex.spin, daemon=True)
+    spinner.start()
+    try:
+        _wait(cli.service_is_ready, timeout, 'the ~/get_plan service', alive)
+        # the volatile ~/plan_result must be matched before the answer is published
+        _wait(lambda: node.count_publishers(f'{NS}/plan_result') > 0, 30.0,
+              'the ~/plan_result publisher', alive)
+        time.sleep(0.2)
+        ready = time.monotonic() - t_start
+        elapsed, key, fut = [], '', None
+        for n in range(repeats):
+            # a stamp unique to this call (Time.sec is int32) to find its ~/plan_result
+            req = make_request(start, goal, stamp_sec=(int(time.time()) % 1_000_000) * 1000 + n)
+            key = f'{req.goal.header.stamp.sec}.{0:09d}'
+            t0 = time.monotonic()
+            fut = cli.call_async(req)
+            _wait(fut.done, timeout, 'the plan', alive)
+            elapsed.append(time.monotonic() - t0)
+
+        def mine():
+            for m in got['result']:
+                v = status_values(m)
+                if v.get('goal_stamp') == key:
+                    v['message'] = m.message
+                    return v
+        result = _wait(mine, 10.0, '~/plan_result', alive)
+        if result['error_code'] == 0:
+            _wait(lambda: got['path'] and got['trajectory'], 10.0,
+                  'the latched ~/plan and ~/wheel_trajectory', alive)
+        return {'response': fut.result(), 'result': result,
+                'path': got['path'][-1] if got['path'] else None,
+                'trajectory': got['trajectory'][-1] if got['trajectory'] else None,
+                'elapsed_s': elapsed if repeats > 1 else elapsed[0], 'ready_s': ready}
+    finally:
+        ex.shutdown(timeout_sec=2.0)
+        node.destroy_node()
+        rclpy.try_shutdown(context=ctx)
