@@ -42,7 +42,10 @@ def hillshade_rgb(elevation: np.ndarray, resolution: float) -> np.ndarray:
     lo, hi = float(zf.min()), float(zf.max())
     norm = colors.Normalize(lo, hi if hi > lo else lo + 1.0)
     # flipud: LightSource assumes image rows top-down, our row 0 is the bottom (min y)
-    rgb = ls.shade(np.flipud(zf), cmap=colormaps['gist_earth'], norm=norm, blend_mode='soft',
+    # a light colormap (the upper part of 'terrain': greens -> browns -> white), so that only
+    # slippery regions are drawn dark, as in the paper's figures
+    light = colors.ListedColormap(colormaps['terrain'](np.linspace(0.3, 0.95, 256)))
+    rgb = ls.shade(np.flipud(zf), cmap=light, norm=norm, blend_mode='soft',
                    vert_exag=1.0, dx=resolution, dy=resolution)[..., :3]
     rgb = np.flipud(rgb)
     rgb[~known] = 0.5
