@@ -52,7 +52,7 @@ class PhysicsConfig:
                                 lo=0.0, hi=1e5)
     pitch_stiffness: float = param(3.0e3, 'N*m/rad', 'torsional stiffness of an axle pitch '
                                    'joint', lo=1.0, hi=1e7)
-    pitch_damping: float = param(20.0, 'N*m*s/rad', 'torsional damping of an axle pitch joint',
+    pitch_damping: float = param(80.0, 'N*m*s/rad', 'torsional damping of an axle pitch joint',
                                  lo=0.0, hi=1e5)
     yaw_stiffness: float = param(2.0e4, 'N*m/rad', 'torsional stiffness holding the yaw of '
                                  'the middle/rear axles', lo=1.0, hi=1e7)
@@ -69,13 +69,13 @@ class PhysicsConfig:
     limit_stiffness: float = param(2.0e4, 'N*m/rad', 'stiffness of the joint-limit springs '
                                    '(roll, pitch, front yaw)', lo=1.0, hi=1e7)
     # --- deformable soil (active-particle table) ---
-    particle_capacity: int = param(64, '-', 'max simultaneously displaced soil particles in a '
+    particle_capacity: int = param(128, '-', 'max simultaneously displaced soil particles in a '
                                    'state', lo=1, hi=4096)
     particle_wake_force: float = param(0.5, 'N', 'an edge force above this wakes a resting '
                                        'neighbour particle', lo=0.0, hi=1e4, lo_open=True)
-    particle_rest_disp: float = param(1e-4, 'm', 'a particle closer than this to its rest '
+    particle_rest_disp: float = param(5e-4, 'm', 'a particle closer than this to its rest '
                                       'position (and slow) is retired', lo=0.0, hi=0.01)
-    particle_rest_speed: float = param(1e-3, 'm/s', 'speed below which a particle may be '
+    particle_rest_speed: float = param(0.01, 'm/s', 'speed below which a particle may be '
                                        'retired', lo=0.0, hi=1.0)
     # --- constraint evaluation ---
     contact_grace: float = param(0.1, 's', 'one side may lose all wheel contact this long before '

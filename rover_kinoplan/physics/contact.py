@@ -2,10 +2,16 @@
 
 A wheel is a disc of radius R centred at the wheel centre c with normal n (the axle's y axis).
 A terrain sphere (centre s, radius r) touches it when the distance from s to the disc is below
-r; the penetration δ = r − dist gives the penalty force f = k·δ + c·δ̇ along the direction from
-s to the closest disc point q, clamped at zero (the ground never pulls).  Sphere forces are
-applied at their own points q and aggregated into one patch per wheel: total normal force N,
-force-weighted point p̄ and normal n̄.  Friction is applied once per wheel at p̄ with the μ of
+r; the penetration δ = r − dist gives the spring force k·δ along the direction from s to the
+closest disc point q, applied at q.  The sphere forces are aggregated into one patch per wheel:
+spring normal force N_k = |Σ k·δ_i·e_i|, force-weighted point p̄ and normal n̄.  The penalty
+damping c·δ̇ acts once per patch, with δ̇ the approach speed along n̄ of the wheel material point
+at p̄ relative to the ground, and the total N = N_k + c·δ̇ is clamped at zero (the ground never
+pulls).  Damping the patch rather than every sphere matters: a wheel crossing the scalloped
+sphere envelope loads and unloads single spheres quickly even when the patch as a whole does
+not move along its normal, and per-sphere damping would turn that into a spurious rolling
+resistance (measured ≈ 10 % of g·sin α when sliding down an incline).
+Friction is applied once per wheel at p̄ with the μ of
 the sphere carrying the largest normal force:
 
 - **sticky** regions: a tangential spring–damper on the elongation vector ``s`` stored in the
@@ -164,21 +170,8 @@ def wheel_contact(P, tp, sph, sphi, part, scratch, xs, xi, w, R, F, T, pf, ptouc
             ex_ /= dist
             ey_ /= dist
             ez_ /= dist
-            # relative velocity of the wheel material point q w.r.t. the ground point
-            vx, vy, vz = point_velocity(xs, oa, qx, qy, qz)
             rx, ry, rz = qx - cx, qy - cy, qz - cz
-            vx += spin_rate * (ny_ * rz - nz_ * ry)
-            vy += spin_rate * (nz_ * rx - nx_ * rz)
-            vz += spin_rate * (nx_ * ry - ny_ * rx)
-            if slot >= 0:
-                so = int(P[P_OFF_PART]) + PT_SIZE * slot
-                vx -= xs[so + 3]
-                vy -= xs[so + 4]
-                vz -= xs[so + 5]
-            pen_rate = -(vx * ex_ + vy * ey_ + vz * ez_)
-            f = kc * pen + cc * pen_rate
-            if f <= 0.0:
-                continue          # penalty contact never pulls
+            f = kc * pen          # spring part per sphere (> 0); damping acts on the patch
             fx, fy, fz = f * ex_, f * ey_, f * ez_
             add_force_at(F, T, xs, oa, fx, fy, fz, qx, qy, qz)
             tcx += ry * fz - rz * fy
@@ -243,7 +236,12 @@ def wheel_contact(P, tp, sph, sphi, part, scratch, xs, xi, w, R, F, T, pf, ptouc
     tx_ = nby * lz - nbz * ly
     ty_ = nbz * lx - nbx * lz
     tz_ = nbx * ly - nby * lx
-    N = nmag
+    # penalty damping on the patch: c times the approach rate along the patch normal, clamped
+    # so that the total normal force never pulls
+    fd = -cc * vn
+    if nmag + fd < 0.0:
+        fd = -nmag
+    N = nmag + fd
     ftx = 0.0
     fty = 0.0
     ftz = 0.0
@@ -289,6 +287,9 @@ def wheel_contact(P, tp, sph, sphi, part, scratch, xs, xi, w, R, F, T, pf, ptouc
         xs[ost + 1] = 0.0
         xs[ost + 2] = 0.0
         xi[I_SLIDE + w] = 0
+    ftx += fd * nbx      # from here on: friction + normal damping, both applied at the patch
+    fty += fd * nby
+    ftz += fd * nbz
     add_force_at(F, T, xs, oa, ftx, fty, ftz, pbx, pby, pbz)
     tcx += ry * ftz - rz * fty
     tcy += rz * ftx - rx * ftz
@@ -312,5 +313,8 @@ def wheel_contact(P, tp, sph, sphi, part, scratch, xs, xi, w, R, F, T, pf, ptouc
     xs[ow + W_PX] = pbx
     xs[ow + W_PX + 1] = pby
     xs[ow + W_PX + 2] = pbz
+    ftx -= fd * nbx
+    fty -= fd * nby
+    ftz -= fd * nbz
     xs[ow + W_FT] = math.sqrt(ftx * ftx + fty * fty + ftz * ftz)
     return ty

@@ -36,8 +36,8 @@ def soil_step(P, part, adj_ptr, adj, edges, scratch, xs, xi, pf, ptouch, dt):
     :param edges: (e, 3) rest length [m], stiffness [N/m], damping [N*s/m]
     :param scratch: (p,) particle → slot map (kept consistent with the table)
     :param xs: float state; ``xi`` int state
-    :param pf: (capacity, 4) wheel reaction forces on the slots [N] (columns 0..2 are used and
-        then cleared)
+    :param pf: (capacity, 4) wheel reaction forces on the slots [N] in columns 0..2 (column 3
+        is scratch); cleared on return
     :param ptouch: (capacity,) 1 where a wheel touched the slot this step (cleared)
     :param dt: step [s]
     """
@@ -57,6 +57,7 @@ def soil_step(P, part, adj_ptr, adj, edges, scratch, xs, xi, pf, ptouch, dt):
         fz = pf[i, 2] - k * (xs[o + 2] - part[p, 2]) - c * xs[o + 5]
         fz += m * g        # anchor preload = particle weight ...
         fz -= m * g        # ... balancing gravity exactly at rest
+        dsum = c           # damping coefficients acting on this particle's own velocity
         for e in range(adj_ptr[p], adj_ptr[p + 1]):
             q = adj[e, 0]
             ei = adj[e, 1]
@@ -82,22 +83,32 @@ def soil_step(P, part, adj_ptr, adj, edges, scratch, xs, xi, pf, ptouch, dt):
             fx += f * dx
             fy += f * dy
             fz += f * dz
+            dsum += edges[ei, 2]
             if sq < 0 and abs(f) > wake:
                 activate_particle(P, part, scratch, xs, xi, q)
         pf[i, 0] = fx
         pf[i, 1] = fy
         pf[i, 2] = fz
+        pf[i, 3] = dsum
         i += 1
-    # pass 2: integrate (velocities first, then positions)
+    # pass 2: integrate, velocities first, then positions.  The damping of the particle's own
+    # velocity is taken implicitly (v' = (v + h/m (F + D v)) / (1 + h D / m), D = the sum of
+    # its damper constants): explicit damping of a light particle with eight damped edges would
+    # exceed the stability bound h D / m < 2 at the default step.
     n = xi[I_NACTIVE]
     for i in range(n):
         p = xi[I_PART + i]
         o = op + PT_SIZE * i
-        inv_m = dt / part[p, PA_M]
+        hm = dt / part[p, PA_M]
+        dd = pf[i, 3]
+        den = 1.0 / (1.0 + hm * dd)
         for k in range(3):
-            xs[o + 3 + k] += pf[i, k] * inv_m
-            xs[o + k] += xs[o + 3 + k] * dt
+            v = xs[o + 3 + k]
+            v = (v + hm * (pf[i, k] + dd * v)) * den
+            xs[o + 3 + k] = v
+            xs[o + k] += v * dt
             pf[i, k] = 0.0
+        pf[i, 3] = 0.0
     # pass 3: retire particles back at rest (from the end so that moves stay deterministic)
     eps_x = P[P_REST_DISP]
     eps_v = P[P_REST_SPEED]

@@ -23,7 +23,7 @@ def test_copy_is_independent_and_cheap(model, flat):
     c = s.copy()
     rollout(model, flat, c, np.full((10, 6), 5.0))
     assert c.t > 0.09 and s.t == 0.0
-    assert s.nbytes < 8000
+    assert s.nbytes < 10_000     # two small arrays, particle table included
 
 
 def test_step_advances_one_dt(model, flat):

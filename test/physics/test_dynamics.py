@@ -1,0 +1,154 @@
+"""Validation (b), (c), (f), (h): sliding, driving, turning, determinism."""
+
+import math
+
+import numpy as np
+import pytest
+
+from physics_helpers import G, incline, plot_dir
+from rover_kinoplan.physics import init, rollout
+from rover_kinoplan.types import Pose2D
+
+
+def _fit_acceleration(t, x):
+    """Least-squares a of x = x0 + v0·t + a·t²/2 [m/s²]."""
+    A = np.stack([np.ones_like(t), t, 0.5 * t * t], axis=1)
+    return float(np.linalg.lstsq(A, x, rcond=None)[0][2])
+
+
+def _system_com(model, s):
+    """Centre of mass of body + axles (3,) [m]."""
+    m = model.rover
+    com = m.body_mass * s.position
+    for a in range(model.n_axles):
+        com = com + m.axle_mass * s.axle(a)[:3]
+    return com / m.total_mass
+
+
+def _system_velocity(model, s):
+    """Centre-of-mass velocity of body + axles (3,) [m/s]."""
+    m = model.rover
+    p = m.body_mass * s.velocity
+    for a in range(model.n_axles):
+        p = p + m.axle_mass * s.axle(a)[7:10]
+    return p / m.total_mass
+
+
+def test_b_frictionless_incline_slides_at_g_sin_alpha(model):
+    """(b) On μ = 0 the braked rover slides down with a = g·sin α (no friction, ±5 %).
+
+    The acceleration is fitted to x(t) of C_A over 1.5 s after settling.
+    """
+    results = {}
+    for alpha in (5.0, 10.0):
+        ta = incline(alpha, mu_s=0.0, mu_k=0.0, sticky=False, size=(10.0, 3.0))
+        s = init(model, ta, Pose2D(8.5, 1.5, 0.0), settle_time=0.3)
+        r = rollout(model, ta, s, np.zeros((150, 6)), brake=True, check=False)
+        a = -_fit_acceleration(r.log[:, 0], r.log[:, 1])
+        pred = G * math.sin(math.radians(alpha))
+        results[alpha] = (r.log, a, pred)
+        print(f'(b) mu=0 incline {alpha:.0f} deg: a = {a:.4f} m/s^2 vs g sin(alpha) = '
+              f'{pred:.4f} m/s^2 ({100 * (a / pred - 1):+.2f} %)')
+        assert a == pytest.approx(pred, rel=0.05)
+    d = plot_dir()
+    if d is not None:
+        import matplotlib.pyplot as plt
+        fig, ax = plt.subplots(figsize=(6, 3.5))
+        for alpha, (log, a, pred) in results.items():
+            t = log[:, 0]
+            ax.plot(t, log[0, 1] - log[:, 1], label=f'{alpha:.0f} deg: simulated')
+            ax.plot(t, 0.5 * pred * t ** 2, 'k--', lw=0.8)
+        ax.plot([], [], 'k--', lw=0.8, label='g sin(alpha) t^2 / 2')
+        ax.set_xlabel('t [s]')
+        ax.set_ylabel('distance slid [m]')
+        ax.set_title('(b) braked rover on a frictionless incline')
+        ax.legend(fontsize=8)
+        fig.tight_layout()
+        fig.savefig(d / 'b_frictionless_slide.png', dpi=110)
+        plt.close(fig)
+
+
+def test_b_frictionless_flat_wheels_spin_without_translation(model):
+    """(b) On flat μ = 0 ground torques spin the wheels (θ̇ = u·t/I_y) but move nothing.
+
+    With traction the same torques would carry the rover ≈ 1.4 m in that second; without it
+    only the motor reaction rocks the chassis, and the rover settles within the sub-millimetre
+    relief of the sphere envelope: the centre of mass must stay within 1 cm.
+    """
+    ta = incline(0.0, mu_s=0.0, mu_k=0.0, sticky=False, size=(4.0, 3.0), res=0.025)
+    s = init(model, ta, Pose2D(2.0, 1.5, 0.0))
+    c0 = _system_com(model, s)
+    u, T = 10.0, 1.0
+    rollout(model, ta, s, np.full((int(T / 0.01), 6), u), check=False, record=False)
+    moved = float(np.linalg.norm((_system_com(model, s) - c0)[:2]))
+    rate = u * T / model.rover.wheel_inertia
+    print(f'(b) mu=0 flat, u={u} N*m for {T} s: centre of mass moved {moved * 1000:.3f} mm, '
+          f'wheel rates {s.wheel_rate.mean():.2f} rad/s vs u*t/I = {rate:.2f} rad/s')
+    assert moved < 0.01
+    assert s.wheel_rate == pytest.approx(np.full(6, rate), rel=1e-6)
+
+
+def test_c_straight_line_acceleration(model, flat):
+    """(c) Equal torque u on all wheels: a = 2·n_a·u/R / (M + 2·n_a·I_y/R²) (±5 %).
+
+    Rolling without slip: each wheel obeys I_y·θ̈ = u − R·f and a = R·θ̈; the rover moves
+    under Σf.  a is the slope of the centre-of-mass velocity fitted over 0.05–0.35 s (the body
+    rocks on its chassis springs under the motor reaction, so C_A alone would ring).
+    """
+    rv = model.rover
+    s = init(model, flat, Pose2D(3.0, 4.0, 0.0))
+    u = 5.0
+    t, v = [], []
+    for _ in range(35):
+        r = rollout(model, flat, s, np.full((1, 6), u), record=False)
+        assert r.violation is None
+        t.append(s.t)
+        v.append(_system_velocity(model, s)[0])
+    t, v = np.array(t), np.array(v)
+    sel = t >= 0.05
+    a = float(np.polyfit(t[sel], v[sel], 1)[0])
+    nw = 2 * rv.n_axles
+    pred = nw * u / rv.wheel_radius / (rv.total_mass + nw * rv.wheel_inertia / rv.wheel_radius ** 2)
+    print(f'(c) u={u} N*m: a = {a:.4f} m/s^2 vs 2 n_a u / R / (M + sum I/R^2) = {pred:.4f} '
+          f'({100 * (a / pred - 1):+.2f} %)')
+    assert a == pytest.approx(pred, rel=0.05)
+
+
+@pytest.mark.parametrize('ul,ur', [(1.0, 4.0), (4.0, 1.0)])
+def test_f_differential_torques_turn_and_obey_the_nonholonomic_relation(model, flat, ul, ur):
+    """(f) Stronger right wheels turn left (θ̇ > 0) and vice versa; on flat high-friction
+    ground ẋ·sin θ − ẏ·cos θ + L_r·θ̇/2 = 0 within 10 % of |v| (paper §3 d, n_a = 3) wherever
+    |v| > 0.1 m/s.
+    """
+    s = init(model, flat, Pose2D(2.5, 4.0, 0.0))
+    r = rollout(model, flat, s, np.tile([ul, ur] * 3, (120, 1)), check=False)
+    L = r.log
+    t, x, y, th, v, om = L[:, 0], L[:, 1], L[:, 2], L[:, 4], L[:, 7], L[:, 8]
+    xd, yd = np.gradient(x, t), np.gradient(y, t)
+    F = xd * np.sin(th) - yd * np.cos(th) + model.rover.l_r * om / 2.0
+    sel = np.abs(v) > 0.1
+    rel = np.abs(F[sel]) / np.abs(v[sel])
+    turn = np.sign(ur - ul)
+    print(f'(f) u_left={ul}, u_right={ur}: final yaw {th[-1]:+.3f} rad, yaw rate {om[-1]:+.3f} '
+          f'rad/s, |nonholonomic residual|/|v| max {rel.max():.3f} (median {np.median(rel):.3f})'
+          f', {sel.sum()} samples')
+    assert sel.sum() > 30
+    assert np.sign(om[-1]) == turn and np.sign(th[-1]) == turn
+    assert rel.max() <= 0.10
+
+
+def test_h_bitwise_determinism(model, flat):
+    """(h) Same inputs → bitwise identical logs and states, also from a copied state."""
+    rng = np.random.default_rng(7)
+    U = rng.uniform(-model.rover.u_max, model.rover.u_max, size=(60, 6))
+    runs = []
+    for _ in range(2):
+        s = init(model, flat, Pose2D(4.0, 4.0, 0.4))
+        r = rollout(model, flat, s, U, stop=False)
+        runs.append((r.log.tobytes(), s.xs.tobytes(), s.xi.tobytes()))
+    base = init(model, flat, Pose2D(4.0, 4.0, 0.4))
+    c = base.copy()
+    r = rollout(model, flat, c, U, stop=False)
+    runs.append((r.log.tobytes(), c.xs.tobytes(), c.xi.tobytes()))
+    print(f'(h) three runs of {len(U)} ticks: identical = {runs[0] == runs[1] == runs[2]}')
+    assert runs[0] == runs[1] == runs[2]

@@ -1,0 +1,124 @@
+"""Validation (a), (d), (g): the rover at rest on planar inclines and cross slopes."""
+
+import math
+
+import numpy as np
+import pytest
+
+from physics_helpers import G, com_height, incline, plot_dir
+from rover_kinoplan.config import RoverConfig
+from rover_kinoplan.physics import build_model, init, rollout
+from rover_kinoplan.types import Pose2D
+
+
+def _slides(model, mu, deg, hold_s=2.0):
+    """Park braked on an incline of ``deg``; True when C_A moves more than 5 cm in ``hold_s``."""
+    ta = incline(deg, mu_s=mu, mu_k=mu, size=(3.0, 2.2), res=0.025)
+    s = init(model, ta, Pose2D(1.5, 1.1, 0.0))
+    p0 = s.position
+    rollout(model, ta, s, np.zeros((int(hold_s / 0.01), 6)), brake=True, check=False,
+            record=False)
+    return float(np.linalg.norm(s.position - p0)) > 0.05
+
+
+@pytest.mark.parametrize('mu', [0.4, 0.7])
+def test_a_parking_threshold_is_atan_mu(model, mu):
+    """(a) Braked on a plane the rover holds iff tan α < μ_s (rigid-body statics, μ_k = μ_s).
+
+    The threshold is found by bisection to 0.1° between atan(μ) ∓ 3°.  A locked wheel resting
+    between two tangent spheres of the terrain model interlocks slightly: the contact normals
+    tilt by up to (r/2)/(R + r_s) (1.6° at the 0.025 m grid used here), which can only raise the
+    threshold above atan(μ).
+    """
+    pred = math.degrees(math.atan(mu))
+    lo, hi = pred - 3.0, pred + 3.0
+    assert not _slides(model, mu, lo) and _slides(model, mu, hi)
+    while hi - lo > 0.1:
+        mid = 0.5 * (lo + hi)
+        if _slides(model, mu, mid):
+            hi = mid
+        else:
+            lo = mid
+    thr = 0.5 * (lo + hi)
+    print(f'(a) mu_s={mu}: threshold {thr:.2f} deg vs atan(mu) {pred:.2f} deg '
+          f'(error {thr - pred:+.2f} deg, tolerance 1.5)')
+    assert abs(thr - pred) <= 1.5
+
+
+def test_d_flat_loads_sum_to_weight_and_are_balanced(model, flat):
+    """(d) Flat ground: ΣN = M·g (±1 %), left = right (±2 %), front = rear axle (±5 %)."""
+    s = init(model, flat, Pose2D(4.0, 4.0, 0.0))
+    N = s.normal_force
+    W = model.total_mass * G
+    left, right = N[0::2].sum(), N[1::2].sum()
+    front, rear = N[0] + N[1], N[-2] + N[-1]
+    print(f'(d) sum N {N.sum():.2f} N vs weight {W:.2f} N; left/right {left:.2f}/{right:.2f}; '
+          f'front/rear axle {front:.2f}/{rear:.2f} N')
+    assert N.sum() == pytest.approx(W, rel=0.01)
+    assert left == pytest.approx(right, rel=0.02)
+    assert front == pytest.approx(rear, rel=0.05)
+
+
+def test_d_incline_load_shift_matches_statics(model):
+    """(d) Facing up a 10° incline the load moves to the downhill axles.
+
+    Statics of the model: every axle hangs from an identical pivot spring on a rigid body and
+    its wheels share identical contact springs, so the axle normal loads vary linearly with the
+    axle position x_a (Σx_a = 0): N_a = M·g·cos α / n_a + B·x_a.  Moments about the ground point
+    below the centre of mass: Σ N_a·x_a = −M·g·sin α·h_G (gravity's slope component acts at
+    height h_G; ground forces at height 0), hence B = −M·g·sin α·h_G / Σx_a².
+    """
+    alpha = 10.0
+    ta = incline(alpha, mu_s=1.0, mu_k=1.0, size=(6.0, 4.0))
+    s = init(model, ta, Pose2D(3.0, 2.0, 0.0))
+    rollout(model, ta, s, np.zeros((50, 6)), brake=True, check=False, record=False)
+    N = s.normal_force
+    axle_loads = N[0::2] + N[1::2]
+    xa = model.axle_x
+    a = math.radians(alpha)
+    M = model.total_mass
+    B = -M * G * math.sin(a) * com_height(model) / np.sum(xa ** 2)
+    pred = M * G * math.cos(a) / model.n_axles + B * xa
+    shift, shift_pred = axle_loads[0] - axle_loads[-1], pred[0] - pred[-1]
+    print(f'(d) 10 deg incline: axle loads {np.round(axle_loads, 1)} N vs statics '
+          f'{np.round(pred, 1)} N; front-rear shift {shift:.1f} N vs {shift_pred:.1f} N '
+          f'({100 * (shift / shift_pred - 1):+.1f} %)')
+    assert shift < 0.0
+    assert shift == pytest.approx(shift_pred, rel=0.20)
+
+
+def test_g_roll_bound_on_cross_slopes():
+    """(g) Static tip-over on a cross slope: tan β_tip = (d/2) / h_G (rigid rover, sticky ground
+    μ = 2.5 so it tips before sliding).  The roll bound is raised to 1.2 rad so that only a
+    tip-over can exceed it: 5° steeper than β_tip it is reported violated, 8° gentler not.
+    """
+    model = build_model(RoverConfig(roll_max=1.2))
+    tip = math.degrees(math.atan(model.rover.track / 2.0 / com_height(model)))
+    out = {}
+    for beta in (tip - 8.0, tip + 5.0):
+        ta = incline(beta, cross=True, mu_s=2.5, mu_k=2.5, size=(4.0, 6.0))
+        s = init(model, ta, Pose2D(2.0, 3.0, 0.0), settle_time=0.5)
+        r = rollout(model, ta, s, np.zeros((200, 6)), brake=True, check=True, stop=False)
+        out[beta] = r
+        roll = r.violations.get('roll')
+        print(f'(g) cross slope {beta:.1f} deg (static tip-over {tip:.1f} deg): max |roll| '
+              f'{np.degrees(np.abs(r.log[:, 5]).max()):.1f} deg, roll violation '
+              f'{"at t=%.3f s" % roll.t if roll else "none"}')
+    gentle, steep = out[tip - 8.0], out[tip + 5.0]
+    assert 'roll' not in gentle.violations
+    assert 'roll' in steep.violations
+    d = plot_dir()
+    if d is not None:
+        import matplotlib.pyplot as plt
+        fig, ax = plt.subplots(figsize=(6, 3.5))
+        for beta, r in out.items():
+            ax.plot(r.log[:, 0], np.degrees(r.log[:, 5]), label=f'cross slope {beta:.1f} deg')
+        ax.axhline(np.degrees(1.2), color='k', ls='--', lw=0.8, label='roll bound')
+        ax.axhline(-np.degrees(1.2), color='k', ls='--', lw=0.8)
+        ax.set_xlabel('t [s]')
+        ax.set_ylabel('body roll [deg]')
+        ax.set_title(f'(g) tip-over (static prediction {tip:.1f} deg)')
+        ax.legend(fontsize=8)
+        fig.tight_layout()
+        fig.savefig(d / 'g_tipover.png', dpi=110)
+        plt.close(fig)
