@@ -55,6 +55,25 @@ class PlannerConfig:
                               lo_open=True)
     rest_yaw_rate: float = param(0.05, 'rad/s', 'at rest: |omega| below this', lo=0.0,
                                  hi=5.0, lo_open=True)
-    wheel_rate_gain: float = param(20.0, 'N*m*s/rad', 'wheel-rate feedback added to the '
+    wheel_rate_gain: float = param(2.0, 'N*m*s/rad', 'wheel-rate feedback added to the '
                                    'inverse-dynamics torque to track the nominal profile',
                                    lo=0.0, hi=1e4)
+    accel_max: float = param(0.5, 'm/s^2', 'cap on the magnitude of the nominal translation '
+                             'accelerations (extremes of inequalities (4)-(5))', lo=0.01,
+                             hi=50.0)
+    yaw_accel_max: float = param(0.5, 'rad/s^2', 'cap on the magnitude of the nominal yaw '
+                                 'accelerations (extremes of inequality (8))', lo=0.01, hi=50.0)
+    torque_filter_time: float = param(0.01, 's', 'time constant of the low-pass filter on the '
+                                      'terrain torque T_y fed to the inverse dynamics', lo=1e-4,
+                                      hi=10.0)
+    terrain_torque_gain: float = param(0.5, '-', 'weight beta of the terrain-torque term '
+                                       '-beta*T_y of the inverse dynamics (1 = paper)', lo=0.0,
+                                       hi=1.0)
+    speed_gain: float = param(20.0, 'N*m*s/m', 'proportional gain of the body-speed tracking '
+                              'torque (added to every wheel)', lo=0.0, hi=1e4)
+    speed_gain_i: float = param(20.0, 'N*m/m', 'integral gain of the body-speed tracking torque',
+                                lo=0.0, hi=1e4)
+    yaw_gain: float = param(50.0, 'N*m*s/rad', 'proportional gain of the yaw-rate tracking '
+                            'torque (right wheels +, left wheels -)', lo=0.0, hi=1e4)
+    yaw_gain_i: float = param(100.0, 'N*m/rad', 'integral gain of the yaw-rate tracking torque',
+                              lo=0.0, hi=1e4)

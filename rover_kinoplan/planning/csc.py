@@ -37,7 +37,7 @@ def _mod2pi(a):
 
 @njit(cache=True)
 def csc_words(x0, y0, th0, x1, y1, th1, rho):
-    """Normalised lengths of the four CSC words from (x0, y0, θ0) to (x1, y1, θ1), forward.
+    """Lengths of the four CSC words from (x0, y0, θ0) to (x1, y1, θ1), forward.
 
     :param x0: start x [m]
     :param y0: start y [m]
@@ -83,6 +83,43 @@ def csc_words(x0, y0, th0, x1, y1, th1, rho):
     for k in range(4):
         out[k] *= rho
     return out
+
+
+@njit(cache=True)
+def csc_first_arc(x0, y0, th0, x1, y1, th1, rho, kind):
+    """Length of the first arc of one CSC word [m] (forward driving).
+
+    :param kind: the word (LSL, RSR, LSR, RSL)
+    :return: ρ·t, the arc length turned before the straight segment; inf if the word does
+        not exist
+    """
+    dx = x1 - x0
+    dy = y1 - y0
+    d = math.hypot(dx, dy) / rho
+    phi = math.atan2(dy, dx) if d > 0.0 else 0.0
+    a = _mod2pi(th0 - phi)
+    b = _mod2pi(th1 - phi)
+    sa, ca, sb, cb = math.sin(a), math.cos(a), math.sin(b), math.cos(b)
+    cab = math.cos(a - b)
+    if kind == LSL:
+        if 2.0 + d * d - 2.0 * cab + 2.0 * d * (sa - sb) < 0.0:
+            return np.inf
+        return rho * _mod2pi(math.atan2(cb - ca, d + sa - sb) - a)
+    if kind == RSR:
+        if 2.0 + d * d - 2.0 * cab + 2.0 * d * (sb - sa) < 0.0:
+            return np.inf
+        return rho * _mod2pi(a - math.atan2(ca - cb, d - sa + sb))
+    if kind == LSR:
+        p2 = -2.0 + d * d + 2.0 * cab + 2.0 * d * (sa + sb)
+        if p2 < 0.0:
+            return np.inf
+        tmp = math.atan2(-ca - cb, d + sa + sb) - math.atan2(-2.0, math.sqrt(p2))
+        return rho * _mod2pi(tmp - a)
+    p2 = -2.0 + d * d + 2.0 * cab - 2.0 * d * (sa + sb)
+    if p2 < 0.0:
+        return np.inf
+    tmp = math.atan2(ca + cb, d - sa - sb) - math.atan2(2.0, math.sqrt(p2))
+    return rho * _mod2pi(a - tmp)
 
 
 @njit(cache=True)

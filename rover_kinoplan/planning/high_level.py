@@ -211,7 +211,11 @@ class HighLevelSearch:
         prev_dir = node.subgoal.direction
         out = []
         step = 0.5 * self.h_xy
-        if self.heuristic(q, goal) <= self.goal_reach * self.s:
+        # The goal joins as a sub-goal once it lies within reach of one motion.  Euclidean
+        # reach (not Reeds–Shepp): with a turning radius of a few metres the exact goal pose
+        # looks far for small lateral offsets that V(q_goal) tolerates anyway.
+        reach = math.hypot(goal[0] - q[0], goal[1] - q[1]) <= self.goal_reach * self.s
+        if reach and abs(wrap_angle(goal[2] - q[2])) <= 0.5 * math.pi:
             d = goal[:2] - q[:2]
             fwd = 1 if d[0] * math.cos(q[2]) + d[1] * math.sin(q[2]) >= 0.0 else -1
             canon = np.array([q, goal], dtype=float)

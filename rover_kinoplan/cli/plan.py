@@ -1,0 +1,78 @@
+"""``rover-kinoplan plan SCENARIO --out DIR [--time-limit S] [--seed N]`` (DESIGN §6).
+
+Writes ``DIR/result.json``, ``DIR/trajectory.csv`` and ``DIR/plan.png``.  Exit 0 on success,
+2 when no plan was found (no valid path, time limit, canceled), 1 on bad input (one line on
+stderr).  Progress lines (sub-goals processed, elapsed time) go to stderr.
+"""
+
+from __future__ import annotations
+
+import argparse
+import pathlib
+import sys
+
+from rover_kinoplan.errors import KinoplanError
+from rover_kinoplan.types import PlannerStatus
+
+#: statuses that mean "the request itself is bad" (exit 1)
+BAD_INPUT = (PlannerStatus.INVALID_START, PlannerStatus.INVALID_GOAL,
+             PlannerStatus.START_OUTSIDE_MAP, PlannerStatus.GOAL_OUTSIDE_MAP,
+             PlannerStatus.INVALID_REQUEST)
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``plan`` sub-command."""
+    p = sub.add_parser('plan', help='plan a feasible trajectory and wheel torques',
+                       description='Two-level kinodynamic planner (paper §4) on a scenario; '
+                                   'writes result.json, trajectory.csv and plan.png.')
+    p.add_argument('scenario', help='scenario file or built-in name (see `scenarios`)')
+    p.add_argument('--out', type=pathlib.Path, required=True, help='output directory')
+    p.add_argument('--time-limit', type=float, default=None,
+                   help='wall-clock planning budget [s] (default: planner.time_limit)')
+    p.add_argument('--seed', type=int, default=None, help='seed (planning is deterministic)')
+    p.add_argument('--no-png', action='store_true', help='skip plan.png')
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Plan, write the three files, return the exit code."""
+    from rover_kinoplan.planning.io import write_result_json, write_trajectory_csv
+    from rover_kinoplan.planning.planner import Planner
+    from rover_kinoplan.scenario import load_scenario
+
+    if args.time_limit is not None and not args.time_limit > 0:
+        raise KinoplanError(f'--time-limit must be positive, got {args.time_limit:g}')
+    sc = load_scenario(args.scenario)
+    out = pathlib.Path(args.out)
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise KinoplanError(f'cannot create output directory {str(out)!r}: {exc.strerror}') \
+            from None
+
+    def progress(info: dict) -> None:
+        print(f'plan {sc.name}: {info["elapsed_s"]:6.1f} s, sub-goals processed '
+              f'{info["subgoals_processed"]}, not reached {info["subgoals_not_reached"]}, '
+              f'best cost-to-go {info["best_cost_to_go_m"]:.1f} m', file=sys.stderr, flush=True)
+
+    planner = Planner(sc.terrain, sc.config)
+    res = planner.plan(sc.start, sc.goal, time_limit=args.time_limit, seed=args.seed,
+                       progress=progress)
+    pc = sc.config.planner
+    obj = write_result_json(out / 'result.json', res, pc.goal_tolerance_xy,
+                            pc.goal_tolerance_theta)
+    write_trajectory_csv(out / 'trajectory.csv', res.trajectory)
+    if not args.no_png:
+        from rover_kinoplan.plotting.plan import save_plan_png
+        save_plan_png(out / 'plan.png', sc, res)
+    st = res.stats
+    print(f'plan {sc.name}: {res.status.value} in {st.planning_time_s:.2f} s — sub-goals '
+          f'processed {st.subgoals_processed}, on path {st.subgoals_on_path}, not reached '
+          f'{st.subgoals_not_reached}; t_f {obj["trajectory_duration_s"]:.2f} s, '
+          f'{obj["path_length_m"]:.2f} m', file=sys.stderr)
+    if res.success:
+        return 0
+    if res.status in BAD_INPUT:
+        print(f'rover-kinoplan plan: error: {res.message}', file=sys.stderr)
+        return 1
+    return 2

@@ -1,0 +1,37 @@
+"""``rover-kinoplan replay SCENARIO TRAJECTORY.csv [--dt-scale K]`` (DESIGN §6).
+
+Re-simulates the planned torques open-loop from the settled start with the physics core
+(physics step × K, same control tick) and prints one JSON object: ``goal_reached``,
+``final_pose_error {xy, theta}``, ``violations`` (plus the final pose and speed).  Exit 0 iff
+no constraint was violated and the goal neighbourhood was reached.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import pathlib
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    """Add the ``replay`` sub-command."""
+    p = sub.add_parser('replay', help='re-simulate a planned trajectory open-loop',
+                       description='Apply the torques of trajectory.csv open-loop from the '
+                                   'settled start and check the constraints and the goal.')
+    p.add_argument('scenario', help='scenario file or built-in name')
+    p.add_argument('trajectory', type=pathlib.Path, help='trajectory.csv written by `plan`')
+    p.add_argument('--dt-scale', type=float, default=1.0,
+                   help='multiply the physics step by K (e.g. 0.5 halves it)')
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    """Replay and print the JSON report; return 0 iff feasible and the goal is reached."""
+    from rover_kinoplan.planning.io import read_trajectory_csv, replay
+    from rover_kinoplan.scenario import load_scenario
+
+    sc = load_scenario(args.scenario)
+    traj = read_trajectory_csv(args.trajectory)
+    rep = replay(sc, traj, dt_scale=args.dt_scale)
+    print(json.dumps(rep))
+    return 0 if rep['goal_reached'] and not rep['violations'] else 1

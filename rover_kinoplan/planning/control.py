@@ -1,0 +1,171 @@
+"""Controller math of the local planner (paper §4.2.2–§4.2.3), compiled.
+
+* :func:`accel_bounds` — the admissible translation / yaw accelerations of inequalities
+  (4)–(8) at the current contact state: bounded torques (4), (8), no longitudinal sliding (5),
+  no lateral sliding (6) and bounded curvature (7).  The rover is treated as one body of mass
+  m on the plane of its axles (the paper's E_c); friction capacity and drive capacity are
+  summed per side over the wheels in contact.
+* :func:`wheel_torques` — inverse dynamics per wheel: the nominal accelerations (v̇, ω̇) give
+  wheel spin accelerations θ̈_r,l = (v̇ ± ω̇ d/2)/R (from v = (θ̇_r + θ̇_l)R/2 and
+  ω = (θ̇_r − θ̇_l)R/d), then u_j = −T_j,y + I_y θ̈_j, saturated to ±u_max and 0 on wheels
+  without contact.  T_y is the terrain torque of the previous physics step, so pure inverse
+  dynamics lags one step and integrates small errors; a wheel-rate feedback term
+  k (θ̇_ref − θ̇) (θ̇_ref from the integrated reference (v, ω)) keeps the wheels on the nominal
+  profile.  With k = 0 the paper's law is recovered exactly.
+
+Wheel order is FL, FR, ML, MR, RL, RR: even indices are left wheels.  Sign conventions: the
+wheel spin rate is positive when rolling forward; I_y θ̈ = u + T_y.
+"""
+
+from __future__ import annotations
+
+import math
+
+from numba import njit
+
+
+@njit(cache=True)
+def wheel_torques(vdot, wdot, v_ref, w_ref, radius, track, inertia, u_max, k_rate, beta,
+                  u_common, u_diff, contact, t_y, rate, out):
+    """Saturated inverse-dynamics wheel torques for nominal accelerations.
+
+    :param vdot: nominal translation acceleration ṽ [m/s²]
+    :param wdot: nominal yaw acceleration ω̃ [rad/s²]
+    :param v_ref: reference translation speed (integrated nominal profile) [m/s]
+    :param w_ref: reference yaw rate [rad/s]
+    :param radius: wheel radius R [m]
+    :param track: distance d between left and right wheel centres [m]
+    :param inertia: wheel spin inertia I_y [kg·m²]
+    :param u_max: torque bound [N·m]
+    :param k_rate: wheel-rate feedback gain [N·m·s/rad] (0 = pure inverse dynamics)
+    :param beta: weight of the terrain-torque compensation −T_y (1 = the paper's law)
+    :param u_common: body-speed tracking torque added to every wheel [N·m]
+    :param u_diff: body yaw-rate tracking torque, + on right wheels, − on left [N·m]
+    :param contact: per wheel, > 0.5 when in contact, array (n_w,)
+    :param t_y: terrain torque on each wheel about its axle [N·m], array (n_w,)
+    :param rate: wheel spin rates [rad/s], array (n_w,)
+    :param out: torques written here [N·m], array (n_w,)
+    :return: number of wheels whose torque was saturated
+    """
+    half = 0.5 * track
+    acc_r = (vdot + wdot * half) / radius
+    acc_l = (vdot - wdot * half) / radius
+    ref_r = (v_ref + w_ref * half) / radius
+    ref_l = (v_ref - w_ref * half) / radius
+    saturated = 0
+    for w in range(out.shape[0]):
+        if contact[w] < 0.5:
+            out[w] = 0.0          # no contact: a torque would only spin the wheel up
+            continue
+        left = (w % 2) == 0
+        acc = acc_l if left else acc_r
+        ref = ref_l if left else ref_r
+        u = -beta * t_y[w] + inertia * acc + k_rate * (ref - rate[w]) + u_common
+        u += -u_diff if left else u_diff
+        if abs(u) > u_max:   # the paper's "max(|u|, u_max)" is a typo for min
+            u = math.copysign(u_max, u)
+            saturated += 1
+        out[w] = u
+    return saturated
+
+
+@njit(cache=True)
+def body_feedback(v_ref, w_ref, v, omega, dt, gains, integ, i_max):
+    """PI tracking of the body speed and yaw rate, as wheel torques.
+
+    Why: the inverse dynamics above only makes the wheels follow the nominal spin
+    accelerations; how the body follows depends on slip and on the lateral skid of the
+    non-steered axles in a turn, which needs a large, lasting left/right torque difference.
+    A PI loop on the body (v, ω) supplies it; the body is heavy, so these loops stay stable
+    at the 10 ms control tick where a stiff loop on the light wheels would not.
+
+    :param v_ref: reference speed [m/s]
+    :param w_ref: reference yaw rate [rad/s]
+    :param v: measured speed [m/s]
+    :param omega: measured yaw rate [rad/s]
+    :param dt: control tick [s]
+    :param gains: (k_v [N·m·s/m], k_vi [N·m/m], k_w [N·m·s/rad], k_wi [N·m/rad])
+    :param integ: integrals of the speed [m] and yaw-rate [rad] errors (2,), updated in place
+    :param i_max: bound on the integral torques [N·m] (anti wind-up)
+    :return: (u_common, u_diff) [N·m]
+    """
+    ev = v_ref - v
+    ew = w_ref - omega
+    integ[0] += ev * dt
+    integ[1] += ew * dt
+    if gains[1] > 0.0:
+        integ[0] = min(i_max / gains[1], max(-i_max / gains[1], integ[0]))
+    if gains[3] > 0.0:
+        integ[1] = min(i_max / gains[3], max(-i_max / gains[3], integ[1]))
+    return (gains[0] * ev + gains[1] * integ[0], gains[2] * ew + gains[3] * integ[1])
+
+
+@njit(cache=True)
+def accel_bounds(mass, yaw_inertia, radius, track, u_max, gravity, roll, pitch, v, rho_min,
+                 contact, normal, mu_static, out):
+    """Admissible accelerations of inequalities (4)–(8) at the current contact state.
+
+    :param mass: rover mass m_E [kg]
+    :param yaw_inertia: yaw moment of inertia I_z [kg·m²]
+    :param radius: wheel radius R [m]
+    :param track: wheel-centre distance d [m] (lever l = d/2)
+    :param u_max: torque bound [N·m]
+    :param gravity: g [m/s²]
+    :param roll: body roll φ [rad]
+    :param pitch: body pitch ψ [rad] (positive = nose down, REP 103)
+    :param v: current translation speed [m/s]
+    :param rho_min: minimum turning radius [m]
+    :param contact: per wheel contact flag, array (n_w,)
+    :param normal: per wheel normal force N [N], array (n_w,)
+    :param mu_static: per wheel static friction of the contacted region [-], array (n_w,)
+    :param out: array (6,) written with a_x lo, a_x hi [m/s²], ω̇ lo, ω̇ hi [rad/s²],
+        a_y lo, a_y hi [m/s²]
+    """
+    drive_l = 0.0
+    drive_r = 0.0
+    fric_l = 0.0
+    fric_r = 0.0
+    for w in range(contact.shape[0]):
+        if contact[w] < 0.5:
+            continue
+        if (w % 2) == 0:
+            drive_l += u_max / radius
+            fric_l += mu_static[w] * normal[w]
+        else:
+            drive_r += u_max / radius
+            fric_r += mu_static[w] * normal[w]
+    # tractive force per side: bounded by the motors (4) and by static friction (5)
+    f_l = min(drive_l, fric_l)
+    f_r = min(drive_r, fric_r)
+    g_x = mass * gravity * math.sin(pitch)
+    g_y = -mass * gravity * math.cos(pitch) * math.sin(roll)
+    out[0] = (-(f_l + f_r) + g_x) / mass
+    out[1] = ((f_l + f_r) + g_x) / mass
+    # yaw: opposite tractive forces on the two sides, lever d/2 (8)
+    m_z = (f_l + f_r) * 0.5 * track
+    out[2] = -m_z / yaw_inertia
+    out[3] = m_z / yaw_inertia
+    # lateral: friction (6) and curvature (7)
+    lat = fric_l + fric_r
+    curv = v * v / rho_min
+    out[4] = max((-lat + g_y) / mass, -curv)
+    out[5] = min((lat + g_y) / mass, curv)
+
+
+@njit(cache=True)
+def yaw_rate_limit(v, rho_min, yaw_rate_max, ay_lo, ay_hi):
+    """Largest |ω| compatible with the curvature and lateral-acceleration bounds [rad/s].
+
+    :param v: translation speed [m/s]
+    :param rho_min: minimum turning radius [m]
+    :param yaw_rate_max: θ̇_max [rad/s]
+    :param ay_lo: lower lateral acceleration bound [m/s²]
+    :param ay_hi: upper lateral acceleration bound [m/s²]
+    :return: bound on |ω| (a_y = v ω)
+    """
+    av = abs(v)
+    lim = min(yaw_rate_max, av / rho_min)
+    if av > 1e-6:
+        lat = min(abs(ay_lo), abs(ay_hi)) if ay_lo < 0.0 < ay_hi else 0.0
+        lim = min(lim, lat / av)
+    return max(lim, 0.0)

@@ -1,0 +1,144 @@
+"""Result files of DESIGN §6: ``result.json`` and ``trajectory.csv``, and open-loop replay.
+
+Shared by the ``plan`` / ``replay`` commands, the benchmark and the tests, so every front end
+writes and reads exactly the same formats.
+"""
+
+from __future__ import annotations
+
+import csv
+import dataclasses
+import json
+import math
+import pathlib
+
+import numpy as np
+
+from rover_kinoplan import physics
+from rover_kinoplan.errors import KinoplanError
+from rover_kinoplan.types import TRAJECTORY_COLUMNS, PlanResult, Pose2D, wrap_angle
+
+#: keys of ``result.json``, in file order (DESIGN §6)
+RESULT_KEYS = ('status', 'error_code', 'error_msg', 'planning_time_s', 'trajectory_duration_s',
+               'path_length_m', 'goal_reached', 'final_pose', 'stats')
+
+
+def goal_reached(pose: Pose2D | None, goal: Pose2D, tol_xy: float, tol_theta: float) -> bool:
+    """Whether a final pose lies in V(q_goal).
+
+    :param pose: final pose, or None for an empty trajectory
+    :param goal: goal pose
+    :param tol_xy: goal radius [m]
+    :param tol_theta: goal yaw half-width [rad]
+    :return: True inside the neighbourhood
+    """
+    return pose is not None and pose.distance(goal) <= tol_xy and pose.yaw_error(goal) <= tol_theta
+
+
+def result_dict(result: PlanResult, tol_xy: float, tol_theta: float) -> dict:
+    """The ``result.json`` object of a plan result (exactly :data:`RESULT_KEYS`)."""
+    fp = result.final_pose
+    reached = result.success and result.goal is not None and goal_reached(
+        fp, result.goal, tol_xy, tol_theta)
+    return {
+        'status': result.status.value,
+        'error_code': int(result.error_code),
+        'error_msg': result.message,
+        'planning_time_s': float(result.stats.planning_time_s),
+        'trajectory_duration_s': float(result.duration_s),
+        'path_length_m': float(result.path_length_m),
+        'goal_reached': bool(reached),
+        'final_pose': fp.as_dict() if fp is not None else None,
+        'stats': result.stats.as_dict(),
+    }
+
+
+def write_result_json(path, result: PlanResult, tol_xy: float, tol_theta: float) -> dict:
+    """Write ``result.json``; return the written object."""
+    obj = result_dict(result, tol_xy, tol_theta)
+    pathlib.Path(path).write_text(json.dumps(obj, indent=2) + '\n')
+    return obj
+
+
+def write_trajectory_csv(path, traj: np.ndarray) -> None:
+    """Write ``trajectory.csv``: the DESIGN header, then one row per control tick (SI units).
+
+    :param path: output file
+    :param traj: array (n, 15) in :data:`~rover_kinoplan.types.TRAJECTORY_COLUMNS` order
+    """
+    with open(path, 'w', newline='') as f:
+        w = csv.writer(f)
+        w.writerow(TRAJECTORY_COLUMNS)
+        for row in np.asarray(traj, dtype=float):
+            w.writerow([repr(float(v)) for v in row])
+
+
+def read_trajectory_csv(path) -> np.ndarray:
+    """Read a ``trajectory.csv`` written by :func:`write_trajectory_csv`.
+
+    :param path: the file
+    :return: array (n, 15)
+    :raises KinoplanError: on a missing file, a wrong header or non-numeric rows
+    """
+    p = pathlib.Path(path)
+    if not p.is_file():
+        raise KinoplanError(f'trajectory file {str(p)!r} does not exist')
+    with open(p, newline='') as f:
+        rows = list(csv.reader(f))
+    if not rows or tuple(c.strip() for c in rows[0]) != TRAJECTORY_COLUMNS:
+        raise KinoplanError(f'{p.name}: header must be {",".join(TRAJECTORY_COLUMNS)}')
+    try:
+        data = np.array([[float(v) for v in r] for r in rows[1:] if r], dtype=float)
+    except ValueError as exc:
+        raise KinoplanError(f'{p.name}: non-numeric value ({exc})') from None
+    if data.ndim != 2 or data.shape[0] < 1 or data.shape[1] != len(TRAJECTORY_COLUMNS):
+        raise KinoplanError(f'{p.name}: expected rows of {len(TRAJECTORY_COLUMNS)} values')
+    if not np.all(np.isfinite(data)):
+        raise KinoplanError(f'{p.name}: contains NaN or infinite values')
+    return data
+
+
+def replay(scenario, traj: np.ndarray, *, dt_scale: float = 1.0) -> dict:
+    """Re-simulate the torques of a trajectory open-loop from the settled start.
+
+    The physics step is ``physics.dt × dt_scale``; the control tick stays the same, so each
+    row's torques are held for one control tick exactly as planned.
+
+    :param scenario: the scenario the trajectory was planned in
+    :param traj: trajectory rows (n, 15); the torques of rows 0..n−2 are applied
+    :param dt_scale: physics step multiplier K, > 0, such that the tick is a whole number of
+        steps
+    :return: ``{'goal_reached', 'final_pose_error': {'xy', 'theta'}, 'violations',
+        'final_pose', 'ticks', 'dt'}``
+    :raises KinoplanError: on a bad ``dt_scale``
+    """
+    if not (math.isfinite(dt_scale) and dt_scale > 0.0):
+        raise KinoplanError(f'--dt-scale must be positive, got {dt_scale!r}')
+    cfg = scenario.config
+    ph = dataclasses.replace(cfg.physics, dt=cfg.physics.dt * dt_scale)
+    try:
+        ph.validate()
+    except KinoplanError as exc:
+        raise KinoplanError(f'--dt-scale {dt_scale:g}: {exc.message}') from None
+    model = physics.build_model(cfg.rover, ph)
+    tarr = physics.pack_terrain(scenario.terrain)
+    state = physics.init(model, tarr, scenario.start)
+    torques = np.ascontiguousarray(traj[:-1, 9:9 + model.n_wheels])
+    if len(torques):
+        ro = physics.rollout(model, tarr, state, torques, check=True, record=False, stop=False)
+        violations = [{'name': v.name, 't': float(v.t), 'value': float(v.value),
+                       'limit': float(v.limit)} for v in ro.violations.values()]
+        ticks = ro.ticks
+    else:
+        violations, ticks = [], 0
+    x, y, _, yaw, _, _ = state.pose()
+    final = Pose2D(x, y, yaw)
+    goal = scenario.goal
+    pc = cfg.planner
+    return {'goal_reached': goal_reached(final, goal, pc.goal_tolerance_xy,
+                                         pc.goal_tolerance_theta),
+            'final_pose_error': {'xy': final.distance(goal),
+                                 'theta': abs(wrap_angle(final.theta - goal.theta))},
+            'violations': sorted(violations, key=lambda v: v['t']),
+            'final_pose': final.as_dict(), 'final_speed': {'v': state.v, 'omega': state.omega},
+            'ticks': int(ticks), 'dt': ph.dt}

@@ -1,0 +1,453 @@
+"""CellExpansion of the local planner (paper Fig. 4), compiled: steps 1–7 per nominal acceleration.
+
+:func:`nominal_accelerations` does steps 1–2: the admissible accelerations (4)–(8) at the
+current contact state (:func:`.control.accel_bounds`) and a few nominal (v̇, ω̇) among the
+extremes — ranked by how well they drive toward the speed the sub-goal asks for and toward the
+turn of the first arc of the CSC path to the sub-goal, turning less when the wheels slip
+laterally.  :func:`simulate_motion` does steps 4–7 for one of them: every control tick the
+reference (v, ω) is advanced by the nominal acceleration (clamped to the speed, yaw-rate and
+curvature bounds), the wheel torques come from inverse dynamics (:func:`.control.wheel_torques`)
+and the physics kernels advance the rover, with the DESIGN §5 constraints checked after every
+physics step.  No Python runs inside a motion.
+
+End conditions (paper §4.2.1): (1) a constraint is violated; (2) n_fs physics steps;
+(3) the rover leaves the local domain (farther than ``domain_margin`` from the canonical path
+of the high level); (4) not converging: while driving in the sub-goal's direction the CSC
+length to the sub-goal grows by more than half a cell above its best value, or the rover is
+farther than ``converge_tolerance`` from the canonical path (the start of every CSC path is the
+rover itself, so this bounds how far the CSC path strays), or a second reversal would be
+needed (at most one backup manoeuvre); (5) in a new cell with slip not growing: stop where the
+CSC type changes or where the sub-state is closest to the new cell's centre.  Reaching V(q_i)
+with the desired velocity (at rest for the goal) ends the motion with success.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from rover_kinoplan.physics.constraints_kernel import eval_constraints
+from rover_kinoplan.physics.kernels import make_work, step_core
+from rover_kinoplan.physics.layout import (B_OMEGA, B_PITCH, B_ROLL, B_V, B_YAW,
+                                           N_VIOLATIONS, P_N_AXLES, P_OFF_BOUT, P_OFF_SPIN,
+                                           P_OFF_WOUT, RB_P, S_BODY, S_T, W_CONTACT, W_MU_S,
+                                           W_N, W_SIZE, W_SLIP_LAT, W_SLIP_LONG, W_TY)
+from rover_kinoplan.planning.control import (accel_bounds, body_feedback, wheel_torques,
+                                            yaw_rate_limit)
+from rover_kinoplan.planning.csc import FIRST_TURN, csc_first_arc, csc_shortest
+
+END_FAIL, END_NEW_CELL, END_REACHED = 0, 1, 2
+#: why a motion ended (4th value returned by :func:`simulate_motion_k`)
+WHY_NONE, WHY_VIOLATION, WHY_DOMAIN, WHY_BACKUP, WHY_DIVERGING, WHY_STRAYING, WHY_TICKS = \
+    range(7)
+
+# slots of the motion parameter vector MP
+(M_RHO, M_R, M_TRACK, M_IY, M_UMAX, M_KRATE, M_MASS, M_IZ, M_G, M_YAWMAX, M_VMAX, M_REST_V,
+ M_REST_W, M_DOMAIN, M_CONV, M_CX, M_CTH, M_CV, M_CW, M_SPT, M_ACC, M_WACC, M_VNOM,
+ M_CDT, M_SLIP_LAT, M_TYTAU, M_DT, M_BETA, M_KV, M_KVI, M_KW, M_KWI) = range(32)
+M_SIZE = 32
+# slots of the sub-goal vector G
+G_X, G_Y, G_TH, G_V, G_W, G_TOLXY, G_TOLTH, G_ISGOAL, G_DIR = range(9)
+
+
+def motion_params(config) -> np.ndarray:
+    """Pack the parameters the compiled motion code needs.
+
+    :param config: :class:`~rover_kinoplan.config.KinoplanConfig`
+    :return: float64 array (M_SIZE,)
+    """
+    rv, ph, pc = config.rover, config.physics, config.planner
+    mp = np.zeros(M_SIZE)
+    mp[M_RHO] = rv.rho_min
+    mp[M_R] = rv.wheel_radius
+    mp[M_TRACK] = rv.track
+    mp[M_IY] = rv.wheel_inertia
+    mp[M_UMAX] = rv.u_max
+    mp[M_KRATE] = pc.wheel_rate_gain
+    mp[M_MASS] = rv.total_mass
+    # yaw inertia of the whole rover as a uniform plate of length L + 2R and width d
+    mp[M_IZ] = rv.total_mass * ((rv.length + 2 * rv.wheel_radius) ** 2 + rv.track ** 2) / 12.0
+    mp[M_G] = ph.gravity
+    mp[M_YAWMAX] = rv.yaw_rate_max
+    mp[M_VMAX] = rv.v_max
+    mp[M_REST_V] = pc.rest_speed
+    mp[M_REST_W] = pc.rest_yaw_rate
+    mp[M_DOMAIN] = pc.domain_margin
+    mp[M_CONV] = pc.converge_tolerance
+    mp[M_CX], mp[M_CTH], mp[M_CV], mp[M_CW] = pc.cell_xy, pc.cell_theta, pc.cell_v, pc.cell_omega
+    mp[M_SPT] = ph.steps_per_tick
+    mp[M_ACC] = pc.accel_max
+    mp[M_WACC] = pc.yaw_accel_max
+    mp[M_VNOM] = min(pc.nominal_speed, rv.v_max)
+    mp[M_CDT] = ph.control_dt
+    mp[M_SLIP_LAT] = ph.slip_lat_max
+    mp[M_TYTAU] = pc.torque_filter_time
+    mp[M_DT] = ph.dt
+    mp[M_BETA] = pc.terrain_torque_gain
+    mp[M_KV], mp[M_KVI] = pc.speed_gain, pc.speed_gain_i
+    mp[M_KW], mp[M_KWI] = pc.yaw_gain, pc.yaw_gain_i
+    return mp
+
+
+@njit(cache=True)
+def _wrap(a):
+    return (a + math.pi) % (2.0 * math.pi) - math.pi
+
+
+@njit(cache=True)
+def _polyline_distance(px, py, pts):
+    best = math.inf
+    n = pts.shape[0]
+    if n == 1:
+        return math.hypot(px - pts[0, 0], py - pts[0, 1])
+    for k in range(n - 1):
+        ax, ay = pts[k, 0], pts[k, 1]
+        bx, by = pts[k + 1, 0], pts[k + 1, 1]
+        dx, dy = bx - ax, by - ay
+        den = dx * dx + dy * dy
+        s = 0.0 if den <= 0.0 else min(1.0, max(0.0, ((px - ax) * dx + (py - ay) * dy) / den))
+        d = math.hypot(px - ax - s * dx, py - ay - s * dy)
+        if d < best:
+            best = d
+    return best
+
+
+@njit(cache=True)
+def closeness(x, y, yaw, g, rho):
+    """Closeness of a sub-state to the sub-goal: CSC length, type and first-arc length.
+
+    The CSC path is taken to a point one ρ_min beyond q_i along the direction of motion and
+    ρ_min is subtracted again.  An exact CSC to q_i jumps to a full loop for a small lateral
+    offset close to q_i — offsets that V(q_i) tolerates — which would make every nearly
+    reached state look far; the look-ahead target keeps the measure continuous there while
+    staying the exact CSC length far from q_i (up to the common straight ρ_min).
+
+    :param x: position x [m]
+    :param y: position y [m]
+    :param yaw: heading [rad]
+    :param g: sub-goal vector (G_* slots)
+    :param rho: ρ_min [m]
+    :return: (length [m], type, first arc length [m])
+    """
+    d = g[G_DIR]
+    tx = g[G_X] + d * rho * math.cos(g[G_TH])
+    ty = g[G_Y] + d * rho * math.sin(g[G_TH])
+    length, kind = csc_shortest(x, y, yaw, tx, ty, g[G_TH], rho, d)
+    if d < 0:
+        arc = csc_first_arc(x, y, yaw + math.pi, tx, ty, g[G_TH] + math.pi, rho, kind)
+    else:
+        arc = csc_first_arc(x, y, yaw, tx, ty, g[G_TH], rho, kind)
+    return length - rho, kind, arc
+
+
+@njit(cache=True)
+def _wheel_arrays(P, xs, contact, normal, mu, ty, rate, slat):
+    nw = 2 * int(P[P_N_AXLES])
+    ow = int(P[P_OFF_WOUT])
+    osp = int(P[P_OFF_SPIN])
+    for w in range(nw):
+        o = ow + W_SIZE * w
+        contact[w] = xs[o + W_CONTACT]
+        normal[w] = xs[o + W_N]
+        mu[w] = xs[o + W_MU_S]
+        ty[w] = xs[o + W_TY]
+        slat[w] = xs[o + W_SLIP_LAT]
+        rate[w] = xs[osp + 2 * w + 1]
+
+
+@njit(cache=True)
+def _desired_speed(mp, g, length):
+    """Speed profile toward the sub-goal: nominal, braking to its desired speed in time."""
+    vg = abs(g[G_V])
+    vmax = min(mp[M_VNOM], mp[M_VMAX])
+    return g[G_DIR] * min(vmax, math.sqrt(vg * vg + 2.0 * 0.5 * mp[M_ACC] * max(length, 0.0)))
+
+
+@njit(cache=True)
+def nominal_accelerations_k(mp, P, xs, g, n):
+    """Steps 1–2 of CellExpansion: up to n nominal (v̇, ω̇) pairs, best first, array (n', 2)."""
+    nw = 2 * int(P[P_N_AXLES])
+    contact = np.zeros(nw)
+    normal = np.zeros(nw)
+    mu = np.zeros(nw)
+    ty = np.zeros(nw)
+    rate = np.zeros(nw)
+    slat = np.zeros(nw)
+    _wheel_arrays(P, xs, contact, normal, mu, ty, rate, slat)
+    ob = int(P[P_OFF_BOUT])
+    v = xs[ob + B_V]
+    om = xs[ob + B_OMEGA]
+    x = xs[S_BODY + RB_P]
+    y = xs[S_BODY + RB_P + 1]
+    yaw = xs[ob + B_YAW]
+    b = np.zeros(6)
+    accel_bounds(mp[M_MASS], mp[M_IZ], mp[M_R], mp[M_TRACK], mp[M_UMAX], mp[M_G],
+                 xs[ob + B_ROLL], xs[ob + B_PITCH], v, mp[M_RHO], contact, normal, mu, b)
+    d = g[G_DIR]
+    length, kind, arc = closeness(x, y, yaw, g, mp[M_RHO])
+    v_des = _desired_speed(mp, g, length)
+    # yaw rate that turns the first arc's angle within about a second, at most |v|/ρ
+    w_des = FIRST_TURN[kind] * min(max(abs(v), abs(v_des)) / mp[M_RHO], arc / mp[M_RHO])
+    ns = 0
+    sl = 0.0
+    for w in range(nw):
+        if contact[w] > 0.5:
+            sl += slat[w]
+            ns += 1
+    if ns > 0 and abs(sl / ns) > 0.3 * mp[M_SLIP_LAT]:
+        w_des *= 0.5          # sliding sideways: ask for less lateral acceleration
+    pa = 0.0
+    if v_des - v > 0.5 * mp[M_CV]:
+        pa = 1.0
+    elif v_des - v < -0.5 * mp[M_CV]:
+        pa = -1.0
+    pb = 0.0
+    if w_des - om > 0.5 * mp[M_CW]:
+        pb = 1.0
+    elif w_des - om < -0.5 * mp[M_CW]:
+        pb = -1.0
+    # extremes of (4)-(8), capped by the planner's nominal acceleration magnitudes
+    a_hi = min(b[1], mp[M_ACC])
+    a_lo = max(b[0], -mp[M_ACC])
+    w_hi = min(b[3], mp[M_WACC])
+    w_lo = max(b[2], -mp[M_WACC])
+    cand = np.zeros((9, 3))
+    k = 0
+    for ia in range(3):
+        sa = 1.0 - ia
+        for ib in range(3):
+            sb = 1.0 - ib
+            av = a_hi if sa > 0 else (a_lo if sa < 0 else 0.0)
+            wv = w_hi if sb > 0 else (w_lo if sb < 0 else 0.0)
+            if sa > 0 and av <= 0.0 or sa < 0 and av >= 0.0:
+                continue
+            if sb > 0 and wv <= 0.0 or sb < 0 and wv >= 0.0:
+                continue
+            cand[k, 0] = av
+            cand[k, 1] = wv
+            cand[k, 2] = abs(sa - pa) + abs(sb - pb) + 0.01 * k
+            k += 1
+    order = np.argsort(cand[:k, 2])
+    m = min(n, k)
+    out = np.zeros((m, 2))
+    for i in range(m):
+        out[i, 0] = cand[order[i], 0]
+        out[i, 1] = cand[order[i], 1]
+    return out
+
+
+@njit(cache=True)
+def _key(mp, x, y, yaw, v, om, key):
+    # cells centred on integer multiples of their edge, so that rest (v = ω = 0) and
+    # straight headings sit in cell centres rather than on cell borders
+    key[0] = round(x / mp[M_CX])
+    key[1] = round(y / mp[M_CX])
+    key[2] = round(_wrap(yaw) / mp[M_CTH])
+    key[3] = round(v / mp[M_CV])
+    key[4] = round(om / mp[M_CW])
+
+
+@njit(cache=True)
+def _centre_distance(mp, x, y, yaw, v, om, key):
+    dx = x / mp[M_CX] - key[0]
+    dy = y / mp[M_CX] - key[1]
+    dth = _wrap(yaw - key[2] * mp[M_CTH]) / mp[M_CTH]
+    dv = v / mp[M_CV] - key[3]
+    dw = om / mp[M_CW] - key[4]
+    return dx * dx + dy * dy + dth * dth + dv * dv + dw * dw
+
+
+@njit(cache=True)
+def cell_key_k(mp, P, xs):
+    """The 5D cell index (5,) int64 of a state."""
+    ob = int(P[P_OFF_BOUT])
+    key = np.zeros(5, dtype=np.int64)
+    _key(mp, xs[S_BODY + RB_P], xs[S_BODY + RB_P + 1], xs[ob + B_YAW], xs[ob + B_V],
+         xs[ob + B_OMEGA], key)
+    return key
+
+
+@njit(cache=True)
+def _log_row(P, xs, u, row):
+    ob = int(P[P_OFF_BOUT])
+    row[0] = xs[S_T]
+    row[1] = xs[S_BODY + RB_P]
+    row[2] = xs[S_BODY + RB_P + 1]
+    row[3] = xs[S_BODY + RB_P + 2]
+    row[4] = xs[ob + B_YAW]
+    row[5] = xs[ob + B_ROLL]
+    row[6] = xs[ob + B_PITCH]
+    row[7] = xs[ob + B_V]
+    row[8] = xs[ob + B_OMEGA]
+    for k in range(6):
+        row[9 + k] = u[k] if k < u.shape[0] else 0.0
+
+
+@njit(cache=True)
+def simulate_motion_k(mp, P, tp, sph, sphi, part, adj_ptr, adj, edges, obs, obs_fine, scratch,
+                      xs, xi, ctrl, vdot, wdot, g, canon, aligned, max_ticks, rows):
+    """Steps 4–7 of CellExpansion for one nominal acceleration, in place on (xs, xi).
+
+    :param ctrl: controller state carried along a branch like the rover state and updated
+        in place: low-passed terrain torque per wheel [N·m] (n_w,), then the integrals of the
+        speed and yaw-rate errors (2,)
+    :return: (end code END_*, ticks simulated, aligned flag after the motion, reason WHY_*);
+        ``rows[k]``
+        holds the state at the start of tick k and the torques applied during it
+    """
+    rot, ft, pf, ptouch, plist = make_work(P)
+    viol = np.zeros((N_VIOLATIONS, 3))
+    nw = 2 * int(P[P_N_AXLES])
+    u = np.zeros(nw)
+    contact = np.zeros(nw)
+    normal = np.zeros(nw)
+    mu = np.zeros(nw)
+    ty = np.zeros(nw)
+    rate = np.zeros(nw)
+    slat = np.zeros(nw)
+    ob = int(P[P_OFF_BOUT])
+    ow = int(P[P_OFF_WOUT])
+    spt = int(mp[M_SPT])
+    cdt = mp[M_CDT]
+    d = g[G_DIR]
+    v_ref = xs[ob + B_V]
+    w_ref = xs[ob + B_OMEGA]
+    key0 = np.zeros(5, dtype=np.int64)
+    key = np.zeros(5, dtype=np.int64)
+    knew = np.zeros(5, dtype=np.int64)
+    _key(mp, xs[S_BODY + RB_P], xs[S_BODY + RB_P + 1], xs[ob + B_YAW], v_ref, w_ref, key0)
+    l0, kind0, _ = closeness(xs[S_BODY + RB_P], xs[S_BODY + RB_P + 1], xs[ob + B_YAW], g,
+                             mp[M_RHO])
+    l_best = l0
+    in_new = False
+    best_c = math.inf
+    slip_prev = math.inf
+    for c in range(viol.shape[0]):
+        viol[c, 0] = -1.0
+    # the reference stays a margin below V_max: tracking overshoots by a few cm/s
+    vlim = min(0.9 * mp[M_VMAX], 1.1 * mp[M_VNOM])
+    # low-passed terrain torque for the inverse dynamics (see control.py: the raw T_y of a
+    # stiff contact oscillates faster than the control tick, feeding it back is unstable)
+    alpha = min(1.0, mp[M_DT] / mp[M_TYTAU])
+    tybar = ctrl[:nw]
+    integ = ctrl[nw:nw + 2]
+    gains = np.array([mp[M_KV], mp[M_KVI], mp[M_KW], mp[M_KWI]])
+    for tick in range(max_ticks):
+        # reference profile: the nominal acceleration, clamped to the velocity bounds
+        v_new = min(vlim, max(-vlim, v_ref + vdot * cdt))
+        a_eff = (v_new - v_ref) / cdt
+        v_ref = v_new
+        # the yaw-rate bound comes from the curvature / lateral friction at the current state
+        _wheel_arrays(P, xs, contact, normal, mu, ty, rate, slat)
+        wl = yaw_rate_limit(v_ref, mp[M_RHO], mp[M_YAWMAX], -1e9, 1e9)
+        w_new = min(wl, max(-wl, w_ref + wdot * cdt))
+        wd_eff = (w_new - w_ref) / cdt
+        w_ref = w_new
+        uc, ud = body_feedback(v_ref, w_ref, xs[ob + B_V], xs[ob + B_OMEGA], cdt, gains,
+                               integ, 0.5 * mp[M_UMAX])
+        wheel_torques(a_eff, wd_eff, v_ref, w_ref, mp[M_R], mp[M_TRACK], mp[M_IY],
+                      mp[M_UMAX], mp[M_KRATE], mp[M_BETA], uc, ud, contact, tybar, rate, u)
+        _log_row(P, xs, u, rows[tick])
+        for s in range(spt):
+            step_core(P, tp, sph, sphi, part, adj_ptr, adj, edges, obs, obs_fine, scratch,
+                      xs, xi, u, rot, ft, pf, ptouch, plist)
+            for w in range(nw):
+                tybar[w] += alpha * (xs[ow + W_SIZE * w + W_TY] - tybar[w])
+            if eval_constraints(P, tp, sph, sphi, obs, obs_fine, xs, xi, u, rot, viol) >= 0:
+                return END_FAIL, tick + 1, aligned, WHY_VIOLATION
+        x = xs[S_BODY + RB_P]
+        y = xs[S_BODY + RB_P + 1]
+        yaw = xs[ob + B_YAW]
+        v = xs[ob + B_V]
+        om = xs[ob + B_OMEGA]
+        # V(q_i) reached with the desired velocity?
+        if (math.hypot(x - g[G_X], y - g[G_Y]) <= g[G_TOLXY]
+                and abs(_wrap(yaw - g[G_TH])) <= g[G_TOLTH]):
+            if g[G_ISGOAL] > 0.5:
+                if abs(v) <= mp[M_REST_V] and abs(om) <= mp[M_REST_W]:
+                    return END_REACHED, tick + 1, aligned, WHY_NONE
+            elif abs(v - g[G_V]) <= mp[M_CV] and abs(om - g[G_W]) <= mp[M_CW]:
+                return END_REACHED, tick + 1, aligned, WHY_NONE
+        # (3) local domain
+        dist = _polyline_distance(x, y, canon)
+        if dist > mp[M_DOMAIN]:
+            return END_FAIL, tick + 1, aligned, WHY_DOMAIN
+        # at most one backup manoeuvre
+        if v * d > mp[M_REST_V]:
+            aligned = True
+        elif aligned and v * d < -mp[M_REST_V]:
+            return END_FAIL, tick + 1, aligned, WHY_BACKUP
+        # (4) converging
+        length, kind, _ = closeness(x, y, yaw, g, mp[M_RHO])
+        if aligned:
+            if length > l_best + 0.5 * mp[M_CX]:
+                return END_FAIL, tick + 1, aligned, WHY_DIVERGING
+            if dist > mp[M_CONV]:
+                return END_FAIL, tick + 1, aligned, WHY_STRAYING
+            l_best = min(l_best, length)
+        # (5) new cell
+        slip = 0.0
+        for w in range(nw):
+            o = ow + W_SIZE * w
+            if xs[o + W_CONTACT] > 0.5:
+                slip = max(slip, abs(xs[o + W_SLIP_LAT]), abs(xs[o + W_SLIP_LONG]))
+        _key(mp, x, y, yaw, v, om, key)
+        same0 = True
+        for i in range(5):
+            if key[i] != key0[i]:
+                same0 = False
+        if not same0:
+            if not in_new:
+                in_new = True
+                for i in range(5):
+                    knew[i] = key[i]
+                best_c = _centre_distance(mp, x, y, yaw, v, om, knew)
+            else:
+                samenew = True
+                for i in range(5):
+                    if key[i] != knew[i]:
+                        samenew = False
+                if not samenew:
+                    return END_NEW_CELL, tick + 1, aligned, WHY_NONE
+                cdist = _centre_distance(mp, x, y, yaw, v, om, knew)
+                if (kind != kind0 or cdist > best_c) and slip <= slip_prev + 1e-9:
+                    return END_NEW_CELL, tick + 1, aligned, WHY_NONE
+                best_c = min(best_c, cdist)
+        slip_prev = slip
+    if in_new:
+        return END_NEW_CELL, max_ticks, aligned, WHY_NONE
+    return END_FAIL, max_ticks, aligned, WHY_TICKS
+
+
+def closeness_of(mp: np.ndarray, state, g: np.ndarray) -> float:
+    """CSC closeness [m] of a RoverState to a sub-goal (see :func:`closeness`)."""
+    x, y, _, yaw, _, _ = state.pose()
+    return float(closeness(x, y, yaw, g, mp[M_RHO])[0])
+
+
+def cell_key(mp: np.ndarray, model, state) -> tuple:
+    """The 5D cell of a RoverState as a hashable tuple of ints."""
+    return tuple(int(k) for k in cell_key_k(mp, model.P, state.xs))
+
+
+def nominal_accelerations(mp: np.ndarray, model, state, g: np.ndarray, n: int) -> np.ndarray:
+    """Python face of :func:`nominal_accelerations_k` for a RoverState."""
+    return nominal_accelerations_k(mp, model.P, state.xs, g, n)
+
+
+def initial_filter(model, state) -> np.ndarray:
+    """Start value of the controller state (n_w + 2,): the current T_y per wheel, integrals 0."""
+    o = model.sizes['wout']
+    nw = model.n_wheels
+    out = np.zeros(nw + 2)
+    out[:nw] = state.xs[o:o + W_SIZE * nw].reshape(nw, W_SIZE)[:, W_TY]
+    return out
+
+
+def simulate_motion(mp, model, tarr, state, ctrl, vdot, wdot, g, canon, aligned, max_ticks,
+                    rows):
+    """Python face of :func:`simulate_motion_k`; advances ``state`` and ``ctrl`` in place."""
+    return simulate_motion_k(mp, model.P, *tarr.args, state.xs, state.xi, ctrl, float(vdot),
+                             float(wdot), g, canon, bool(aligned), int(max_ticks), rows)

@@ -1,0 +1,202 @@
+"""The planner facade (ARCHITECTURE layer 3): validation, search, result assembly.
+
+``Planner(terrain, config).plan(start, goal, ...)`` validates the request first (non-finite →
+INVALID_REQUEST, off the map → START/GOAL_OUTSIDE_MAP, footprint occupied →
+INVALID_START/INVALID_GOAL), answers start == goal with a settled one-row trajectory, answers
+a goal outside the start's free component (flood fill) with NO_VALID_PATH at once, and
+otherwise runs the two-level search: the high-level A* (:mod:`.high_level`) with the
+physics-based local planner (:mod:`.low_level`).  The time limit and the cancel callable are
+polled between sub-goals and between the simulated motions of every cell expansion.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from typing import Callable
+
+import numpy as np
+
+from rover_kinoplan import physics
+from rover_kinoplan.config import KinoplanConfig
+from rover_kinoplan.planning.freespace import FreeSpace
+from rover_kinoplan.planning.high_level import HighLevelSearch
+from rover_kinoplan.planning import motion
+from rover_kinoplan.planning.low_level import BranchState, PhysicsLocalPlanner, state_row
+from rover_kinoplan.planning.ompl_adapter import curve_space
+from rover_kinoplan.types import PlannerStatus, PlanResult, PlanStats, Pose2D
+
+_STOP_STATUS = {'timeout': PlannerStatus.TIMEOUT, 'canceled': PlannerStatus.CANCELED,
+                'iterations': PlannerStatus.TIMEOUT, 'exhausted': PlannerStatus.NO_VALID_PATH}
+
+
+class Planner:
+    """Two-level kinodynamic planner on one terrain.
+
+    :param terrain: the terrain (immutable; swap the planner to change it)
+    :param config: all parameters (rover, physics, planner sections are used)
+    """
+
+    def __init__(self, terrain, config: KinoplanConfig | None = None):
+        self.terrain = terrain
+        self.config = config or KinoplanConfig()
+        self.model = physics.build_model(self.config.rover, self.config.physics)
+        self.tarr = physics.pack_terrain(terrain)
+        self.free = FreeSpace(terrain, self.config.rover)
+
+    # -- validation ---------------------------------------------------------------------------
+    def _footprint_ok(self, p: Pose2D) -> bool:
+        c, s = math.cos(p.theta), math.sin(p.theta)
+        r = self.free.radius
+        return all(self.terrain.footprint_free(p.x + o * c, p.y + o * s, r)
+                   for o in self.free.offsets)
+
+    def _on_map(self, p: Pose2D) -> bool:
+        return bool(self.terrain.grid.contains(p.x, p.y)) and bool(self.terrain.is_known(p.x, p.y))
+
+    def validate(self, start: Pose2D, goal: Pose2D) -> tuple[PlannerStatus, str] | None:
+        """Check a request before any search.
+
+        :param start: start pose
+        :param goal: goal pose
+        :return: (status, message) of the first problem found, or None when valid
+        """
+        for name, p in (('start', start), ('goal', goal)):
+            if not isinstance(p, Pose2D) or not p.is_finite():
+                return PlannerStatus.INVALID_REQUEST, f'{name} pose must be three finite numbers'
+        if not self._on_map(start):
+            return PlannerStatus.START_OUTSIDE_MAP, \
+                f'start ({start.x:.2f}, {start.y:.2f}) is outside the known map'
+        if not self._on_map(goal):
+            return PlannerStatus.GOAL_OUTSIDE_MAP, \
+                f'goal ({goal.x:.2f}, {goal.y:.2f}) is outside the known map'
+        if not self._footprint_ok(start):
+            return PlannerStatus.INVALID_START, \
+                f'start ({start.x:.2f}, {start.y:.2f}): rover footprint is occupied'
+        if not self._footprint_ok(goal):
+            return PlannerStatus.INVALID_GOAL, \
+                f'goal ({goal.x:.2f}, {goal.y:.2f}): rover footprint is occupied'
+        return None
+
+    # -- planning -----------------------------------------------------------------------------
+    def plan(self, start: Pose2D, goal: Pose2D, *, time_limit: float | None = None,
+             max_iterations: int | None = None, seed: int | None = None,
+             cancel: Callable[[], bool] | None = None,
+             progress: Callable[[dict], None] | None = None,
+             goal_tolerance_xy: float | None = None) -> PlanResult:
+        """Plan a feasible trajectory and its wheel torques from start to goal.
+
+        :param start: start pose (z, roll, pitch follow from settling)
+        :param goal: goal pose, to be reached at rest within the goal tolerances
+        :param time_limit: wall-clock budget [s] (default ``planner.time_limit``)
+        :param max_iterations: bound on sub-goals processed (default ``planner.max_iterations``)
+        :param seed: seed of random choices; the search makes none, so any seed gives the
+            same plan (accepted for the contract, recorded nowhere else)
+        :param cancel: returns True to stop the search (polled often)
+        :param progress: called ≥ 1 Hz with ``elapsed_s``, ``subgoals_processed``,
+            ``subgoals_not_reached``, ``best_cost_to_go_m``
+        :param goal_tolerance_xy: goal radius [m] (default ``planner.goal_tolerance_xy``)
+        :return: the result; only SUCCESS carries a complete trajectory to the goal
+        """
+        t0 = time.perf_counter()
+        pc = self.config.planner
+        limit = pc.time_limit if time_limit is None else float(time_limit)
+        iters = pc.max_iterations if max_iterations is None else int(max_iterations)
+        tol_xy = pc.goal_tolerance_xy if goal_tolerance_xy is None else float(goal_tolerance_xy)
+        stats = PlanStats()
+
+        def done(status, msg='', traj=None, tree=None) -> PlanResult:
+            stats.planning_time_s = time.perf_counter() - t0
+            return PlanResult(status, msg, traj if traj is not None else np.zeros((0, 15)),
+                              stats, goal, tree or {})
+
+        if not (math.isfinite(limit) and limit > 0.0):
+            return done(PlannerStatus.INVALID_REQUEST, f'time limit must be > 0 s, got {limit}')
+        problem = self.validate(start, goal)
+        if problem is not None:
+            return done(*problem)
+        state = physics.init(self.model, self.tarr, start)
+        t_start = float(state.t)
+        first = state_row(state, t_start)
+        if start.distance(goal) <= tol_xy and start.yaw_error(goal) <= pc.goal_tolerance_theta:
+            return done(PlannerStatus.SUCCESS, '', first[None, :])
+        if not self.free.connected((start.x, start.y), (goal.x, goal.y)):
+            return done(PlannerStatus.NO_VALID_PATH,
+                        'goal is not connected to the start in the free space')
+
+        deadline = t0 + limit
+        last_progress = [t0]
+        local = PhysicsLocalPlanner(self.model, self.tarr, self.config, self.free)
+        rs = curve_space(self.config.rover.rho_min)
+        counters = {'processed': 0, 'unreached': 0, 'best': rs.length(
+            (start.x, start.y, start.theta), (goal.x, goal.y, goal.theta))}
+
+        def report(now: float) -> None:
+            last_progress[0] = now
+            if progress is not None:
+                progress({'elapsed_s': now - t0, 'subgoals_processed': counters['processed'],
+                          'subgoals_not_reached': counters['unreached'],
+                          'best_cost_to_go_m': counters['best']})
+
+        def should_stop() -> str | None:
+            now = time.perf_counter()
+            if now - last_progress[0] >= 0.5:
+                report(now)
+            if cancel is not None and cancel():
+                return 'canceled'
+            if now >= deadline:
+                return 'timeout'
+            return None
+
+        goal_q = np.array([goal.x, goal.y, goal.theta])
+
+        def on_processed(node) -> None:
+            counters['processed'] += 1
+            if node.result is None:
+                counters['unreached'] += 1
+            else:
+                counters['best'] = min(counters['best'], rs.length(node.result.pose, goal_q))
+
+        search = HighLevelSearch(
+            local, lambda x, y: self.free.point_free(x, y), rs.length,
+            rho=self.config.rover.rho_min, motion_length=pc.nominal_speed * pc.delta_T,
+            speed=pc.nominal_speed, h_xy=pc.h_xy, h_theta=pc.h_theta, goal_tol_xy=tol_xy,
+            goal_tol_theta=pc.goal_tolerance_theta, heuristic_weight=pc.heuristic_weight,
+            goal_reach_factor=pc.goal_reach_factor)
+        search.is_free = lambda x, y: self.free.point_free(x, y)
+        branch = BranchState(state, motion.initial_filter(self.model, state))
+        out = search.search(branch, (start.x, start.y, start.theta), goal_q,
+                            should_stop=should_stop, max_iterations=iters,
+                            on_processed=on_processed)
+        report(time.perf_counter())
+        stats.subgoals_processed = len(out.processed)
+        stats.subgoals_not_reached = out.unreached
+        stats.cells_expanded = local.cells_expanded
+        stats.sim_steps = local.sim_steps
+        chain = out.chain()
+        stats.subgoals_on_path = len(chain) - 1
+        # segment rows hold the state at the start of each tick and the torques applied
+        # during it (the physics rollout log convention); the final state closes with zeros
+        rows = [n.result.segment for n in chain[1:]]
+        rows.append(state_row(chain[-1].result.state.rover)[None, :])
+        traj = np.concatenate(rows, axis=0)
+        traj[:, 0] -= t_start
+        tree = _tree(out)
+        if out.goal_node is not None:
+            return done(PlannerStatus.SUCCESS, '', traj, tree)
+        status = _STOP_STATUS[out.stop_reason or 'exhausted']
+        msg = {'timeout': f'time limit of {limit:g} s reached before the goal',
+               'canceled': 'planning was canceled',
+               'iterations': f'iteration limit of {iters} sub-goals reached before the goal',
+               'exhausted': 'every reachable sub-goal was explored without reaching the goal'
+               }[out.stop_reason or 'exhausted']
+        return done(status, msg, traj, tree)
+
+
+def _tree(out) -> dict:
+    """Search-tree snapshot: processed sub-goals, reached and unreached configurations."""
+    def arr(rows):
+        return np.array(rows, dtype=float).reshape(-1, 3)
+    return {'subgoals': arr([n.subgoal.q for n in out.processed]),
+            'reached': arr([n.result.pose for n in out.processed if n.result is not None]),
+            'unreached': arr([n.subgoal.q for n in out.processed if n.result is None])}
