@@ -202,3 +202,53 @@ def rss_mb() -> float:
     """Current resident set size of this process [MB] (Linux /proc)."""
     with open(f'/proc/{os.getpid()}/statm') as f:
         return int(f.read().split()[1]) * os.sysconf('SC_PAGE_SIZE') / 1e6
+
+
+class SlowPlanner:
+    """Test double for timing only (BUSY, cancel, SIGINT): 'plans' until cancelled.
+
+    It reports progress every 0.1 s like the real facade and returns CANCELED when the cancel
+    callable fires, else TIMEOUT after ``hold`` seconds.
+    """
+
+    def __init__(self, terrain, config, hold=20.0):
+        self.hold = hold
+
+    def plan(self, start, goal, *, cancel=None, progress=None, **kw):
+        from rover_kinoplan.types import PlannerStatus, PlanResult
+        t0 = time.monotonic()
+        n = 0
+        while time.monotonic() - t0 < self.hold:
+            if cancel is not None and cancel():
+                return PlanResult(PlannerStatus.CANCELED, 'cancelled on request', goal=goal)
+            if progress is not None:
+                progress({'elapsed_s': time.monotonic() - t0, 'subgoals_processed': n,
+                          'subgoals_not_reached': 0, 'best_cost_to_go_m': 1.0})
+            n += 1
+            time.sleep(0.1)
+        return PlanResult(PlannerStatus.TIMEOUT, f'time limit of {self.hold} s reached',
+                          goal=goal)
+
+
+class Spy:
+    """Planner factory wrapping the real planner: records every ``plan`` call, and raises an
+    internal error for goals at x == ``boom_x`` (the injected-exception case)."""
+
+    def __init__(self, boom_x=-999.0):
+        self.calls = []
+        self.boom_x = boom_x
+        self.built = 0
+
+    def __call__(self, terrain, config):
+        from rover_kinoplan.ros.node import default_planner_factory
+        real = default_planner_factory(terrain, config)
+        self.built += 1
+        spy = self
+
+        class Wrapped:
+            def plan(self, start, goal, **kw):
+                spy.calls.append({'start': start, 'goal': goal, 'terrain': terrain, **kw})
+                if goal.x == spy.boom_x:
+                    raise RuntimeError('injected failure inside the planner')
+                return real.plan(start, goal, **kw)
+        return Wrapped()

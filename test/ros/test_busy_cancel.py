@@ -1,0 +1,91 @@
+"""Concurrency with a slow planner double (timing only): BUSY answers, cancel, progress rate,
+terrain ingest while a plan blocks its thread, diagnostics."""
+
+import time
+
+import numpy as np
+import pytest
+
+from harness import Harness, SlowPlanner, pose, request
+from rover_kinoplan.ros import conversions as cv
+
+pytestmark = pytest.mark.timeout(120)
+
+
+@pytest.fixture(scope='module')
+def h(domain_id):
+    with Harness(domain_id, overrides={'node.default_scenario': '', 'node.progress_rate': 4.0},
+                 planner_factory=SlowPlanner) as harness:
+        assert harness.send_terrain(cv.grid_to_cloud(np.zeros((31, 31)), 0.2))
+        yield harness
+
+
+def _start_slow(h):
+    req = request(pose(1.5, 3.0), pose(3.5, 3.0))
+    fut = h.call_async(req)
+    h.wait_for(lambda: h.node.diagnostics_values()['busy'], 10.0, 'plan running')
+    return req, fut
+
+
+def test_concurrent_requests_answered_busy_at_once_then_cancel(h):
+    req, fut = _start_slow(h)
+    busy_before = h.node.diagnostics_values()['busy_count']
+    others = [request(pose(1.5, 3.0), pose(3.5, 3.0 + 0.1 * k)) for k in range(5)]
+    t0 = time.monotonic()
+    futs = [h.call_async(r) for r in others]
+    h.wait_for(lambda: all(f.done() for f in futs), 10.0, 'BUSY answers')
+    assert time.monotonic() - t0 < 5.0               # answered, not queued behind the plan
+    for r, f in zip(others, futs):
+        res = h.result_for(r)
+        assert res['error_code'] == 252 and 'busy' in res['message']
+        assert not f.result().plan.poses
+    assert not fut.done()                            # the first plan still runs
+    assert h.node.diagnostics_values()['busy_count'] == busy_before + 5
+    ans = h.cancel()
+    assert ans.success and 'cancelling request' in ans.message
+    h.wait_for(fut.done, 10.0, 'cancelled answer')
+    res = h.result_for(req)
+    assert res['error_code'] == 253 and not fut.result().plan.poses
+    again = h.cancel()
+    assert not again.success and again.message == 'no plan is running'
+
+
+def test_progress_at_least_1hz_while_planning(h):
+    h.clear('progress')
+    req, fut = _start_slow(h)
+    time.sleep(2.5)
+    h.cancel()
+    h.wait_for(fut.done, 10.0, 'answer')
+    msgs = [cv.status_values(m) for m in h.messages('progress')]
+    rid = h.result_for(req)['request_id']
+    mine = [m for m in msgs if m['request_id'] == rid]
+    assert len(mine) >= 2.5 * 1.0                    # >= 1 Hz (configured 4 Hz)
+    el = [m['elapsed_s'] for m in mine]
+    assert el == sorted(el) and el[-1] >= 1.5
+    assert mine[-1]['subgoals_processed'] >= 5
+    assert all(m.name == 'rover_kinoplan: progress' for m in h.messages('progress'))
+
+
+def test_terrain_accepted_while_a_plan_blocks(h):
+    req, fut = _start_slow(h)
+    t0 = time.monotonic()
+    assert h.send_terrain(cv.grid_to_cloud(np.full((31, 31), 0.2), 0.2, stamp=(50, 0)),
+                          timeout=15.0)
+    assert time.monotonic() - t0 < 15.0 and not fut.done()
+    assert h.node.terrain.current().stamp == '50.000000000'
+    h.cancel()
+    h.wait_for(fut.done, 10.0, 'answer')
+    # the cancelled plan reports the terrain it started with
+    assert h.result_for(req)['terrain_stamp'] != '50.000000000'
+
+
+def test_diagnostics_published_about_1hz(h):
+    h.clear('diagnostics')
+    time.sleep(3.2)
+    msgs = h.messages('diagnostics')
+    assert 2 <= len(msgs) <= 5
+    v = cv.status_values(msgs[-1].status[0])
+    for key in ('terrain_age_s', 'last_error_code', 'busy_count', 'rejected_maps',
+                'terrain_source'):
+        assert key in v
+    assert v['terrain_source'] == 'cloud' and v['terrain_age_s'] >= 0
