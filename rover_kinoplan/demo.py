@@ -92,48 +92,32 @@ def result_json(res: dict, goal) -> dict:
 
 
 def plot(scenario, res: dict, out: pathlib.Path) -> None:
-    """``plan.png``: the terrain with the received path, and the wheel rates and torques."""
-    import matplotlib
-    matplotlib.use('Agg')
-    import matplotlib.pyplot as plt
+    """``plan.png`` drawn by the planner's own picture code from what the node published.
 
-    from rover_kinoplan.plotting import draw_pose, draw_terrain
-    from rover_kinoplan.ros.conversions import joint_trajectory_to_arrays, path_to_arrays
+    The trajectory is rebuilt from ~/plan + ~/wheel_trajectory and the search tree from
+    ~/search_tree (:func:`~rover_kinoplan.ros.conversions.messages_to_trajectory`,
+    :func:`~rover_kinoplan.ros.conversions.markers_to_tree`).
+    """
+    from rover_kinoplan.plotting.plan import save_plan_png
+    from rover_kinoplan.ros.conversions import markers_to_tree, messages_to_trajectory
+    from rover_kinoplan.types import PlannerStatus, PlanResult, PlanStats
 
-    fig, (ax, ax2) = plt.subplots(1, 2, figsize=(14, 6.5),
-                                  gridspec_kw={'width_ratios': [1.1, 1]})
-    draw_terrain(ax, scenario.terrain)
-    draw_pose(ax, scenario.start, label='start')
-    draw_pose(ax, scenario.goal, label='goal', color='yellow')
     v = res['result']
+    traj = np.zeros((0, 15))
     if res['path'] is not None:
-        p = path_to_arrays(res['path'])
-        ax.plot(p[:, 1], p[:, 2], color='tab:red', lw=2, label='planned path (~/plan)')
-        ax.legend(loc='upper left', fontsize=8)
-    ax.set_title(f'{scenario.name}: error_code {v["error_code"]} {v["status"]}, '
-                 f'{v["planning_time_s"]:.1f} s planning')
-    if res['trajectory'] is not None:
-        j = joint_trajectory_to_arrays(res['trajectory'])
-        names = list(res['trajectory'].joint_names)
-        for k, n in enumerate(names):
-            if len(j['effort']):
-                ax2.plot(j['t'], j['effort'][:, k], lw=1, label=f'{n} effort [N m]')
-        ax3 = ax2.twinx()
-        ax3.plot(j['t'], j['velocities'][:, 0], 'k--', lw=1, label='left wheel rate [rad/s]')
-        ax3.plot(j['t'], j['velocities'][:, 1], 'k:', lw=1, label='right wheel rate [rad/s]')
-        ax3.set_ylabel('wheel rate [rad/s]')
-        ax3.legend(loc='lower right', fontsize=7)
-        ax2.set_xlabel('time from start [s]')
-        ax2.set_ylabel('wheel torque [N m]')
-        ax2.legend(loc='upper right', fontsize=7)
-        ax2.set_title('~/wheel_trajectory: torques and wheel rates')
-    else:
-        ax2.text(0.5, 0.5, v['message'] or 'no trajectory', ha='center', va='center',
-                 wrap=True, transform=ax2.transAxes)
-        ax2.set_axis_off()
-    fig.tight_layout()
-    fig.savefig(out, dpi=110)
-    plt.close(fig)
+        traj = messages_to_trajectory(res['path'], res['trajectory'], scenario.config.rover)
+    tree = markers_to_tree(res['tree']) if res.get('tree') is not None else {}
+    tree.pop('regions', None)
+    stats = PlanStats(**{k: int(v[k]) for k in ('subgoals_processed', 'subgoals_on_path',
+                                                'subgoals_not_reached', 'cells_expanded',
+                                                'sim_steps')},
+                      planning_time_s=float(v['planning_time_s']))
+    try:
+        status = PlannerStatus(v['status'])
+    except ValueError:            # node-level outcomes (BUSY, NO_TERRAIN) have no planner status
+        status = PlannerStatus.UNKNOWN
+    result = PlanResult(status, v['message'], traj, stats, scenario.goal, tree)
+    save_plan_png(out, scenario, result)
 
 
 def run(out: pathlib.Path, prefix: pathlib.Path, timeout: float) -> int:

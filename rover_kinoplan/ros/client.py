@@ -20,6 +20,7 @@ from nav_msgs.srv import GetPlan
 from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from trajectory_msgs.msg import JointTrajectory
+from visualization_msgs.msg import MarkerArray
 
 from rover_kinoplan.ros.conversions import status_values
 
@@ -83,18 +84,19 @@ def request_plan(domain_id: int, start, goal, timeout: float, *,
     :param alive: returns False when the node process died (stops waiting early)
     :param repeats: number of identical calls (for timing)
     :return: ``{'response', 'result' (plan_result values + 'message'), 'path', 'trajectory',
-        'elapsed_s' (round trip of each call), 'ready_s' (time until the service answered)}``
+        'tree' (the last ~/search_tree), 'elapsed_s' (round trip of each call), 'ready_s' (time until the service answered)}``
     :raises NodeTimeout: when the node never answers
     """
     t_start = time.monotonic()
     ctx = rclpy.Context()
     rclpy.init(context=ctx, domain_id=domain_id)
     node = rclpy.create_node('kinoplan_client', context=ctx)
-    got = {'result': [], 'path': [], 'trajectory': []}
+    got = {'result': [], 'path': [], 'trajectory': [], 'tree': []}
     node.create_subscription(DiagnosticStatus, f'{NS}/plan_result', got['result'].append, 50)
     node.create_subscription(Path, f'{NS}/plan', got['path'].append, _LATCHED)
     node.create_subscription(JointTrajectory, f'{NS}/wheel_trajectory',
                              got['trajectory'].append, _LATCHED)
+    node.create_subscription(MarkerArray, f'{NS}/search_tree', got['tree'].append, _LATCHED)
     cli = node.create_client(GetPlan, f'{NS}/get_plan')
     ex = SingleThreadedExecutor(context=ctx)
     ex.add_node(node)
@@ -124,12 +126,15 @@ def request_plan(domain_id: int, start, goal, timeout: float, *,
                     v['message'] = m.message
                     return v
         result = _wait(mine, 10.0, '~/plan_result', alive)
+        if result['subgoals_processed'] > 0:
+            _wait(lambda: got['tree'], 5.0, 'the latched ~/search_tree', alive)
         if result['error_code'] == 0:
             _wait(lambda: got['path'] and got['trajectory'], 10.0,
                   'the latched ~/plan and ~/wheel_trajectory', alive)
         return {'response': fut.result(), 'result': result,
                 'path': got['path'][-1] if got['path'] else None,
                 'trajectory': got['trajectory'][-1] if got['trajectory'] else None,
+                'tree': got['tree'][-1] if got['tree'] else None,
                 'elapsed_s': elapsed if repeats > 1 else elapsed[0], 'ready_s': ready}
     finally:
         ex.shutdown(timeout_sec=2.0)

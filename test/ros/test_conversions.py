@@ -269,3 +269,16 @@ def test_occupancy_round_trip_and_resampling():
     msg.data = msg.data[:-1]
     with pytest.raises(TerrainError, match='data length'):
         cv.occupancy_to_mask(msg, 'map', 10_000)
+
+
+def test_trajectory_rebuilt_from_published_messages():
+    tr = _trajectory()
+    rover = RoverConfig()
+    path = cv.trajectory_to_path(tr, frame='map', start=Time(sec=3))
+    jt = cv.trajectory_to_joint_trajectory(tr, rover)
+    back = cv.messages_to_trajectory(path, jt, rover)
+    cols = [TRAJECTORY_COLUMNS.index(c) for c in ('t', 'x', 'y', 'z', 'v', 'omega')]
+    np.testing.assert_allclose(back[:-1, cols], tr[:-1, cols], atol=1e-9)
+    np.testing.assert_allclose(back[:, 9:15], tr[:, 9:15], atol=1e-12)
+    np.testing.assert_allclose(np.unwrap(back[:, 4]), tr[:, 4], atol=1e-9)
+    assert (back[:, 5:7] == 0).all()                      # roll, pitch are not published

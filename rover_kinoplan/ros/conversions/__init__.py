@@ -14,7 +14,8 @@ from rover_kinoplan.ros.conversions.diagnostics import (NODE_NAME, PLAN_NAME, PR
                                                         progress_status, status_values)
 from rover_kinoplan.ros.conversions.markers import TREE_KEYS, markers_to_tree, tree_to_markers
 from rover_kinoplan.ros.conversions.plan import (JOINT_NAMES, check_joint_trajectory,
-                                                 joint_trajectory_to_arrays, path_to_arrays,
+                                                 joint_trajectory_to_arrays,
+                                                 messages_to_trajectory, path_to_arrays,
                                                  quaternion_yaw, time_plus, time_seconds,
                                                  trajectory_to_joint_trajectory,
                                                  trajectory_to_path, wheel_rates,
@@ -25,6 +26,7 @@ __all__ = ['CloudLimits', 'OccupancyMask', 'TerrainArrays', 'check_frame', 'clou
            'NODE_NAME', 'PLAN_NAME', 'PROGRESS_NAME', 'node_diagnostics', 'plan_result_status',
            'progress_status', 'status_values', 'TREE_KEYS', 'markers_to_tree',
            'tree_to_markers', 'JOINT_NAMES', 'check_joint_trajectory',
-           'joint_trajectory_to_arrays', 'path_to_arrays', 'quaternion_yaw', 'time_plus',
+           'joint_trajectory_to_arrays', 'messages_to_trajectory', 'path_to_arrays',
+           'quaternion_yaw', 'time_plus',
            'time_seconds', 'trajectory_to_joint_trajectory', 'trajectory_to_path',
            'wheel_rates', 'yaw_quaternion']

@@ -209,3 +209,35 @@ def check_joint_trajectory(msg: JointTrajectory, joints=JOINT_NAMES, *,
         if not all(math.isfinite(v) for v in vals):
             problems.append(f'non-finite value at point {k}')
     return problems
+
+
+def messages_to_trajectory(path: Path, joints: JointTrajectory | None,
+                           rover: RoverConfig) -> np.ndarray:
+    """Rebuild an (n, 15) trajectory from the published Path and JointTrajectory.
+
+    The inverse of :func:`trajectory_to_path` + :func:`trajectory_to_joint_trajectory` for
+    t, x, y, z (terrain height), yaw, v, omega and the torques; roll and pitch are not
+    published and come back as 0.  v and omega follow from the front wheel rates:
+    ``v = R (w_l + w_r) / 2``, ``omega = R (w_r - w_l) / d``.
+
+    :param path: the ~/plan message
+    :param joints: the ~/wheel_trajectory message (None: v, omega, torques stay 0)
+    :param rover: geometry (wheel radius R, track d)
+    :return: (n, 15) array in TRAJECTORY_COLUMNS order
+    """
+    p = path_to_arrays(path)
+    out = np.zeros((len(p), len(TRAJECTORY_COLUMNS)))
+    out[:, [COL['t'], COL['x'], COL['y'], COL['z'], COL['yaw']]] = p
+    if joints is None or not len(joints.points) or not len(p):
+        return out
+    a = joint_trajectory_to_arrays(joints)
+    order = [list(joints.joint_names).index(n) for n in JOINT_NAMES]
+    vel, eff = a['velocities'][:, order], a['effort']
+    # JointTrajectory drops rows whose time does not advance: match rows by time
+    k = np.clip(np.searchsorted(a['t'], p[:, 0] - 1e-9), 0, len(a['t']) - 1)
+    wl, wr = vel[k, 0], vel[k, 1]
+    out[:, COL['v']] = rover.wheel_radius * (wl + wr) / 2.0
+    out[:, COL['omega']] = rover.wheel_radius * (wr - wl) / rover.track
+    if eff.size:
+        out[:, COL['u_fl']:COL['u_rr'] + 1] = eff[k][:, order]
+    return out
