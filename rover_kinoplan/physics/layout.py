@@ -100,8 +100,10 @@ SPH_MU_S, SPH_MU_K = 3, 4
 SPI_VALID, SPI_STICKY, SPI_PART = 0, 1, 2
 # particle rows part (p, 6): rest x, y, z, mass, anchor stiffness, anchor damping
 PA_M, PA_K, PA_C = 3, 4, 5
-# obstacle rows obs (n, 6): coarse disc cx, cy, r, top z, first fine disc, number of fine discs
-OB_TOP, OB_FIRST, OB_COUNT = 3, 4, 5
+# obstacle rows obs (n, 8): coarse disc cx, cy, r, top z, first fine disc, number of fine discs,
+# first footprint vertex, number of vertices (vertices are rows of obs_fine after the discs)
+OB_TOP, OB_FIRST, OB_COUNT, OB_POLY, OB_NPOLY = 3, 4, 5, 6, 7
+OB_SIZE = 8
 
 # ---- violation codes (order = evaluation order) ------------------------------------------
 VIOLATION_NAMES = ('off_map', 'collision', 'roll', 'pitch', 'contact_left', 'contact_right',

@@ -1,13 +1,15 @@
 """Obstacles and the rover body in compiled code: wheel push-back and body clearance.
 
 Obstacles are packed as their hierarchical disc covers (DESIGN §3): one coarse bounding disc
-per obstacle (``obs`` rows: cx, cy, r, top z, first fine disc, count) and the finest-level discs
+per obstacle (``obs`` rows: cx, cy, r, top z, first fine disc, count, first polygon vertex, vertex
+count) and the finest-level discs
 (``obs_fine`` rows: cx, cy, r).  Every disc is a vertical cylinder from the ground to the
 obstacle top.
 
-- A wheel (seen from above: the segment c ± R·f along its rolling direction f) that overlaps a
-  disc below the obstacle top is pushed out horizontally by a penalty spring–damper, so a wheel
-  cannot drive through an obstacle.
+- A wheel (seen from above: the segment c ± R·f along its rolling direction f) that enters an
+  obstacle footprint below its top is pushed out horizontally by a penalty spring–damper, so a
+  wheel cannot drive through an obstacle.  The footprint polygons are stored after the fine
+  discs in ``obs_fine`` (rows x, y, 0; ``obs`` columns 6, 7 = first row, vertex count).
 - :func:`body_clearance` is the smallest signed distance between the body box and the terrain
   spheres / obstacle discs (< 0: collision), used by the ``collision`` constraint.
 """
@@ -18,7 +20,7 @@ import math
 
 from numba import njit
 
-from rover_kinoplan.physics.layout import (OB_COUNT, OB_FIRST, OB_TOP, P_BOX_HX, P_BOX_HY,
+from rover_kinoplan.physics.layout import (OB_COUNT, OB_FIRST, OB_NPOLY, OB_POLY, OB_TOP, P_BOX_HX, P_BOX_HY,
                                            P_BOX_HZ, P_C_CONTACT, P_HALF_TRACK, P_K_CONTACT,
                                            P_WHEEL_R, RB, RB_P, S_AXLE, S_BODY, SPI_VALID,
                                            T_NX, T_NY, T_RES, T_SPHERE_R, T_X0, T_Y0)
@@ -36,8 +38,46 @@ def _segment_disc(cx, cy, fx, fy, half, dx, dy):
 
 
 @njit(cache=True)
+def _inside_depth(obs_fine, first, count, px, py):
+    """Depth of (px, py) inside polygon ``obs_fine[first:first+count, :2]`` and the closest
+    boundary point; depth ≤ 0 when outside (even–odd rule)."""
+    inside = False
+    best = 1e18
+    bx, by = px, py
+    j = first + count - 1
+    for i in range(first, first + count):
+        x1, y1 = obs_fine[j, 0], obs_fine[j, 1]
+        x2, y2 = obs_fine[i, 0], obs_fine[i, 1]
+        if (y2 > py) != (y1 > py):
+            xc = x2 + (py - y2) * (x1 - x2) / (y1 - y2)
+            if px < xc:
+                inside = not inside
+        ex, ey = x1 - x2, y1 - y2
+        L2 = ex * ex + ey * ey
+        t = ((px - x2) * ex + (py - y2) * ey) / L2 if L2 > 0.0 else 0.0
+        t = 1.0 if t > 1.0 else (0.0 if t < 0.0 else t)
+        qx, qy = x2 + t * ex, y2 + t * ey
+        d2 = (qx - px) ** 2 + (qy - py) ** 2
+        if d2 < best:
+            best = d2
+            bx, by = qx, qy
+        j = i
+    if not inside:
+        return 0.0, bx, by
+    return math.sqrt(best), bx, by
+
+
+@njit(cache=True)
 def wheel_obstacles(P, obs, obs_fine, xs, w, R, F, T):
-    """Accumulate the horizontal push of obstacle discs on wheel ``w`` onto its axle."""
+    """Accumulate the horizontal push of obstacles on wheel ``w`` onto its axle.
+
+    Seen from above the wheel is the segment c ± R·f along its rolling direction f; five
+    points along it are tested against the obstacle footprint polygons (rows
+    ``obs[b, OB_POLY]`` .. of ``obs_fine``), after a coarse test against the bounding disc.
+    An inside point is pushed out toward the nearest boundary point by a penalty spring–damper
+    (the union of fine discs has valleys between discs along which a thin wheel could slip,
+    so the exact footprint is used here; the body test uses the disc cover).
+    """
     if obs.shape[0] == 0:
         return
     a = w // 2
@@ -61,16 +101,18 @@ def wheel_obstacles(P, obs, obs_fine, xs, w, R, F, T):
         _, _, d = _segment_disc(cx, cy, fx, fy, rad, obs[b, 0], obs[b, 1])
         if d >= obs[b, 2]:
             continue
-        first = int(obs[b, OB_FIRST])
-        for m in range(first, first + int(obs[b, OB_COUNT])):
-            px, py, d = _segment_disc(cx, cy, fx, fy, rad, obs_fine[m, 0], obs_fine[m, 1])
-            pen = obs_fine[m, 2] - d
-            if pen <= 0.0 or d < 1e-12:
+        first = int(obs[b, OB_POLY])
+        count = int(obs[b, OB_NPOLY])
+        for m in range(5):
+            s = (m - 2) * 0.5 * rad
+            px, py = cx + s * fx, cy + s * fy
+            depth, qx, qy = _inside_depth(obs_fine, first, count, px, py)
+            if depth <= 0.0:
                 continue
-            ex = (px - obs_fine[m, 0]) / d
-            ey = (py - obs_fine[m, 1]) / d
+            ex = (qx - px) / depth
+            ey = (qy - py) / depth
             vx, vy, _ = point_velocity(xs, oa, px, py, cz)
-            f = P[P_K_CONTACT] * pen - P[P_C_CONTACT] * (vx * ex + vy * ey)
+            f = P[P_K_CONTACT] * depth - P[P_C_CONTACT] * (vx * ex + vy * ey)
             if f > 0.0:
                 add_force_at(F, T, xs, oa, f * ex, f * ey, 0.0, px, py, cz)
 

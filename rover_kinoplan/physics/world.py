@@ -10,8 +10,9 @@ touch Python objects.  Layout (slot names in :mod:`.layout`):
 - ``part`` (p, 6): rest (3) [m], mass [kg], anchor stiffness [N/m], anchor damping [N·s/m]
 - ``adj_ptr`` (p+1,), ``adj`` (2e, 2): CSR adjacency (neighbour, edge) of the particles;
   ``edges`` (e, 3): rest length [m], stiffness [N/m], damping [N·s/m]
-- ``obs`` (m, 6): per obstacle its coarsest disc cx, cy, r [m], top z [m], first fine disc,
-  fine disc count; ``obs_fine`` (f, 3): finest-level discs cx, cy, r [m]
+- ``obs`` (m, 8): per coarse disc of an obstacle: cx, cy, r [m], top z [m], first fine disc,
+  fine disc count, first footprint vertex, vertex count; ``obs_fine`` (f + v, 3): the
+  finest-level discs cx, cy, r [m], then the footprint polygon vertices x, y, 0 [m]
 - ``scratch`` (p,) int64 all −1: the per-step particle → slot map (restored after each step)
 """
 
@@ -110,21 +111,30 @@ def pack_terrain(terrain) -> TerrainArrays:
     adj_ptr = np.zeros(p + 1, dtype=np.int64)
     if p:
         np.cumsum(np.bincount(src, minlength=p), out=adj_ptr[1:])
-    obs_rows, fine = [], []
+    obs_rows, fine, polys = [], [], []
     for ob in terrain.obstacles:
         centers, radii = ob.cover.levels[0]
         fc, fr = ob.cover.levels[-1]
         top = float(ob.base_z + ob.height)
-        for c, r in zip(np.asarray(centers).reshape(-1, 2), np.asarray(radii).reshape(-1)):
-            obs_rows.append([c[0], c[1], r, top, len(fine), len(fr)])
-        # fine discs listed once per obstacle; every coarse disc of it refers to all of them
         first = len(fine)
         for c, r in zip(np.asarray(fc).reshape(-1, 2), np.asarray(fr).reshape(-1)):
             fine.append([c[0], c[1], r])
-        for row in obs_rows[-len(np.asarray(radii).reshape(-1)):]:
-            row[4] = first
-    obs = np.array(obs_rows, dtype=np.float64).reshape(-1, 6)
-    obs_fine = np.array(fine, dtype=np.float64).reshape(-1, 3)
+        poly = np.asarray(ob.footprint, dtype=np.float64).reshape(-1, 2)
+        centers = np.asarray(centers).reshape(-1, 2)
+        if len(centers) == 1:
+            c, r = centers[0], float(np.asarray(radii).reshape(-1)[0])
+        else:          # one bounding disc per obstacle: the footprint's bounding-box centre
+            c = 0.5 * (poly.min(axis=0) + poly.max(axis=0))
+            r = float(np.max(np.hypot(*(poly - c).T)))
+        # padded so that the fine discs (which overhang the footprint) stay inside it
+        r = max(r, float(np.max(np.hypot(*(np.asarray(fc).reshape(-1, 2) - c).T)
+                                + np.asarray(fr).reshape(-1))))
+        obs_rows.append([c[0], c[1], r, top, first, len(fr), len(polys), len(poly)])
+        polys.extend([p[0], p[1], 0.0] for p in poly)
+    obs = np.array(obs_rows, dtype=np.float64).reshape(-1, L.OB_SIZE)
+    n_fine = len(fine)
+    obs[:, L.OB_POLY] += n_fine
+    obs_fine = np.array(fine + polys, dtype=np.float64).reshape(-1, 3)
     tp[L.T_NOBS] = len(obs)
     scratch = np.full(p, -1, dtype=np.int64)
     elevation = np.ascontiguousarray(grid.elevation, dtype=np.float64)
