@@ -116,6 +116,8 @@ def test_start_or_goal_in_obstacle(fresh, which, code):
     resp, res = fresh.plan(request(pose(*START), pose(*GOAL)))
     assert res['error_code'] == code, res
     assert which in res['message'] and not resp.plan.poses
+    assert fresh.send_traversability(_mask([]))
+    plan_ok(fresh)                                              # still serving
 
 
 def test_enclosed_goal_is_208_within_budget(fresh):
@@ -131,6 +133,8 @@ def test_enclosed_goal_is_208_within_budget(fresh):
     assert res['error_code'] == 208, res
     assert time.monotonic() - t0 < fresh.node.config.planner.time_limit
     assert not resp.plan.poses
+    assert fresh.send_traversability(cv.mask_to_occupancy(np.zeros((80, 80), bool), 0.1))
+    plan_ok(fresh, (1.5, 4.0, 0.0), (3.0, 4.0, 0.0))             # the ring removed: served
 
 
 def test_budget_exceeded_is_207(fresh):
@@ -139,6 +143,8 @@ def test_budget_exceeded_is_207(fresh):
     resp, res = fresh.plan(request(pose(*START), pose(4.5, 4.0, 1.5)))
     assert res['error_code'] == 207, res
     assert not resp.plan.poses and res['planning_time_s'] < 5.0
+    assert fresh.node.set_parameters([Parameter('planner.time_limit', value=60.0)])[0].successful
+    plan_ok(fresh)
 
 
 def test_injected_internal_exception_is_200_and_node_keeps_serving(fresh):

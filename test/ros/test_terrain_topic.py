@@ -69,10 +69,13 @@ def test_traversability_grid_blocks_cells(h):
     assert occ.sum() == 6 * 4
     ii, jj = np.nonzero(occ)
     assert (ii.min(), ii.max(), jj.min(), jj.max()) == (10, 15, 20, 23)
-    bad = cv.mask_to_occupancy(blocked, 0.2, frame='odom')
     keep = h.node.terrain.current()
-    assert not h.send_traversability(bad)
-    assert h.node.terrain.current() is keep
+    for bad, text in ((cv.mask_to_occupancy(blocked, 0.2, frame='odom'), 'differs'),
+                      (cv.mask_to_occupancy(blocked, float('nan')), 'resolution'),
+                      (cv.mask_to_occupancy(blocked, 0.0), 'resolution')):
+        assert not h.send_traversability(bad)
+        assert h.node.terrain.current() is keep
+        assert text in h.node.diagnostics_values()['last_rejection']
     # a later cloud gets the stored mask applied
     assert h.send_terrain(cv.grid_to_cloud(_ramp(30, 40), 0.1, (2.0, 1.0), stamp=(9, 0)))
     assert h.node.terrain.current().terrain.occupancy.sum() == occ.sum()
