@@ -78,7 +78,7 @@ rover_kinoplan:
       cell_xy: 0.3  # edge delta_x of a local 5D cell in x and y [m] [0.02, 5]
       cell_theta: 0.25  # edge of a local cell in yaw [rad] [0.01, 3.2]
       cell_v: 0.1  # edge of a local cell in translation speed [m/s] [0.005, 5]
-      cell_omega: 0.15  # edge of a local cell in yaw rate [rad/s] [0.005, 5]
+      cell_omega: 0.2  # edge of a local cell in yaw rate [rad/s] [0.005, 5]
       domain_margin: 1.0  # half-width of the local domain around the parent-to-sub-goal canonical path [m] [0.05, 20]
       converge_tolerance: 0.5  # a CSC path counts as near the canonical path when its start lies within this distance of it [m] [0.01, 20]
       cells_per_subgoal: 80  # local cell expansions allowed per sub-goal [-] [1, 1000000]
@@ -94,6 +94,8 @@ rover_kinoplan:
       speed_gain_i: 20.0  # integral gain of the body-speed tracking torque [N*m/m] [0, 10000]
       yaw_gain: 50.0  # proportional gain of the yaw-rate tracking torque (right wheels +, left wheels -) [N*m*s/rad] [0, 10000]
       yaw_gain_i: 100.0  # integral gain of the yaw-rate tracking torque [N*m/rad] [0, 10000]
+      constraint_margin: 0.8  # the search checks slip velocities, roll and pitch against this fraction of their bounds [-] [0.1, 1]
+      torque_slew_rate: 1000.0  # largest change rate of a planned wheel torque [N*m/s] [1, 1000000]
     node:
       global_frame: 'map'  # frame_id every request and terrain must use [-] any, read-only
       default_scenario: 'fig5_slippery'  # built-in scenario (or scenario file) served until a terrain arrives; empty = none [-] any

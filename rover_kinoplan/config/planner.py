@@ -40,7 +40,7 @@ class PlannerConfig:
     cell_theta: float = param(0.25, 'rad', 'edge of a local cell in yaw', lo=0.01, hi=3.2)
     cell_v: float = param(0.1, 'm/s', 'edge of a local cell in translation speed', lo=0.005,
                           hi=5.0)
-    cell_omega: float = param(0.15, 'rad/s', 'edge of a local cell in yaw rate', lo=0.005,
+    cell_omega: float = param(0.2, 'rad/s', 'edge of a local cell in yaw rate', lo=0.005,
                               hi=5.0)
     domain_margin: float = param(1.0, 'm', 'half-width of the local domain around the '
                                  'parent-to-sub-goal canonical path', lo=0.05, hi=20.0)
@@ -77,3 +77,8 @@ class PlannerConfig:
                             'torque (right wheels +, left wheels -)', lo=0.0, hi=1e4)
     yaw_gain_i: float = param(100.0, 'N*m/rad', 'integral gain of the yaw-rate tracking torque',
                               lo=0.0, hi=1e4)
+    constraint_margin: float = param(0.8, '-', 'the search checks slip velocities, roll and '
+                                     'pitch against this fraction of their bounds',
+                                     lo=0.1, hi=1.0)
+    torque_slew_rate: float = param(1000.0, 'N*m/s', 'largest change rate of a planned wheel '
+                                    'torque', lo=1.0, hi=1e6)

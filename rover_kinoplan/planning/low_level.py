@@ -86,6 +86,8 @@ class PhysicsLocalPlanner:
         self.params = motion.motion_params(config)
         self.cells_expanded = 0
         self.sim_steps = 0
+        #: how often each end condition stopped a motion (diagnostics; index = motion.WHY_*)
+        self.why = np.zeros(7, dtype=np.int64)
         self._rows = np.zeros((self.max_ticks, 15))
 
     def _key(self, s) -> tuple:
@@ -142,6 +144,7 @@ class PhysicsLocalPlanner:
                     self.params, self.model, self.tarr, s, tyb, accs[k, 0], accs[k, 1], goal, canon,
                     cell.aligned, self.max_ticks, self._rows)
                 self.sim_steps += ticks * self.spt
+                self.why[why] += 1
                 if code == motion.END_FAIL or ticks == 0:
                     continue
                 rows = self._rows[:ticks].copy()

@@ -43,11 +43,14 @@ END_FAIL, END_NEW_CELL, END_REACHED = 0, 1, 2
 WHY_NONE, WHY_VIOLATION, WHY_DOMAIN, WHY_BACKUP, WHY_DIVERGING, WHY_STRAYING, WHY_TICKS = \
     range(7)
 
+#: hysteresis of the new-cell end condition [cells]
+HYST = 0.15
+
 # slots of the motion parameter vector MP
 (M_RHO, M_R, M_TRACK, M_IY, M_UMAX, M_KRATE, M_MASS, M_IZ, M_G, M_YAWMAX, M_VMAX, M_REST_V,
  M_REST_W, M_DOMAIN, M_CONV, M_CX, M_CTH, M_CV, M_CW, M_SPT, M_ACC, M_WACC, M_VNOM,
- M_CDT, M_SLIP_LAT, M_TYTAU, M_DT, M_BETA, M_KV, M_KVI, M_KW, M_KWI) = range(32)
-M_SIZE = 32
+ M_CDT, M_SLIP_LAT, M_TYTAU, M_DT, M_BETA, M_KV, M_KVI, M_KW, M_KWI, M_SLEW) = range(33)
+M_SIZE = 33
 # slots of the sub-goal vector G
 G_X, G_Y, G_TH, G_V, G_W, G_TOLXY, G_TOLTH, G_ISGOAL, G_DIR = range(9)
 
@@ -88,6 +91,7 @@ def motion_params(config) -> np.ndarray:
     mp[M_BETA] = pc.terrain_torque_gain
     mp[M_KV], mp[M_KVI] = pc.speed_gain, pc.speed_gain_i
     mp[M_KW], mp[M_KWI] = pc.yaw_gain, pc.yaw_gain_i
+    mp[M_SLEW] = pc.torque_slew_rate
     return mp
 
 
@@ -250,13 +254,21 @@ def _key(mp, x, y, yaw, v, om, key):
 
 
 @njit(cache=True)
+def _same(a, b):
+    for i in range(a.shape[0]):
+        if a[i] != b[i]:
+            return False
+    return True
+
+
+@njit(cache=True)
 def _centre_distance(mp, x, y, yaw, v, om, key):
     dx = x / mp[M_CX] - key[0]
     dy = y / mp[M_CX] - key[1]
     dth = _wrap(yaw - key[2] * mp[M_CTH]) / mp[M_CTH]
     dv = v / mp[M_CV] - key[3]
     dw = om / mp[M_CW] - key[4]
-    return dx * dx + dy * dy + dth * dth + dv * dv + dw * dw
+    return math.sqrt(dx * dx + dy * dy + dth * dth + dv * dv + dw * dw)
 
 
 @njit(cache=True)
@@ -292,7 +304,7 @@ def simulate_motion_k(mp, P, tp, sph, sphi, part, adj_ptr, adj, edges, obs, obs_
 
     :param ctrl: controller state carried along a branch like the rover state and updated
         in place: low-passed terrain torque per wheel [N·m] (n_w,), then the integrals of the
-        speed and yaw-rate errors (2,)
+        speed and yaw-rate errors (2,), then the last torques (n_w,) for the slew limit
     :return: (end code END_*, ticks simulated, aligned flag after the motion, reason WHY_*);
         ``rows[k]``
         holds the state at the start of tick k and the torques applied during it
@@ -333,6 +345,8 @@ def simulate_motion_k(mp, P, tp, sph, sphi, part, adj_ptr, adj, edges, obs, obs_
     alpha = min(1.0, mp[M_DT] / mp[M_TYTAU])
     tybar = ctrl[:nw]
     integ = ctrl[nw:nw + 2]
+    u_prev = ctrl[nw + 2:2 * nw + 2]
+    du = mp[M_SLEW] * cdt
     gains = np.array([mp[M_KV], mp[M_KVI], mp[M_KW], mp[M_KWI]])
     for tick in range(max_ticks):
         # reference profile: the nominal acceleration, clamped to the velocity bounds
@@ -349,6 +363,11 @@ def simulate_motion_k(mp, P, tp, sph, sphi, part, adj_ptr, adj, edges, obs, obs_
                                integ, 0.5 * mp[M_UMAX])
         wheel_torques(a_eff, wd_eff, v_ref, w_ref, mp[M_R], mp[M_TRACK], mp[M_IY],
                       mp[M_UMAX], mp[M_KRATE], mp[M_BETA], uc, ud, contact, tybar, rate, u)
+        # slew-rate limit: abrupt torque steps trigger stick/slide switching of single
+        # wheels, which makes the open-loop torques sensitive to the physics step
+        for w in range(nw):
+            u[w] = min(u_prev[w] + du, max(u_prev[w] - du, u[w]))
+            u_prev[w] = u[w]
         _log_row(P, xs, u, rows[tick])
         for s in range(spt):
             step_core(P, tp, sph, sphi, part, adj_ptr, adj, edges, obs, obs_fine, scratch,
@@ -398,23 +417,21 @@ def simulate_motion_k(mp, P, tp, sph, sphi, part, adj_ptr, adj, edges, obs, obs_
         for i in range(5):
             if key[i] != key0[i]:
                 same0 = False
-        if not same0:
-            if not in_new:
-                in_new = True
-                for i in range(5):
-                    knew[i] = key[i]
-                best_c = _centre_distance(mp, x, y, yaw, v, om, knew)
-            else:
-                samenew = True
-                for i in range(5):
-                    if key[i] != knew[i]:
-                        samenew = False
-                if not samenew:
-                    return END_NEW_CELL, tick + 1, aligned, WHY_NONE
-                cdist = _centre_distance(mp, x, y, yaw, v, om, knew)
-                if (kind != kind0 or cdist > best_c) and slip <= slip_prev + 1e-9:
-                    return END_NEW_CELL, tick + 1, aligned, WHY_NONE
-                best_c = min(best_c, cdist)
+        if same0:
+            in_new = False          # dithered back across the border: not a new cell
+        elif not in_new or not _same(key, knew):
+            in_new = True
+            for i in range(5):
+                knew[i] = key[i]
+            best_c = _centre_distance(mp, x, y, yaw, v, om, knew)
+        else:
+            cdist = _centre_distance(mp, x, y, yaw, v, om, knew)
+            # stop where the CSC type changes or once clearly past the point closest to the
+            # new cell's centre (a hysteresis of HYST cells: physics noise on v and ω would
+            # otherwise stop motions right at a cell border), with slip not growing
+            if (kind != kind0 or cdist > best_c + HYST) and slip <= slip_prev + 1e-9:
+                return END_NEW_CELL, tick + 1, aligned, WHY_NONE
+            best_c = min(best_c, cdist)
         slip_prev = slip
     if in_new:
         return END_NEW_CELL, max_ticks, aligned, WHY_NONE
@@ -438,10 +455,10 @@ def nominal_accelerations(mp: np.ndarray, model, state, g: np.ndarray, n: int) -
 
 
 def initial_filter(model, state) -> np.ndarray:
-    """Start value of the controller state (n_w + 2,): the current T_y per wheel, integrals 0."""
+    """Start controller state (2 n_w + 2,): current T_y per wheel, integrals 0, torques 0."""
     o = model.sizes['wout']
     nw = model.n_wheels
-    out = np.zeros(nw + 2)
+    out = np.zeros(2 * nw + 2)
     out[:nw] = state.xs[o:o + W_SIZE * nw].reshape(nw, W_SIZE)[:, W_TY]
     return out
 

@@ -11,6 +11,7 @@ polled between sub-goals and between the simulated motions of every cell expansi
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from typing import Callable
@@ -41,6 +42,7 @@ class Planner:
         self.terrain = terrain
         self.config = config or KinoplanConfig()
         self.model = physics.build_model(self.config.rover, self.config.physics)
+        self.search_model = _search_model(self.config)
         self.tarr = physics.pack_terrain(terrain)
         self.free = FreeSpace(terrain, self.config.rover)
 
@@ -126,7 +128,7 @@ class Planner:
 
         deadline = t0 + limit
         last_progress = [t0]
-        local = PhysicsLocalPlanner(self.model, self.tarr, self.config, self.free)
+        local = PhysicsLocalPlanner(self.search_model, self.tarr, self.config, self.free)
         rs = curve_space(self.config.rover.rho_min)
         counters = {'processed': 0, 'unreached': 0, 'best': rs.length(
             (start.x, start.y, start.theta), (goal.x, goal.y, goal.theta))}
@@ -191,6 +193,25 @@ class Planner:
                'exhausted': 'every reachable sub-goal was explored without reaching the goal'
                }[out.stop_reason or 'exhausted']
         return done(status, msg, traj, tree)
+
+
+def _search_model(config: KinoplanConfig):
+    """The model the search simulates with: the same dynamics, tightened constraint bounds.
+
+    Slip and attitude bounds are scaled by ``planner.constraint_margin`` (speed and yaw
+    rate keep theirs: the reference profile already stays below them)
+    (the bounds only enter the constraint checks, never the dynamics, so a planned
+    trajectory is reproduced exactly by the true model).  Why: an open-loop replay with
+    another physics step drifts slowly away from the plan; a trajectory planned right at a
+    slip bound turns that drift into a violation (stick/slide switching), one planned with
+    margin stays feasible.
+    """
+    k = config.planner.constraint_margin
+    rv, ph = config.rover, config.physics
+    rover = dataclasses.replace(rv, roll_max=rv.roll_max * k, pitch_max=rv.pitch_max * k)
+    phys = dataclasses.replace(ph, slip_long_max=ph.slip_long_max * k,
+                               slip_lat_max=ph.slip_lat_max * k)
+    return physics.build_model(rover, phys)
 
 
 def _tree(out) -> dict:
