@@ -15,7 +15,7 @@ from rover_kinoplan.errors import ErrorCode, KinoplanError
 from rover_kinoplan.physics import layout as L
 from rover_kinoplan.physics.constraints import Violation, first_violation, violations_from
 from rover_kinoplan.physics.kernels import rollout_kernel, step_kernel
-from rover_kinoplan.physics.rigid import set_quat_from_euler
+from rover_kinoplan.physics.rigid import rotation_matrix, set_quat_from_euler
 from rover_kinoplan.physics.state import RoverState
 from rover_kinoplan.types import TRAJECTORY_COLUMNS
 
@@ -146,7 +146,6 @@ def place(model, terrain_arrays, pose) -> RoverState:
     pitch = -math.atan2(dz, model.axle_x[0] - model.axle_x[-1])
     roll = float(np.mean(rolls))
     set_quat_from_euler(xs, L.S_BODY, th, roll, pitch)
-    from rover_kinoplan.physics.rigid import rotation_matrix
     Rb = rotation_matrix(xs[L.S_BODY + L.RB_Q:L.S_BODY + L.RB_Q + 4])
     pb = np.zeros(3)
     for a, xa in enumerate(model.axle_x):
