@@ -30,25 +30,6 @@ class DemoError(Exception):
     """The demo cannot run (missing install, node died, no answer)."""
 
 
-def prefix_env(prefix: pathlib.Path, domain_id: int) -> dict:
-    """Environment of the node process: the install prefix on every search path.
-
-    :param prefix: pip/colcon install prefix
-    :param domain_id: ROS_DOMAIN_ID shared by node and client
-    """
-    env = dict(os.environ)
-    site = prefix / 'lib' / f'python{sys.version_info.major}.{sys.version_info.minor}' / \
-        'site-packages'
-    env['PATH'] = os.pathsep.join([str(prefix / 'bin'), str(pathlib.Path(sys.executable).parent),
-                                   env.get('PATH', '')])
-    env['PYTHONPATH'] = os.pathsep.join([str(site), env.get('PYTHONPATH', '')]).rstrip(os.pathsep)
-    env['AMENT_PREFIX_PATH'] = str(prefix)
-    env['ROS_DOMAIN_ID'] = str(domain_id)
-    env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
-    env.pop('ROS_LOCALHOST_ONLY', None)     # deprecated; it disables the variable above
-    return env
-
-
 def start_node(prefix: pathlib.Path, params: pathlib.Path, env: dict, log: pathlib.Path):
     """Start the installed executable as ``ros2 run`` would; return the Popen."""
     exe = prefix / 'lib' / PACKAGE / 'planner_node'
@@ -120,17 +101,30 @@ def plot(scenario, res: dict, out: pathlib.Path) -> None:
     save_plan_png(out, scenario, result)
 
 
-def run(out: pathlib.Path, prefix: pathlib.Path, timeout: float) -> int:
-    """The demo; see the module docstring.  :return: exit code"""
-    from rover_kinoplan.ros.client import NodeTimeout, free_domain_id, request_plan
+def run(out: pathlib.Path, prefix: pathlib.Path, timeout: float,
+        time_limit: float | None = None) -> int:
+    """The demo; see the module docstring.
+
+    :param out: output folder
+    :param prefix: install prefix of the package
+    :param timeout: longest wait for the answer [s]
+    :param time_limit: planner budget [s] written into a copy of the params file (None: the
+        installed default)
+    :return: exit code
+    """
+    from rover_kinoplan.ros.client import NodeTimeout, free_domain_id, prefix_env, request_plan
     from rover_kinoplan.scenario import load_scenario
     out.mkdir(parents=True, exist_ok=True)
     prefix = prefix.resolve()
     params = prefix / 'share' / PACKAGE / 'params' / f'{PACKAGE}.yaml'
     if not params.is_file():
         raise DemoError(f'{params} not found: install the package into {prefix} first')
-    name = yaml.safe_load(params.read_text())[PACKAGE]['ros__parameters']['node'][
-        'default_scenario']
+    data = yaml.safe_load(params.read_text())
+    name = data[PACKAGE]['ros__parameters']['node']['default_scenario']
+    if time_limit is not None:
+        data[PACKAGE]['ros__parameters']['planner']['time_limit'] = float(time_limit)
+        params = out / 'params.yaml'
+        params.write_text(yaml.safe_dump(data))
     scenario = load_scenario(name)
     with free_domain_id() as domain:
         t0 = time.monotonic()
@@ -172,9 +166,11 @@ def main(argv=None) -> int:
     ap.add_argument('--prefix', type=pathlib.Path, default=pathlib.Path('out/prefix'))
     ap.add_argument('--timeout', type=float, default=600.0,
                     help='longest wait for the plan [s]')
+    ap.add_argument('--time-limit', type=float, default=None,
+                    help='planner budget [s] (default: planner.time_limit of the params file)')
     args = ap.parse_args(argv)
     try:
-        return run(args.out, args.prefix, args.timeout)
+        return run(args.out, args.prefix, args.timeout, args.time_limit)
     except DemoError as exc:
         print(f'rover_kinoplan demo: error: {exc}', file=sys.stderr)
         return 1

@@ -157,8 +157,7 @@ def _start_once(prefix: pathlib.Path, domain_id: int) -> tuple[float, float]:
     from nav_msgs.srv import GetPlan
     from rclpy.executors import SingleThreadedExecutor
 
-    from rover_kinoplan.demo import prefix_env
-    from rover_kinoplan.ros.client import make_request
+    from rover_kinoplan.ros.client import make_request, prefix_env
     from rover_kinoplan.types import Pose2D
 
     ctx = rclpy.Context()

@@ -9,6 +9,9 @@ from __future__ import annotations
 
 import contextlib
 import math
+import os
+import pathlib
+import sys
 import threading
 import time
 from typing import Callable
@@ -27,6 +30,25 @@ from rover_kinoplan.ros.conversions import status_values
 NS = '/rover_kinoplan'
 _LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                       durability=DurabilityPolicy.TRANSIENT_LOCAL)
+
+
+def prefix_env(prefix: pathlib.Path, domain_id: int) -> dict:
+    """Environment of the node process: the install prefix on every search path.
+
+    :param prefix: pip/colcon install prefix
+    :param domain_id: ROS_DOMAIN_ID shared by node and client
+    """
+    env = dict(os.environ)
+    site = prefix / 'lib' / f'python{sys.version_info.major}.{sys.version_info.minor}' / \
+        'site-packages'
+    env['PATH'] = os.pathsep.join([str(prefix / 'bin'), str(pathlib.Path(sys.executable).parent),
+                                   env.get('PATH', '')])
+    env['PYTHONPATH'] = os.pathsep.join([str(site), env.get('PYTHONPATH', '')]).rstrip(os.pathsep)
+    env['AMENT_PREFIX_PATH'] = str(prefix)
+    env['ROS_DOMAIN_ID'] = str(domain_id)
+    env.setdefault('ROS_AUTOMATIC_DISCOVERY_RANGE', 'LOCALHOST')
+    env.pop('ROS_LOCALHOST_ONLY', None)     # deprecated; it disables the variable above
+    return env
 
 
 class NodeTimeout(RuntimeError):
@@ -84,7 +106,8 @@ def request_plan(domain_id: int, start, goal, timeout: float, *,
     :param alive: returns False when the node process died (stops waiting early)
     :param repeats: number of identical calls (for timing)
     :return: ``{'response', 'result' (plan_result values + 'message'), 'path', 'trajectory',
-        'tree' (the last ~/search_tree), 'elapsed_s' (round trip of each call), 'ready_s' (time until the service answered)}``
+        'tree' (the last ~/search_tree), 'elapsed_s' (round trip of each call),
+        'ready_s' (time until the service answered)}``
     :raises NodeTimeout: when the node never answers
     """
     t_start = time.monotonic()

@@ -108,7 +108,8 @@ class PlannerNode(Node):
             self.destroy_timer(t)
         n = self._config.node
         self._kp_timers = {
-            'progress': self.create_timer(1.0 / n.progress_rate, self._guard(self._on_progress_tick),
+            'progress': self.create_timer(1.0 / n.progress_rate,
+                                          self._guard(self._on_progress_tick),
                                           callback_group=self._timer_group),
             'diagnostics': self.create_timer(n.diagnostics_period,
                                              self._guard(self._on_diagnostics_tick),
@@ -240,7 +241,8 @@ class PlannerNode(Node):
         return cv.tree_to_markers(result.tree, frame=config.node.global_frame,
                                   stamp=self.get_clock().now().to_msg(), height=g.height,
                                   regions=snap.terrain.regions, resolution=g.resolution,
-                                  origin=g.origin, region_limit=self._config.node.tree_marker_limit)
+                                  origin=g.origin,
+                                  region_limit=self._config.node.tree_marker_limit)
 
     def _report(self, rid, t0, code, message, *, goal_stamp='', result=None,
                 planning_time=None, snap=None) -> None:

@@ -168,7 +168,9 @@ def joint_trajectory_to_arrays(msg: JointTrajectory) -> dict[str, np.ndarray]:
 
 def check_joint_trajectory(msg: JointTrajectory, joints=JOINT_NAMES, *,
                            allow_effort: bool = True) -> list[str]:
-    """Apply the checks of ros2_controllers' JointTrajectoryController (``validate_trajectory_msg``).
+    """Apply the checks of ros2_controllers' JointTrajectoryController.
+
+    Mirrors ``validate_trajectory_msg`` of joint_trajectory_controller (Jazzy).
 
     Stock JTC (Jazzy) rejects any non-empty ``effort`` field; ``allow_effort=False`` applies
     that rule too (the node's ``node.trajectory_effort: false`` output passes it).
