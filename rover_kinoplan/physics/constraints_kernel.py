@@ -88,7 +88,7 @@ def eval_constraints(P, tp, sph, sphi, obs, obs_fine, xs, xi, u, rot, viol):
                 ok = False
     if not ok:
         first = _record(viol, V_OFF_MAP, t, 1.0, 0.0, first)
-    clear = body_clearance(P, tp, sph, sphi, obs, obs_fine, xs, Rb)
+    clear = body_clearance(P, tp, sph, sphi, obs, obs_fine, xs, Rb, 0.0)
     if clear < 0.0:
         first = _record(viol, V_COLLISION, t, clear, 0.0, first)
     roll = xs[ob + B_ROLL]

@@ -104,6 +104,7 @@ def wheel_contact(P, tp, sph, sphi, part, scratch, xs, xi, w, R, F, T, pf, ptouc
     ex = rad * math.sqrt(max(0.0, 1.0 - nx_ * nx_)) + rs
     ey = rad * math.sqrt(max(0.0, 1.0 - ny_ * ny_)) + rs
     zlow = cz - rad * math.sqrt(max(0.0, 1.0 - nz_ * nz_))
+    reach2 = (rad + rs) * (rad + rs)
     res = tp[T_RES]
     nxg = int(tp[T_NX])
     nyg = int(tp[T_NY])
@@ -147,6 +148,8 @@ def wheel_contact(P, tp, sph, sphi, part, scratch, xs, xi, w, R, F, T, pf, ptouc
             dx = sx - cx
             dy = sy - cy
             dz = sz - cz
+            if dx * dx + dy * dy + dz * dz >= reach2:
+                continue          # farther than R + r from the wheel centre: cannot touch
             h = dx * nx_ + dy * ny_ + dz * nz_
             px = dx - h * nx_
             py = dy - h * ny_

@@ -118,14 +118,17 @@ def wheel_obstacles(P, obs, obs_fine, xs, w, R, F, T):
 
 
 @njit(cache=True)
-def body_clearance(P, tp, sph, sphi, obs, obs_fine, xs, Rb):
+def body_clearance(P, tp, sph, sphi, obs, obs_fine, xs, Rb, cap):
     """Smallest signed distance between the body box and terrain spheres / obstacles [m].
 
     The box (half extents ``P_BOX_H*``) is centred at the body reference point.  Spheres are
     tested exactly (point-to-box distance minus radius) inside the grid window under the box;
     obstacle discs as vertical cylinders against the box footprint below the obstacle top.
 
-    :return: clearance [m]; negative when penetrating
+    :param cap: clearances above ``cap`` [m] are reported as ``cap``; spheres whose top lies
+        more than ``cap`` below the box are skipped (the constraint only needs the sign, so it
+        passes 0 and pays only for spheres reaching above the box bottom)
+    :return: clearance [m], exact up to ``cap``; negative when penetrating
     """
     hx, hy, hz = P[P_BOX_HX], P[P_BOX_HY], P[P_BOX_HZ]
     bx, by, bz = xs[S_BODY + RB_P], xs[S_BODY + RB_P + 1], xs[S_BODY + RB_P + 2]
@@ -136,7 +139,7 @@ def body_clearance(P, tp, sph, sphi, obs, obs_fine, xs, Rb):
     zlow = bz - ez
     rs = tp[T_SPHERE_R]
     res = tp[T_RES]
-    best = 1e9
+    best = cap
     j0 = max(0, int(math.floor((bx - ex - rs - tp[T_X0]) / res)))
     j1 = min(int(tp[T_NX]) - 1, int(math.ceil((bx + ex + rs - tp[T_X0]) / res)))
     i0 = max(0, int(math.floor((by - ey - rs - tp[T_Y0]) / res)))
