@@ -1,0 +1,71 @@
+"""Controller math of the local planner: inverse dynamics, saturation, bounds (4)-(8)."""
+
+import math
+
+import numpy as np
+import pytest
+
+from rover_kinoplan.planning.control import (accel_bounds, body_feedback, wheel_torques,
+                                             yaw_rate_limit)
+
+R, D, I, UMAX = 0.2, 0.8, 0.06, 30.0
+
+
+def torques(vdot, wdot, t_y, contact=None, k=0.0, beta=1.0, rate=None, v=0.0, w=0.0):
+    out = np.zeros(6)
+    contact = np.ones(6) if contact is None else np.asarray(contact, float)
+    rate = np.zeros(6) if rate is None else np.asarray(rate, float)
+    n = wheel_torques(vdot, wdot, v, w, R, D, I, UMAX, k, beta, 0.0, 0.0, contact,
+                      np.asarray(t_y, float), rate, out)
+    return out, n
+
+
+def test_paper_inverse_dynamics_per_side():
+    # ṽ = (θ̈_r + θ̈_l)R/2, ω̃ = (θ̈_r − θ̈_l)R/d  →  θ̈_r = (ṽ + ω̃ d/2)/R, θ̈_l = (ṽ − ω̃ d/2)/R
+    vdot, wdot = 0.5, 0.25
+    ty = np.array([-2.0, -1.0, 0.5, 0.0, 1.0, -3.0])
+    u, n = torques(vdot, wdot, ty)
+    acc_r, acc_l = (vdot + wdot * D / 2) / R, (vdot - wdot * D / 2) / R
+    expect = -ty + I * np.array([acc_l, acc_r] * 3)
+    assert n == 0 and np.allclose(u, expect)
+    assert (u[1] + ty[1]) / I * R + (u[0] + ty[0]) / I * R == pytest.approx(2 * vdot)
+
+
+def test_saturation_uses_min_and_lost_contact_gets_zero():
+    u, n = torques(0.0, 0.0, [-50.0, 50.0, -10.0, 0.0, 0.0, 0.0], contact=[1, 1, 1, 1, 0, 1])
+    assert u[0] == UMAX and u[1] == -UMAX and n == 2      # sgn(u)·min(|u|, u_max)
+    assert u[2] == pytest.approx(10.0) and u[4] == 0.0
+
+
+def test_rate_feedback_and_partial_terrain_compensation():
+    u, _ = torques(0.0, 0.0, [-2.0] * 6, k=4.0, beta=0.5, rate=[1.0] * 6, v=0.4)
+    # −β T_y + k (v/R − θ̇) = 1 + 4 (2 − 1)
+    assert np.allclose(u, 1.0 + 4.0)
+
+
+def test_body_feedback_pi_with_antiwindup():
+    integ = np.zeros(2)
+    gains = np.array([20.0, 10.0, 50.0, 100.0])
+    uc, ud = body_feedback(0.4, 0.1, 0.3, 0.0, 0.01, gains, integ, 5.0)
+    assert uc == pytest.approx(20 * 0.1 + 10 * 0.001) and ud == pytest.approx(50 * 0.1 + 0.1)
+    for _ in range(10_000):
+        body_feedback(0.4, 0.1, 0.3, 0.0, 0.01, gains, integ, 5.0)
+    assert integ[0] * 10.0 == pytest.approx(5.0) and integ[1] * 100.0 == pytest.approx(5.0)
+
+
+def test_acceleration_bounds_inequalities_4_to_8():
+    m, iz, g = 96.0, 20.0, 9.81
+    contact = np.ones(6)
+    normal = np.full(6, m * g / 6)
+    mu = np.full(6, 0.8)
+    out = np.zeros(6)
+    accel_bounds(m, iz, R, D, UMAX, g, 0.0, 0.0, 0.4, 2.5, contact, normal, mu, out)
+    f = min(6 * UMAX / R, 0.8 * m * g)            # motors (4) vs friction (5)
+    assert out[0] == pytest.approx(-f / m) and out[1] == pytest.approx(f / m)
+    assert out[3] == pytest.approx(f * D / 2 / iz) and out[2] == -out[3]       # (8)
+    assert out[5] == pytest.approx(0.4 ** 2 / 2.5) and out[4] == -out[5]        # (7)
+    # frictionless: no traction at all; nose-down pitch: gravity accelerates
+    accel_bounds(m, iz, R, D, UMAX, g, 0.0, 0.2, 0.4, 2.5, contact, normal, np.zeros(6), out)
+    assert out[0] == pytest.approx(out[1]) == pytest.approx(g * math.sin(0.2))
+    assert yaw_rate_limit(0.4, 2.5, 0.2, -1.0, 1.0) == pytest.approx(0.16)
+    assert yaw_rate_limit(0.0, 2.5, 0.2, -1.0, 1.0) == 0.0

@@ -1,0 +1,110 @@
+"""Planner facade on small terrains: success, edge cases, limits, determinism."""
+
+import time
+
+import numpy as np
+import pytest
+
+from rover_kinoplan import physics
+from rover_kinoplan.planning.planner import Planner
+from rover_kinoplan.types import PlannerStatus, Pose2D
+
+from .conftest import flat
+
+
+def test_straight_plan_is_feasible_and_replays_exactly(flat_terrain, config):
+    pl = Planner(flat_terrain, config)
+    start, goal = Pose2D(2.0, 3.0, 0.0), Pose2D(5.0, 3.0, 0.0)
+    res = pl.plan(start, goal, time_limit=30.0)
+    assert res.status is PlannerStatus.SUCCESS, res.message
+    traj = res.trajectory
+    assert traj.shape[1] == 15 and len(traj) > 100
+    assert np.allclose(np.diff(traj[:, 0]), config.physics.control_dt, atol=1e-9)
+    assert res.final_pose.distance(goal) <= config.planner.goal_tolerance_xy
+    assert abs(traj[-1, 7]) <= config.planner.rest_speed      # at rest at the end
+    assert np.all(np.abs(traj[:, 9:15]) <= config.rover.u_max + 1e-9)
+    st = res.stats
+    assert st.subgoals_on_path >= 2 and st.subgoals_processed >= st.subgoals_on_path
+    assert st.cells_expanded > 0 and st.sim_steps > 0
+    assert len(res.tree['subgoals']) == st.subgoals_processed
+    # open-loop re-simulation of the torques with the true model reproduces the plan
+    model = physics.build_model(config.rover, config.physics)
+    tarr = physics.pack_terrain(flat_terrain)
+    s = physics.init(model, tarr, start)
+    ro = physics.rollout(model, tarr, s, traj[:-1, 9:15], check=True)
+    assert ro.violation is None
+    assert np.allclose(ro.log[:, 1:9], traj[:, 1:9], atol=1e-9)
+
+
+def test_deterministic(flat_terrain, config):
+    a = Planner(flat_terrain, config).plan(Pose2D(2.0, 3.0, 0.0), Pose2D(4.5, 3.0, 0.0),
+                                           seed=1)
+    b = Planner(flat_terrain, config).plan(Pose2D(2.0, 3.0, 0.0), Pose2D(4.5, 3.0, 0.0),
+                                           seed=1)
+    assert a.status is b.status is PlannerStatus.SUCCESS
+    assert np.array_equal(a.trajectory, b.trajectory)
+    assert a.stats.as_dict() == b.stats.as_dict()
+
+
+def test_start_equals_goal_is_trivial_success(flat_terrain, config):
+    res = Planner(flat_terrain, config).plan(Pose2D(3.0, 3.0, 0.2), Pose2D(3.1, 3.0, 0.25))
+    assert res.status is PlannerStatus.SUCCESS
+    assert res.trajectory.shape == (1, 15)
+    assert res.trajectory[0, 0] == 0.0 and abs(res.trajectory[0, 7]) < 1e-3
+    assert res.stats.subgoals_processed == 0
+
+
+@pytest.mark.parametrize('start, goal, status', [
+    (Pose2D(-1.0, 3.0, 0.0), Pose2D(5.0, 3.0, 0.0), PlannerStatus.START_OUTSIDE_MAP),
+    (Pose2D(2.0, 3.0, 0.0), Pose2D(50.0, 3.0, 0.0), PlannerStatus.GOAL_OUTSIDE_MAP),
+    (Pose2D(float('nan'), 3.0, 0.0), Pose2D(5.0, 3.0, 0.0), PlannerStatus.INVALID_REQUEST),
+    (Pose2D(4.5, 3.0, 0.0), Pose2D(2.0, 3.0, 0.0), PlannerStatus.INVALID_START),
+    (Pose2D(2.0, 3.0, 0.0), Pose2D(4.5, 3.0, 0.0), PlannerStatus.INVALID_GOAL),
+])
+def test_invalid_requests(config, start, goal, status):
+    ter = flat(obstacles=[{'shape': 'cylinder', 'center': [4.5, 3.0], 'radius': 0.4,
+                           'height': 1.0}])
+    res = Planner(ter, config).plan(start, goal)
+    assert res.status is status
+    assert res.message and '\n' not in res.message
+    assert res.error_code == status.error_code and len(res.trajectory) == 0
+
+
+def test_enclosed_goal_fails_at_once(config):
+    walls = [{'shape': 'box', 'center': c, 'size': s, 'height': 1.0} for c, s in
+             (([6.5, 5.2], [5.3, 0.3]), ([6.5, 0.8], [5.3, 0.3]),
+              ([4.0, 3.0], [0.3, 4.7]), ([9.0, 3.0], [0.3, 4.7]))]
+    ter = flat(nx=110, obstacles=walls)
+    t0 = time.perf_counter()
+    res = Planner(ter, config).plan(Pose2D(2.0, 3.0, 0.0), Pose2D(6.5, 3.0, 0.0),
+                                    time_limit=20.0)
+    assert res.status is PlannerStatus.NO_VALID_PATH
+    assert time.perf_counter() - t0 < 20.0
+
+
+def test_time_limit_honoured_within_10_percent(config):
+    ter = flat(nx=200, ny=100)
+    limit = 2.0
+    t0 = time.perf_counter()
+    res = Planner(ter, config).plan(Pose2D(2.0, 5.0, 0.0), Pose2D(18.0, 2.0, 3.1),
+                                    time_limit=limit)
+    took = time.perf_counter() - t0
+    assert res.status is PlannerStatus.TIMEOUT
+    assert res.stats.planning_time_s <= 1.1 * limit + 0.5      # init/settling included
+    assert took <= 1.1 * limit + 1.0
+    assert len(res.trajectory) >= 1      # best partial, never success
+
+
+def test_cancel_and_progress(config):
+    ter = flat(nx=200, ny=100)
+    seen = []
+    t0 = time.perf_counter()
+    res = Planner(ter, config).plan(Pose2D(2.0, 5.0, 0.0), Pose2D(18.0, 2.0, 3.1),
+                                    time_limit=30.0, progress=seen.append,
+                                    cancel=lambda: time.perf_counter() - t0 > 1.5)
+    assert res.status is PlannerStatus.CANCELED and not res.success
+    assert time.perf_counter() - t0 < 3.0
+    assert seen and {'elapsed_s', 'subgoals_processed', 'subgoals_not_reached',
+                     'best_cost_to_go_m'} <= set(seen[-1])
+    gaps = np.diff([0.0] + [p['elapsed_s'] for p in seen])
+    assert gaps.max() <= 1.0 + 0.3
