@@ -168,9 +168,11 @@ class TerrainSource:
         trav = None
         if mask is not None:
             trav = mask.on_grid(arrays.elevation.shape, arrays.resolution, arrays.origin)
-        return build_terrain(arrays.elevation, arrays.resolution, arrays.origin,
-                             labels=arrays.labels, classes=arrays.classes or None,
-                             traversability=trav, config=self._get_config().terrain)
+        terrain = build_terrain(arrays.elevation, arrays.resolution, arrays.origin,
+                                labels=arrays.labels, classes=arrays.classes or None,
+                                traversability=trav, config=self._get_config().terrain)
+        terrain.collision       # build the lazy fcl world here, not in the planning thread
+        return terrain
 
     def _guarded(self, what: str, fn) -> bool:
         t0 = time.perf_counter()

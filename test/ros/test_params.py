@@ -109,6 +109,28 @@ def test_runtime_changes_validated_by_the_schema(ctx):
         node.destroy_node()
 
 
+def test_default_scenario_parameter_switches_and_reports_251(ctx):
+    from rover_kinoplan.errors import KinoplanError
+    node = make(ctx)
+    try:
+        with pytest.raises(KinoplanError, match='default_scenario is empty') as info:
+            node.terrain.current()
+        assert info.value.code == 251
+        node.set_parameters([Parameter('node.default_scenario', value='no_such_scenario')])
+        with pytest.raises(KinoplanError, match='no_such_scenario') as info:
+            node.terrain.current()
+        assert info.value.code == 251
+        node.set_parameters([Parameter('node.default_scenario', value='fig5_slippery')])
+        snap = node.terrain.current()
+        assert snap.source == 'scenario:fig5_slippery' and snap.terrain.grid.shape == (201, 201)
+        # the scenario brings its own sections; the node's planner budget still applies
+        node.set_parameters([Parameter('planner.time_limit', value=7.0)])
+        cfg = snap.planning_config(node.config)
+        assert cfg.planner.time_limit == 7.0 and cfg.rover == snap.scenario_config.rover
+    finally:
+        node.destroy_node()
+
+
 def test_params_files_work_with_ros_args(ctx, tmp_path):
     shipped = ROOT / 'params' / 'rover_kinoplan.yaml'
     node = make(ctx, cli_args=['--ros-args', '--params-file', str(shipped)])

@@ -241,3 +241,31 @@ def test_map_size_change_between_requests(fresh):
     resp, res = h.plan(request(pose(1.5, 2.5, 0.0), pose(6.5, 2.5, 0.0)))
     assert res['error_code'] == 204 and res['terrain_stamp'] == '3.000000000'
     plan_ok(h, (1.5, 2.5, 0.0), (3.5, 2.5, 0.0))
+
+
+def test_cancel_stops_the_real_planner_on_a_scenario_cloud(fresh):
+    from rover_kinoplan.scenario import load_scenario
+    h = fresh
+    sc = load_scenario('fig5_slippery')
+    g, reg = sc.terrain.grid, sc.terrain.regions
+    cloud = cv.grid_to_cloud(g.elevation, g.resolution, g.origin, stamp=(77, 0),
+                             extra={'mu_static': reg.mu_static, 'mu_kinetic': reg.mu_kinetic})
+    assert h.send_terrain(cloud)
+    snap = h.node.terrain.current()
+    np.testing.assert_allclose(snap.terrain.regions.mu_static, reg.mu_static)   # regions kept
+    h.clear('progress')
+    req = request(pose(sc.start.x, sc.start.y, sc.start.theta),
+                  pose(sc.goal.x, sc.goal.y, sc.goal.theta))
+    fut = h.call_async(req)
+    h.wait_for(lambda: h.messages('progress'), 60.0, 'progress of the real plan')
+    assert not fut.done()
+    t0 = time.monotonic()
+    assert h.cancel().success
+    assert time.monotonic() - t0 < 2.0                    # answered while the plan runs
+    h.wait_for(fut.done, 60.0, 'cancelled answer')
+    res = h.result_for(req)
+    assert res['error_code'] == 253 and not fut.result().plan.poses
+    # stopped by the cancel, well before the 60 s budget ran out
+    assert res['planning_time_s'] < 0.75 * h.node.config.planner.time_limit
+    print(f'cancel latency of the planner: {time.monotonic() - t0:.2f} s')
+    assert res['terrain_stamp'] == '77.000000000'
