@@ -9,6 +9,7 @@ it never sees its terrain change.  Nothing here imports rclpy message packages e
 
 from __future__ import annotations
 
+import dataclasses
 import threading
 import time
 from dataclasses import dataclass, field
@@ -47,14 +48,16 @@ class TerrainSnapshot:
 
         A built-in scenario brings its own rover/physics/terrain/planner sections (as
         ``rover-kinoplan plan NAME`` uses them); the node's ``planner.time_limit``,
-        ``max_iterations`` and ``seed`` still apply.  Received maps use the node's parameters.
+        ``max_iterations``, ``seed`` and its whole ``node`` section still apply.  Received
+        maps use the node's parameters.
         """
         if self.scenario_config is None:
             return node_config
         p = node_config.planner
-        return self.scenario_config.with_overrides(
+        cfg = self.scenario_config.with_overrides(
             planner={'time_limit': p.time_limit, 'max_iterations': p.max_iterations,
                      'seed': p.seed})
+        return dataclasses.replace(cfg, node=node_config.node)
 
 
 def _stamp(stamp) -> str:

@@ -127,6 +127,7 @@ def test_default_scenario_parameter_switches_and_reports_251(ctx):
         node.set_parameters([Parameter('planner.time_limit', value=7.0)])
         cfg = snap.planning_config(node.config)
         assert cfg.planner.time_limit == 7.0 and cfg.rover == snap.scenario_config.rover
+        assert cfg.node == node.config.node
     finally:
         node.destroy_node()
 
