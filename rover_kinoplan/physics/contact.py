@@ -23,7 +23,7 @@ the sphere carrying the largest normal force:
 
 Spheres of deformable regions are particles: a touched particle is activated in the state's
 particle table and the reaction of both the normal and the friction force acts on it.
-Obstacle discs (finest cover level) push wheels horizontally, as vertical cylinders.
+Obstacles push wheels horizontally (:mod:`.obstacles`).
 """
 
 from __future__ import annotations
@@ -32,15 +32,15 @@ import math
 
 from numba import njit
 
-from rover_kinoplan.physics.layout import (OB_COUNT, OB_FIRST, OB_TOP, P_C_CONTACT,
-                                           P_C_STICKY, P_HALF_TRACK, P_K_CONTACT, P_K_STICKY,
-                                           P_OFF_PART, P_OFF_SPIN, P_OFF_STICK, P_OFF_WOUT, P_V_REG,
-                                           P_V_STICK, P_WHEEL_R, PA_M, PT_SIZE, RB,
-                                           RB_P, S_AXLE, SPH_MU_K, SPH_MU_S, SPI_PART,
-                                           SPI_STICKY, SPI_VALID, T_NX, T_NY, T_RES, T_SPHERE_R,
-                                           T_X0, T_Y0, W_CONTACT, W_FT, W_MU_K, W_MU_S, W_N,
-                                           W_PX, W_SIZE, W_SLIP_LAT, W_SLIP_LONG, W_TY,
-                                           I_NACTIVE, I_OVERFLOW, I_PART, I_SLIDE, P_CAPACITY)
+from rover_kinoplan.physics.layout import (I_NACTIVE, I_OVERFLOW, I_PART, I_SLIDE,
+                                           P_C_CONTACT, P_C_STICKY, P_CAPACITY, P_HALF_TRACK,
+                                           P_K_CONTACT, P_K_STICKY, P_OFF_PART, P_OFF_SPIN,
+                                           P_OFF_STICK, P_OFF_WOUT, P_V_REG, P_V_STICK,
+                                           P_WHEEL_R, PT_SIZE, RB, RB_P, S_AXLE, SPH_MU_K,
+                                           SPH_MU_S, SPI_PART, SPI_STICKY, SPI_VALID, T_NX,
+                                           T_NY, T_RES, T_SPHERE_R, T_X0, T_Y0, W_CONTACT, W_FT,
+                                           W_MU_K, W_MU_S, W_N, W_PX, W_SIZE, W_SLIP_LAT,
+                                           W_SLIP_LONG, W_TY)
 from rover_kinoplan.physics.rigid import add_force_at, point_velocity
 
 MAX_PATCH = 64     # particle contacts remembered per wheel for the friction reaction

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 from numba import njit
 
 from rover_kinoplan.physics.layout import (I_NACTIVE, I_PART, P_AXLE_IXX, P_AXLE_IYY,
@@ -27,8 +28,6 @@ from rover_kinoplan.physics.layout import (I_NACTIVE, I_PART, P_AXLE_IXX, P_AXLE
                                            RB_V, RB_W, S_AXLE, S_BODY, SPI_PART, SPI_VALID,
                                            T_NX, T_NY, T_RES, T_SPHERE_R, T_X0, T_Y0)
 from rover_kinoplan.physics.rigid import quat_to_rot
-
-import numpy as np
 
 
 @njit(cache=True)

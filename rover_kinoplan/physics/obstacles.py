@@ -20,8 +20,8 @@ import math
 
 from numba import njit
 
-from rover_kinoplan.physics.layout import (OB_COUNT, OB_FIRST, OB_NPOLY, OB_POLY, OB_TOP, P_BOX_HX, P_BOX_HY,
-                                           P_BOX_HZ, P_C_CONTACT, P_HALF_TRACK, P_K_CONTACT,
+from rover_kinoplan.physics.layout import (OB_COUNT, OB_FIRST, OB_NPOLY, OB_POLY, OB_TOP,
+                                           P_BOX_HX, P_BOX_HY, P_BOX_HZ, P_C_CONTACT, P_HALF_TRACK, P_K_CONTACT,
                                            P_WHEEL_R, RB, RB_P, S_AXLE, S_BODY, SPI_VALID,
                                            T_NX, T_NY, T_RES, T_SPHERE_R, T_X0, T_Y0)
 from rover_kinoplan.physics.rigid import add_force_at, point_velocity

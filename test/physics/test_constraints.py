@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from physics_helpers import incline
-from rover_kinoplan.physics import build_model, init, pack_terrain, rollout
+from rover_kinoplan.physics import init, pack_terrain, rollout
 from rover_kinoplan.physics import layout as L
 from rover_kinoplan.physics.obstacles import body_clearance
 from rover_kinoplan.physics.rigid import rotation_matrix, set_quat_from_euler

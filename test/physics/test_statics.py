@@ -91,15 +91,19 @@ def test_g_roll_bound_on_cross_slopes():
     """(g) Static tip-over on a cross slope: tan β_tip = (d/2) / h_G (rigid rover, sticky ground
     μ = 2.5 so it tips before sliding).  The roll bound is raised to 1.2 rad so that only a
     tip-over can exceed it: 5° steeper than β_tip it is reported violated, 8° gentler not.
+    The actual tip-over angle is then bisected (0.25°): the compliant chassis (axle roll and
+    suspension springs) lets the body lean downhill, so it tips at or below β_tip.
     """
     model = build_model(RoverConfig(roll_max=1.2))
     tip = math.degrees(math.atan(model.rover.track / 2.0 / com_height(model)))
-    out = {}
-    for beta in (tip - 8.0, tip + 5.0):
+
+    def park(beta):
         ta = incline(beta, cross=True, mu_s=2.5, mu_k=2.5, size=(4.0, 6.0))
         s = init(model, ta, Pose2D(2.0, 3.0, 0.0), settle_time=0.5)
-        r = rollout(model, ta, s, np.zeros((200, 6)), brake=True, check=True, stop=False)
-        out[beta] = r
+        return rollout(model, ta, s, np.zeros((200, 6)), brake=True, check=True, stop=False)
+    out = {}
+    for beta in (tip - 8.0, tip + 5.0):
+        r = out[beta] = park(beta)
         roll = r.violations.get('roll')
         print(f'(g) cross slope {beta:.1f} deg (static tip-over {tip:.1f} deg): max |roll| '
               f'{np.degrees(np.abs(r.log[:, 5]).max()):.1f} deg, roll violation '
@@ -107,6 +111,13 @@ def test_g_roll_bound_on_cross_slopes():
     gentle, steep = out[tip - 8.0], out[tip + 5.0]
     assert 'roll' not in gentle.violations
     assert 'roll' in steep.violations
+    # the compliant chassis leans downhill, so it can only tip at or below the rigid angle
+    lo, hi = tip - 8.0, tip + 5.0
+    while hi - lo > 0.25:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (lo, mid) if 'roll' in park(mid).violations else (mid, hi)
+    print(f'(g) measured tip-over angle {0.5 * (lo + hi):.2f} deg vs rigid statics {tip:.2f} deg')
+    assert 0.5 * (lo + hi) <= tip + 0.5
     d = plot_dir()
     if d is not None:
         import matplotlib.pyplot as plt
