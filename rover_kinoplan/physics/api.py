@@ -26,7 +26,8 @@ class Rollout:
 
     :param log: (ticks + 1, 15) rows in ``TRAJECTORY_COLUMNS`` order: the state at the start
         of every tick with the torques applied during it, then the final state (torques 0);
-        empty (0, 15) when not recorded
+        empty (0, 15) when not recorded.  The six torque columns hold wheels FL..RR; a 2-axle
+        rover leaves the last two 0, a 4-axle rover's rear pair is not logged
     :param violation: the first violated constraint, or None
     :param violations: first violation of every violated constraint, by name
     :param ticks: control ticks simulated

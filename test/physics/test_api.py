@@ -58,3 +58,18 @@ def test_torque_constraint_reported(model, flat):
     assert v is not None and v.name == 'torque' and v.limit == model.rover.u_max
     assert check(model, flat, s, np.zeros(6)) is None
     assert isinstance(s, RoverState)
+
+
+@pytest.mark.parametrize('n_axles', [2, 4])
+def test_two_and_four_axle_rovers(flat, n_axles):
+    """n_a = 2..4 are supported: settled loads carry the weight, the rover drives forward."""
+    from rover_kinoplan.config import RoverConfig
+    from rover_kinoplan.physics import build_model
+    m = build_model(RoverConfig(n_axles=n_axles))
+    s = init(m, flat, Pose2D(4.0, 4.0, 0.0))
+    N = s.normal_force
+    assert N.shape == (2 * n_axles,) and s.in_contact.all()
+    assert N.sum() == pytest.approx(m.total_mass * 9.81, rel=0.01)
+    r = rollout(m, flat, s, np.full((30, 2 * n_axles), 3.0))
+    assert r.violation is None and s.v > 0.1
+    assert r.log.shape == (31, len(TRAJECTORY_COLUMNS))
