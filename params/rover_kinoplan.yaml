@@ -96,6 +96,7 @@ rover_kinoplan:
       yaw_gain_i: 100.0  # integral gain of the yaw-rate tracking torque [N*m/rad] [0, 10000]
       constraint_margin: 0.8  # the search checks slip velocities, roll and pitch against this fraction of their bounds [-] [0.1, 1]
       torque_slew_rate: 1000.0  # largest change rate of a planned wheel torque [N*m/s] [1, 1000000]
+      subgoal_retries: 1  # times a neighbourhood whose sub-goal was not reached may be tried again from another parent [-] [0, 100]
     node:
       global_frame: 'map'  # frame_id every request and terrain must use [-] any, read-only
       default_scenario: 'fig5_slippery'  # built-in scenario (or scenario file) served until a terrain arrives; empty = none [-] any

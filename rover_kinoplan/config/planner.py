@@ -82,3 +82,5 @@ class PlannerConfig:
                                      lo=0.1, hi=1.0)
     torque_slew_rate: float = param(1000.0, 'N*m/s', 'largest change rate of a planned wheel '
                                     'torque', lo=1.0, hi=1e6)
+    subgoal_retries: int = param(1, '-', 'times a neighbourhood whose sub-goal was not reached '
+                                 'may be tried again from another parent', lo=0, hi=100)

@@ -159,15 +159,26 @@ class _Neighbourhoods:
     def add(self, q) -> None:
         self._cells.setdefault(self._key(q), []).append((float(q[0]), float(q[1]), float(q[2])))
 
-    def visited(self, q) -> bool:
+    def remove(self, q) -> None:
+        entry = (float(q[0]), float(q[1]), float(q[2]))
+        lst = self._cells.get(self._key(q), [])
+        if entry in lst:
+            lst.remove(entry)
+
+    def count(self, q) -> int:
+        """How many stored sub-configurations have q in their neighbourhood."""
         i, j = self._key(q)
+        n = 0
         for di in (-1, 0, 1):
             for dj in (-1, 0, 1):
                 for (x, y, th) in self._cells.get((i + di, j + dj), ()):
                     if (math.hypot(q[0] - x, q[1] - y) <= self.h_xy
                             and abs(wrap_angle(q[2] - th)) <= self.h_theta):
-                        return True
-        return False
+                        n += 1
+        return n
+
+    def visited(self, q) -> bool:
+        return self.count(q) > 0
 
 
 class HighLevelSearch:
@@ -184,18 +195,22 @@ class HighLevelSearch:
     :param goal_tol_xy: goal neighbourhood radius [m]
     :param goal_tol_theta: goal neighbourhood yaw half-width [rad]
     :param heuristic_weight: weight w of f = g + arc + w·h (1 = plain A*)
-    :param goal_reach_factor: goal becomes a sub-goal when h ≤ factor · motion_length
+    :param goal_reach_factor: goal becomes a sub-goal when within factor · motion_length
+    :param retries: how often a neighbourhood whose sub-goal was not reached may be tried
+        again from another parent (the failed sub-goal itself is never retried)
     """
 
     def __init__(self, local: LocalPlanner, is_free: Callable[[float, float], bool],
                  heuristic: Callable, *, rho: float, motion_length: float, speed: float,
                  h_xy: float, h_theta: float, goal_tol_xy: float, goal_tol_theta: float,
-                 heuristic_weight: float = 1.0, goal_reach_factor: float = 1.5):
+                 heuristic_weight: float = 1.0, goal_reach_factor: float = 1.5,
+                 retries: int = 0):
         self.local, self.is_free, self.heuristic = local, is_free, heuristic
         self.rho, self.s, self.speed = rho, motion_length, speed
         self.h_xy, self.h_theta = h_xy, h_theta
         self.goal_tol_xy, self.goal_tol_theta = goal_tol_xy, goal_tol_theta
         self.w, self.goal_reach = heuristic_weight, goal_reach_factor
+        self.retries = retries
 
     def _arc_free(self, path: np.ndarray) -> bool:
         return all(self.is_free(float(p[0]), float(p[1])) for p in path)
@@ -258,6 +273,7 @@ class HighLevelSearch:
         best_h = self.heuristic(start_pose, goal)
         visited = _Neighbourhoods(self.h_xy, self.h_theta)
         visited.add(start_pose)
+        failed = _Neighbourhoods(self.h_xy, self.h_theta)
         open_list: list = []
         counter = 0
 
@@ -265,7 +281,7 @@ class HighLevelSearch:
             nonlocal counter
             for sg in self.children(node, goal):
                 if not sg.is_goal:
-                    if visited.visited(sg.q):
+                    if visited.visited(sg.q) or failed.count(sg.q) > self.retries:
                         continue
                     visited.add(sg.q)
                 # g of the parent + nominal arc to the sub-goal + weighted cost-to-go
@@ -304,6 +320,11 @@ class HighLevelSearch:
                 return outcome
             if node.result is None:
                 outcome.unreached += 1
+                if not node.subgoal.is_goal:
+                    # recorded as not reachable; its neighbourhood may be tried again from
+                    # another parent (at most ``retries`` times), never this sub-goal itself
+                    visited.remove(node.subgoal.q)
+                    failed.add(node.subgoal.q)
                 continue
             outcome.reached += 1
             visited.add(node.result.pose)

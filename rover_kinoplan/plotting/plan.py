@@ -114,3 +114,39 @@ def save_plan_png(path, scenario, result, **kw) -> None:
     """Render :func:`plan_figure` to a PNG file."""
     fig = plan_figure(scenario, result, **kw)
     fig.savefig(path)
+
+
+def baseline_figure(scenario, baseline: dict, planned=None) -> Figure:
+    """Kinematic baseline vs planned trajectory on the terrain.
+
+    :param scenario: the scenario
+    :param baseline: the dict of :func:`rover_kinoplan.planning.baseline.drive_baseline`
+    :param planned: planned trajectory rows (n, 15), or None
+    :return: the Figure
+    """
+    fig = Figure(figsize=(8.0, 8.0), dpi=90)
+    ax = fig.add_subplot(1, 1, 1)
+    draw_terrain(ax, scenario.terrain)
+    p = baseline['path']
+    ax.plot(p[:, 0], p[:, 1], '--', color='white', linewidth=1.2, label='Reeds–Shepp route')
+    log = baseline['log']
+    if len(log):
+        ax.plot(log[:, 1], log[:, 2], color='magenta', linewidth=1.6,
+                label='baseline driven (physics)')
+    for v in baseline['violations']:
+        if len(log):
+            k = min(len(log) - 1, int(np.searchsorted(log[:, 0], v['t'])))
+            ax.plot(log[k, 1], log[k, 2], 'x', color='red', markersize=9)
+            ax.annotate(v['name'], (log[k, 1], log[k, 2]), xytext=(4, 4),
+                        textcoords='offset points', color='red', fontsize=8)
+    if planned is not None and len(planned):
+        ax.plot(planned[:, 1], planned[:, 2], color='cyan', linewidth=1.6,
+                label='planned (kinodynamic)')
+    draw_pose(ax, scenario.start, color='white', label='start')
+    draw_pose(ax, scenario.goal, color='yellow', label='goal')
+    names = ', '.join(sorted({v['name'] for v in baseline['violations']})) or 'none'
+    ax.set_title(f'{scenario.name}: kinematic baseline — goal reached '
+                 f'{baseline["goal_reached"]}, violations: {names}', fontsize=9)
+    ax.legend(loc='lower right', fontsize=7)
+    fig.tight_layout()
+    return fig
