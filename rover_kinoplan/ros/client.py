@@ -137,9 +137,12 @@ def request_plan(domain_id: int, start, goal, timeout: float, *,
             # a stamp unique to this call (Time.sec is int32) to find its ~/plan_result
             req = make_request(start, goal, stamp_sec=(int(time.time()) % 1_000_000) * 1000 + n)
             key = f'{req.goal.header.stamp.sec}.{0:09d}'
+            done = threading.Event()
             t0 = time.monotonic()
             fut = cli.call_async(req)
-            _wait(fut.done, timeout, 'the plan', alive)
+            fut.add_done_callback(lambda _f: done.set())
+            # an event, not polling, so the measured round trip has no sleep granularity
+            _wait(lambda: done.wait(0.5), timeout, 'the plan', alive)
             elapsed.append(time.monotonic() - t0)
 
         def mine():
