@@ -97,6 +97,7 @@ rover_kinoplan:
       constraint_margin: 0.8  # the search checks slip velocities, roll and pitch against this fraction of their bounds [-] [0.1, 1]
       torque_slew_rate: 1000.0  # largest change rate of a planned wheel torque [N*m/s] [1, 1000000]
       subgoal_retries: 1  # times a neighbourhood whose sub-goal was not reached may be tried again from another parent [-] [0, 100]
+      expand_from: 'subgoal'  # pose a reached node is expanded from: the nominal sub-goal (regular lattice) or the reached pose (paper) [-] {subgoal, reached}
     node:
       global_frame: 'map'  # frame_id every request and terrain must use [-] any, read-only
       default_scenario: 'fig5_slippery'  # built-in scenario (or scenario file) served until a terrain arrives; empty = none [-] any

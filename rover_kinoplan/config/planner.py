@@ -84,3 +84,6 @@ class PlannerConfig:
                                     'torque', lo=1.0, hi=1e6)
     subgoal_retries: int = param(1, '-', 'times a neighbourhood whose sub-goal was not reached '
                                  'may be tried again from another parent', lo=0, hi=100)
+    expand_from: str = param('subgoal', '-', 'pose a reached node is expanded from: the '
+                             'nominal sub-goal (regular lattice) or the reached pose (paper)',
+                             choices=('subgoal', 'reached'))

@@ -160,12 +160,12 @@ class Planner:
                 counters['best'] = min(counters['best'], rs.length(node.result.pose, goal_q))
 
         search = HighLevelSearch(
-            local, lambda x, y: self.free.point_free(x, y), rs.length,
+            local, self.free.pose_free, rs.length,
             rho=self.config.rover.rho_min, motion_length=pc.nominal_speed * pc.delta_T,
             speed=pc.nominal_speed, h_xy=pc.h_xy, h_theta=pc.h_theta, goal_tol_xy=tol_xy,
             goal_tol_theta=pc.goal_tolerance_theta, heuristic_weight=pc.heuristic_weight,
-            goal_reach_factor=pc.goal_reach_factor, retries=pc.subgoal_retries)
-        search.is_free = lambda x, y: self.free.point_free(x, y)
+            goal_reach_factor=pc.goal_reach_factor, retries=pc.subgoal_retries,
+            lattice=pc.expand_from == 'subgoal')
         branch = BranchState(state, motion.initial_filter(self.model, state))
         out = search.search(branch, (start.x, start.y, start.theta), goal_q,
                             should_stop=should_stop, max_iterations=iters,

@@ -28,7 +28,7 @@ class KinematicDouble:
         return LocalResult(sg.q.copy(), np.asarray(sg.q, float), sg.v, sg.omega, seg, length)
 
 
-def make(local, is_free=lambda x, y: True, rho=1.0, s=1.0, w=1.0):
+def make(local, is_free=lambda x, y, th=0.0: True, rho=1.0, s=1.0, w=1.0):
     rs = curve_space(rho)
     return HighLevelSearch(local, is_free, rs.length, rho=rho, motion_length=s, speed=0.4,
                            h_xy=0.4, h_theta=0.3, goal_tol_xy=0.2, goal_tol_theta=0.2,
@@ -73,7 +73,7 @@ def test_goal_behind_uses_backward_motions():
 
 
 def test_wall_is_avoided_and_refused_subgoals_never_retried():
-    wall = lambda x, y: not (1.2 < x < 1.8 and -0.8 < y < 0.8)
+    wall = lambda x, y, th=0.0: not (1.2 < x < 1.8 and -0.8 < y < 0.8)
     refuse = lambda q: 2.2 < q[0] < 3.2 and q[1] > 0.7     # the left detour is refused
     local = KinematicDouble(refuse)
     out = make(local, is_free=wall, w=1.5).search(None, (0, 0, 0), (5.0, 0, 0),
@@ -88,8 +88,8 @@ def test_wall_is_avoided_and_refused_subgoals_never_retried():
 
 
 def test_enclosed_goal_exhausts():
-    box = lambda x, y: not (max(abs(x - 4.0), abs(y)) < 1.5 and max(abs(x - 4.0), abs(y)) > 1.0)
-    out = make(KinematicDouble(), is_free=lambda x, y: box(x, y) and abs(x) < 8 and abs(y) < 4
+    box = lambda x, y, th=0.0: not (max(abs(x - 4.0), abs(y)) < 1.5 and max(abs(x - 4.0), abs(y)) > 1.0)
+    out = make(KinematicDouble(), is_free=lambda x, y, th: box(x, y) and abs(x) < 8 and abs(y) < 4
                ).search(None, (0, 0, 0), (4.0, 0, 0), should_stop=never)
     assert out.goal_node is None and out.stop_reason == 'exhausted'
     assert out.best_node.result is not None
@@ -114,6 +114,9 @@ def test_stop_and_iteration_limit():
 def test_reversal_subgoals_are_at_rest_others_nominal():
     search = make(KinematicDouble())
     out = search.search(None, (0, 0, 0), (1.0, 0, 0), should_stop=never)
+    # from the start (at rest) every child carries its nominal velocity
+    root_kids = search.children(out.chain()[0], np.array([9.0, 9.0, 0.0]))
+    assert all(k.v == pytest.approx(0.4 * k.direction) for k in root_kids)
     first = out.chain()[1]
     kids = search.children(first, np.array([9.0, 9.0, 0.0]))
     fwd = [k for k in kids if k.direction == 1]
