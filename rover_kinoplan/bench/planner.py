@@ -19,6 +19,8 @@ import sys
 
 DEFAULT_CASES = ('fig5_slippery', 'fig6_large_slippery', 'fig7_obstacles')
 DEFAULT_RUNS = 3
+#: planning budget per run [s]: generous, so the benchmark measures the time to a solution
+BENCH_TIME_LIMIT = 120.0
 #: the paper's Table 1 run times [s] (83, 152 and 53 minutes)
 PAPER_TIME_S = {'fig5_slippery': 83 * 60.0, 'fig6_large_slippery': 152 * 60.0,
                 'fig7_obstacles': 53 * 60.0}
@@ -69,10 +71,11 @@ def run(runs: int | None = None, cases=None, log=print, time_limit: float | None
     :param runs: runs per scenario (default 3; the median is reported)
     :param cases: scenario names (default fig5_slippery, fig6_large_slippery, fig7_obstacles)
     :param log: progress sink (one line per run)
-    :param time_limit: planning budget per run [s] (default: the scenario's planner.time_limit)
+    :param time_limit: planning budget per run [s] (default :data:`BENCH_TIME_LIMIT`)
     :return: generator of dicts
     """
     runs = DEFAULT_RUNS if runs is None else max(1, int(runs))
+    time_limit = BENCH_TIME_LIMIT if time_limit is None else time_limit
     for name in (cases or DEFAULT_CASES):
         rows = []
         for k in range(runs):
