@@ -195,10 +195,12 @@ def test_three_clients_ten_requests_each_all_answered(fresh):
 
 def test_terrain_republished_at_10hz_does_not_change_running_plan(fresh, spy):
     h = fresh
-    _, quiet, _ = plan_ok(h)
+    goal = (4.5, 4.0, 0.0)
+    _, quiet, _ = plan_ok(h, START, goal)
     ref = cv.path_to_arrays(quiet.plan)
+    rejected = h.node.terrain.counters.rejected
     stop = threading.Event()
-    sent = [0]
+    sent, swapped_while_busy = [0], []
 
     def republish():
         # a different (raised, tilted) terrain every 100 ms while the plan runs
@@ -208,8 +210,11 @@ def test_terrain_republished_at_10hz_does_not_change_running_plan(fresh, spy):
             z = 0.5 + 0.002 * jj + 0.001 * sent[0]
             h.terrain_pub.publish(cv.grid_to_cloud(z, 0.1, stamp=(100 + sent[0], 0)))
             time.sleep(0.1)
+            if h.node.diagnostics_values()['busy'] and \
+                    h.node.terrain.current().stamp != '1.000000000':
+                swapped_while_busy.append(h.node.terrain.current().stamp)
     spy.calls.clear()
-    req = request(pose(*START), pose(*GOAL))
+    req = request(pose(*START), pose(*goal))
     fut = h.call_async(req)
     # republish only once the plan runs: the plan must keep the terrain it started with
     h.wait_for(lambda: h.node.diagnostics_values()['busy'] or fut.done(), 60.0, 'plan start')
@@ -221,16 +226,16 @@ def test_terrain_republished_at_10hz_does_not_change_running_plan(fresh, spy):
     finally:
         stop.set()
         th.join()
-    assert res['terrain_stamp'] == '1.000000000'
     assert res['error_code'] == 0, res
+    assert res['terrain_stamp'] == '1.000000000'
     assert spy.calls[-1]['terrain'].grid.elevation.max() == 0.0     # the flat terrain
+    assert swapped_while_busy, 'no new terrain was swapped in while the plan ran'
     busy_arr = cv.path_to_arrays(resp.plan)
     assert busy_arr.shape == ref.shape
     np.testing.assert_allclose(busy_arr[:, 1:], ref[:, 1:], atol=1e-9)   # same plan
-    h.wait_for(lambda: h.node.terrain.current().stamp != '1.000000000', 10.0, 'new terrain')
-    assert h.node.terrain.counters.rejected == 0 or \
-        'terrain cloud' not in h.node.diagnostics_values()['last_rejection']
-    assert sent[0] >= 1
+    assert h.node.terrain.counters.rejected == rejected             # no map error
+    resp2, res2 = h.plan(request(pose(*START), pose(*goal)))
+    assert res2['terrain_stamp'] != '1.000000000'                   # the next plan: new map
 
 
 def test_map_size_change_between_requests(fresh):
