@@ -107,7 +107,8 @@ def run(runs: int | None = None, cases=None, log=print, time_limit: float | None
                'search_overhead': float(statistics.median(over)) if over else None,
                'peak_rss_mb': max(r['peak_rss_mb'] for r in rows),
                'paper_time_s': paper,
-               'speedup_vs_paper': paper / plan_t if paper and plan_t > 0 else None}
+               # the speed-up only means something when the task was solved
+               'speedup_vs_paper': paper / plan_t if paper and plan_t > 0 and ok else None}
         if name in PAPER_TABLE1:
             row['paper_table1'] = list(PAPER_TABLE1[name])
         yield row
