@@ -138,6 +138,8 @@ def request_plan(domain_id: int, start, goal, timeout: float, *,
             req = make_request(start, goal, stamp_sec=(int(time.time()) % 1_000_000) * 1000 + n)
             key = f'{req.goal.header.stamp.sec}.{0:09d}'
             done = threading.Event()
+            # latched outputs of earlier plans arrive on subscription: count only newer ones
+            seen = {k: len(v) for k, v in got.items()}
             t0 = time.monotonic()
             fut = cli.call_async(req)
             fut.add_done_callback(lambda _f: done.set())
@@ -152,15 +154,16 @@ def request_plan(domain_id: int, start, goal, timeout: float, *,
                     v['message'] = m.message
                     return v
         result = _wait(mine, 10.0, '~/plan_result', alive)
+
+        def fresh(key):
+            return got[key][-1] if len(got[key]) > seen[key] else None
         if result['subgoals_processed'] > 0:
-            _wait(lambda: got['tree'], 5.0, 'the latched ~/search_tree', alive)
+            _wait(lambda: fresh('tree'), 5.0, 'the latched ~/search_tree', alive)
         if result['error_code'] == 0:
-            _wait(lambda: got['path'] and got['trajectory'], 10.0,
+            _wait(lambda: fresh('path') and fresh('trajectory'), 10.0,
                   'the latched ~/plan and ~/wheel_trajectory', alive)
-        return {'response': fut.result(), 'result': result,
-                'path': got['path'][-1] if got['path'] else None,
-                'trajectory': got['trajectory'][-1] if got['trajectory'] else None,
-                'tree': got['tree'][-1] if got['tree'] else None,
+        return {'response': fut.result(), 'result': result, 'path': fresh('path'),
+                'trajectory': fresh('trajectory'), 'tree': fresh('tree'),
                 'elapsed_s': elapsed if repeats > 1 else elapsed[0], 'ready_s': ready}
     finally:
         ex.shutdown(timeout_sec=2.0)
