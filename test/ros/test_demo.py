@@ -1,0 +1,36 @@
+"""``python -m rover_kinoplan.demo`` against the installed package (what ``make demo`` runs)."""
+
+import json
+import subprocess
+import sys
+
+import pytest
+
+pytestmark = pytest.mark.timeout(300)
+KEYS = {'status', 'error_code', 'error_msg', 'planning_time_s', 'trajectory_duration_s',
+        'path_length_m', 'goal_reached', 'final_pose', 'stats'}
+STATS = {'subgoals_processed', 'subgoals_on_path', 'subgoals_not_reached', 'cells_expanded',
+         'sim_steps'}
+
+
+def test_demo_writes_result_and_picture_and_stops_node(installed_prefix, tmp_path):
+    out = tmp_path / 'demo'
+    p = subprocess.run([sys.executable, '-m', 'rover_kinoplan.demo', '--out', str(out),
+                        '--prefix', str(installed_prefix['prefix']), '--time-limit', '3'],
+                       capture_output=True, text=True, timeout=280)
+    assert p.returncode in (0, 2), p.stdout + p.stderr
+    data = json.loads((out / 'result.json').read_text())
+    assert set(data) == KEYS and set(data['stats']) == STATS
+    assert data['error_code'] in (0, 207)
+    assert (p.returncode == 0) == (data['error_code'] == 0)
+    assert (out / 'plan.png').stat().st_size > 10_000
+    assert 'stopped by SIGINT, exit code 0' in p.stdout
+    assert 'Traceback' not in (out / 'node.log').read_text()
+
+
+def test_demo_without_install_fails_with_one_line(tmp_path):
+    p = subprocess.run([sys.executable, '-m', 'rover_kinoplan.demo', '--out',
+                        str(tmp_path / 'o'), '--prefix', str(tmp_path / 'none')],
+                       capture_output=True, text=True, timeout=120)
+    assert p.returncode == 1
+    assert p.stderr.count('\n') == 1 and 'not found' in p.stderr
