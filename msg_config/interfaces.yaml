@@ -97,4 +97,7 @@ subscriptions:
     name: ~/traversability
     type: nav_msgs/msg/OccupancyGrid
     qos: {depth: 1, reliability: reliable, durability: param:node.terrain_qos}
-    fields: data 100 = obstacle, -1 unknown (ignored), 0..99 free; resampled onto the terrain grid
+    fields: >-
+      data 100 = obstacle, -1 unknown (ignored), 0..99 free; identity origin orientation;
+      resampled (nearest cell) onto the grid of the terrain received on ~/terrain, and kept
+      for later clouds; it does not modify the built-in default scenario
