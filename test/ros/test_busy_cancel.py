@@ -89,3 +89,14 @@ def test_diagnostics_published_about_1hz(h):
                 'terrain_source'):
         assert key in v
     assert v['terrain_source'] == 'cloud' and v['terrain_age_s'] >= 0
+
+
+def test_burst_of_60_requests_all_answered(h):
+    # more than the default service queue depth (10) arrive at once: none may be dropped
+    req, fut = _start_slow(h)
+    burst = [request(pose(1.5, 3.0), pose(3.5, 2.0 + 0.01 * k)) for k in range(60)]
+    futs = [h.call_async(r) for r in burst]
+    h.wait_for(lambda: all(f.done() for f in futs), 30.0, 'all 60 answers')
+    assert all(h.result_for(r)['error_code'] == 252 for r in burst)
+    h.cancel()
+    h.wait_for(fut.done, 10.0, 'answer')
