@@ -99,5 +99,5 @@ subscriptions:
     qos: {depth: 1, reliability: reliable, durability: param:node.terrain_qos}
     fields: >-
       data 100 = obstacle, -1 unknown (ignored), 0..99 free; identity origin orientation;
-      resampled (nearest cell) onto the grid of the terrain received on ~/terrain, and kept
-      for later clouds; it does not modify the built-in default scenario
+      resampled (nearest cell) onto the current terrain (the received cloud, else the default
+      scenario) and kept for later clouds; a new grid replaces the previous one

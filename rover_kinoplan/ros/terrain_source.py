@@ -88,6 +88,7 @@ class TerrainSource:
         self._cloud: TerrainSnapshot | None = None
         self._mask: OccupancyMask | None = None
         self._default: TerrainSnapshot | None = None
+        self._default_base: TerrainSnapshot | None = None    # as loaded, without a mask
         self._default_error = ''
         self._default_name = None
         self._default_ready = threading.Event()
@@ -100,7 +101,7 @@ class TerrainSource:
         name = self._get_config().node.default_scenario
         with self._default_lock:
             self._default_name = name
-            self._default, self._default_error = None, ''
+            self._default, self._default_base, self._default_error = None, None, ''
             self._default_ready.clear()
         if not name:
             self._default_ready.set()
@@ -112,20 +113,24 @@ class TerrainSource:
         try:
             from rover_kinoplan.scenario import load_scenario
             sc = load_scenario(name)
-            snap = TerrainSnapshot(sc.terrain, f'scenario:{sc.name}', sc.name, time.monotonic(),
+            base = TerrainSnapshot(sc.terrain, f'scenario:{sc.name}', sc.name, time.monotonic(),
                                    scenario_config=sc.config, start=sc.start, goal=sc.goal)
-            err = ''
+            snap, err = base, ''
+            if self._mask is not None:
+                snap = dataclasses.replace(base, terrain=self._masked(sc.terrain, self._mask))
             self._log('info', f'default scenario {name!r} loaded '
                               f'({sc.terrain.grid.shape[0]} x {sc.terrain.grid.shape[1]} cells)')
         except KinoplanError as exc:
-            snap, err = None, exc.message
+            base = snap = None
+            err = exc.message
         except Exception as exc:   # a thread must not die silently
-            snap, err = None, f'{type(exc).__name__}: {exc}'
+            base = snap = None
+            err = f'{type(exc).__name__}: {exc}'
         if err:
             self._log('error', f'default scenario {name!r} failed to load: {err}')
         with self._default_lock:
             if self._default_name == name:
-                self._default, self._default_error = snap, err
+                self._default, self._default_base, self._default_error = snap, base, err
                 self._default_ready.set()
 
     def default_snapshot(self, timeout: float | None = None) -> TerrainSnapshot | None:
@@ -214,8 +219,26 @@ class TerrainSource:
                               f'({"organised" if arrays.organised else "binned"})')
         return self._guarded('terrain cloud', work)
 
+    @staticmethod
+    def _masked(terrain, mask: OccupancyMask):
+        """Rebuild a terrain (e.g. a built-in scenario) with a traversability mask."""
+        from rover_kinoplan.terrain import build_terrain
+        from rover_kinoplan.terrain.regions import DEFAULT_LABEL
+        g, reg = terrain.grid, terrain.regions
+        out = build_terrain(g.elevation, g.resolution, g.origin, labels=reg.labels,
+                            classes={k: c for k, c in reg.classes.items() if k != DEFAULT_LABEL},
+                            default=reg.classes[DEFAULT_LABEL], obstacles=terrain.obstacles,
+                            traversability=mask.on_grid(g.shape, g.resolution, g.origin),
+                            config=terrain.config)
+        out.collision           # built here, not in the planning thread
+        return out
+
     def on_traversability(self, msg) -> bool:
-        """Decode a traversability grid; rebuild the received terrain with it.
+        """Decode a traversability grid; rebuild the current terrain with it.
+
+        The grid applies to the received cloud (and to later clouds), else to the loaded
+        default scenario; a new grid replaces the previous one (it is applied to the terrain
+        as it came, never on top of an earlier mask).
 
         :return: True when accepted
         """
@@ -228,9 +251,13 @@ class TerrainSource:
                 terrain = self._build(snap.arrays, mask)
                 self._cloud = TerrainSnapshot(terrain, 'cloud', snap.stamp, time.monotonic(),
                                               snap.arrays)
+            elif self._default_base is not None:
+                base = self._default_base
+                masked = dataclasses.replace(base, terrain=self._masked(base.terrain, mask),
+                                             received=time.monotonic())
+                with self._default_lock:
+                    if self._default_base is base:
+                        self._default = masked
             self._mask = mask
-            if snap is None:
-                self._log('info', 'traversability grid stored; applied to the next terrain '
-                                  'cloud')
         return self._guarded('traversability grid', work)
 

@@ -18,3 +18,16 @@ def domain_id():
     with domain_coordinator.domain_id() as d:
         os.environ['ROS_DOMAIN_ID'] = str(d)      # inherited by node subprocesses
         yield d
+
+
+@pytest.fixture
+def other_domain_id(domain_id):
+    """A second free domain id, for a node that must not see the module's running node."""
+    import domain_coordinator
+    cm = domain_coordinator.domain_id()
+    d = cm.__enter__()
+    try:
+        assert d != domain_id
+        yield d
+    finally:
+        cm.__exit__(None, None, None)

@@ -99,11 +99,11 @@ def test_2000x2000_cloud_rejected_by_cell_limit_with_bounded_memory(h):
     assert rss_mb() - base < 200.0
 
 
-def test_volatile_qos_receives_live_clouds(domain_id):
+def test_volatile_qos_receives_live_clouds(other_domain_id):
     live = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                       durability=DurabilityPolicy.VOLATILE)
-    with Harness(domain_id, overrides={'node.default_scenario': '',
-                                       'node.terrain_qos': 'volatile'}) as h2:
+    with Harness(other_domain_id, overrides={'node.default_scenario': '',
+                                             'node.terrain_qos': 'volatile'}) as h2:
         sub = h2.node.interfaces.subscriptions['terrain']
         assert sub.qos.durability == DurabilityPolicy.VOLATILE
         pub = h2.client.create_publisher(PointCloud2, f'{NS}/terrain', live)
@@ -111,3 +111,27 @@ def test_volatile_qos_receives_live_clouds(domain_id):
         c = h2.node.terrain.counters
         pub.publish(cv.grid_to_cloud(_ramp(), 0.1))
         h2.wait_for(lambda: c.accepted == 1, 30.0, 'volatile cloud accepted')
+
+
+def test_traversability_applies_to_the_default_scenario(other_domain_id):
+    from harness import pose, request
+    with Harness(other_domain_id, overrides={'node.default_scenario': 'fig5_slippery'}) as h2:
+        snap = h2.node.terrain.current()
+        assert snap.source == 'scenario:fig5_slippery'
+        base_occ = snap.terrain.occupancy.copy()
+        goal = snap.goal
+        blocked = np.zeros((40, 40), dtype=bool)
+        blocked[18:22, 18:22] = True            # 0.1 m cells around the goal
+        origin = (goal.x - 2.0, goal.y - 2.0)
+        assert h2.send_traversability(cv.mask_to_occupancy(blocked, 0.1, origin))
+        now = h2.node.terrain.current()
+        assert now.source == 'scenario:fig5_slippery' and now.terrain is not snap.terrain
+        added = now.terrain.occupancy & ~base_occ
+        assert added.sum() == 16
+        assert now.terrain.regions.mu_static.min() == snap.terrain.regions.mu_static.min()
+        resp, res = h2.plan(request(pose(snap.start.x, snap.start.y, snap.start.theta),
+                                    pose(goal.x, goal.y, goal.theta)))
+        assert res['error_code'] == 206, res
+        # a new grid replaces the old one (not added on top)
+        assert h2.send_traversability(cv.mask_to_occupancy(np.zeros((4, 4), bool), 1.0, origin))
+        np.testing.assert_array_equal(h2.node.terrain.current().terrain.occupancy, base_occ)
