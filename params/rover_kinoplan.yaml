@@ -75,7 +75,7 @@ rover_kinoplan:
       nominal_speed: 0.4  # nominal translation speed of the high-level extreme motions (<= rover.v_max) [m/s] (0, 20]
       heuristic_weight: 1.5  # weight of the Reeds-Shepp heuristic in the high-level A* (1 = admissible A*) [-] [1, 10]
       goal_reach_factor: 1.5  # the goal becomes a sub-goal when its Reeds-Shepp distance is within this many motion lengths [-] [0.5, 10]
-      cell_xy: 0.3  # edge delta_x of a local 5D cell in x and y [m] [0.02, 5]
+      cell_xy: 0.4  # edge delta_x of a local 5D cell in x and y [m] [0.02, 5]
       cell_theta: 0.25  # edge of a local cell in yaw [rad] [0.01, 3.2]
       cell_v: 0.1  # edge of a local cell in translation speed [m/s] [0.005, 5]
       cell_omega: 0.2  # edge of a local cell in yaw rate [rad/s] [0.005, 5]
@@ -98,6 +98,7 @@ rover_kinoplan:
       torque_slew_rate: 1000.0  # largest change rate of a planned wheel torque [N*m/s] [1, 1000000]
       subgoal_retries: 1  # times a neighbourhood whose sub-goal was not reached may be tried again from another parent [-] [0, 100]
       expand_from: 'subgoal'  # pose a reached node is expanded from: the nominal sub-goal (regular lattice) or the reached pose (paper) [-] {subgoal, reached}
+      integral_leak_time: 1.0  # leak time constant of the body PI integrals (0 = no leak) [s] [0, 100]
     node:
       global_frame: 'map'  # frame_id every request and terrain must use [-] any, read-only
       default_scenario: 'fig5_slippery'  # built-in scenario (or scenario file) served until a terrain arrives; empty = none [-] any

@@ -35,7 +35,7 @@ class PlannerConfig:
     goal_reach_factor: float = param(1.5, '-', 'the goal becomes a sub-goal when its '
                                      'Reeds-Shepp distance is within this many motion lengths',
                                      lo=0.5, hi=10.0)
-    cell_xy: float = param(0.3, 'm', 'edge delta_x of a local 5D cell in x and y', lo=0.02,
+    cell_xy: float = param(0.4, 'm', 'edge delta_x of a local 5D cell in x and y', lo=0.02,
                            hi=5.0)
     cell_theta: float = param(0.25, 'rad', 'edge of a local cell in yaw', lo=0.01, hi=3.2)
     cell_v: float = param(0.1, 'm/s', 'edge of a local cell in translation speed', lo=0.005,
@@ -87,3 +87,5 @@ class PlannerConfig:
     expand_from: str = param('subgoal', '-', 'pose a reached node is expanded from: the '
                              'nominal sub-goal (regular lattice) or the reached pose (paper)',
                              choices=('subgoal', 'reached'))
+    integral_leak_time: float = param(1.0, 's', 'leak time constant of the body PI integrals '
+                                      '(0 = no leak)', lo=0.0, hi=100.0)

@@ -97,7 +97,7 @@ def drive_baseline(scenario, *, max_time: float | None = None) -> dict:
             W = state.xs[ow:ow + L.W_SIZE * nw].reshape(nw, L.W_SIZE)
             rate = state.xs[osp + 1:osp + 2 * nw:2].copy()
             uc, ud = body_feedback(v_ref, w_ref, state.v, state.omega, cdt, gains, integ,
-                                   0.5 * rv.u_max)
+                                   0.5 * rv.u_max, pc.integral_leak_time)
             wheel_torques(0.0, 0.0, v_ref, w_ref, rv.wheel_radius, rv.track,
                           rv.wheel_inertia, rv.u_max, pc.wheel_rate_gain,
                           pc.terrain_torque_gain, uc, ud, W[:, L.W_CONTACT].copy(), tybar,

@@ -70,7 +70,7 @@ def wheel_torques(vdot, wdot, v_ref, w_ref, radius, track, inertia, u_max, k_rat
 
 
 @njit(cache=True)
-def body_feedback(v_ref, w_ref, v, omega, dt, gains, integ, i_max):
+def body_feedback(v_ref, w_ref, v, omega, dt, gains, integ, i_max, leak):
     """PI tracking of the body speed and yaw rate, as wheel torques.
 
     Why: the inverse dynamics above only makes the wheels follow the nominal spin
@@ -87,12 +87,16 @@ def body_feedback(v_ref, w_ref, v, omega, dt, gains, integ, i_max):
     :param gains: (k_v [N·m·s/m], k_vi [N·m/m], k_w [N·m·s/rad], k_wi [N·m/rad])
     :param integ: integrals of the speed [m] and yaw-rate [rad] errors (2,), updated in place
     :param i_max: bound on the integral torques [N·m] (anti wind-up)
+    :param leak: time constant of the integral leak [s] (0 = no leak)
     :return: (u_common, u_diff) [N·m]
     """
     ev = v_ref - v
     ew = w_ref - omega
-    integ[0] += ev * dt
-    integ[1] += ew * dt
+    # leaky integrals (time constant ``leak``): a wound-up yaw integral makes the two sides
+    # fight each other with large opposite torques when nearly at rest
+    decay = max(0.0, 1.0 - dt / leak) if leak > 0.0 else 1.0
+    integ[0] = integ[0] * decay + ev * dt
+    integ[1] = integ[1] * decay + ew * dt
     if gains[1] > 0.0:
         integ[0] = min(i_max / gains[1], max(-i_max / gains[1], integ[0]))
     if gains[3] > 0.0:

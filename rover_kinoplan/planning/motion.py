@@ -49,8 +49,8 @@ HYST = 0.15
 # slots of the motion parameter vector MP
 (M_RHO, M_R, M_TRACK, M_IY, M_UMAX, M_KRATE, M_MASS, M_IZ, M_G, M_YAWMAX, M_VMAX, M_REST_V,
  M_REST_W, M_DOMAIN, M_CONV, M_CX, M_CTH, M_CV, M_CW, M_SPT, M_ACC, M_WACC, M_VNOM,
- M_CDT, M_SLIP_LAT, M_TYTAU, M_DT, M_BETA, M_KV, M_KVI, M_KW, M_KWI, M_SLEW) = range(33)
-M_SIZE = 33
+ M_CDT, M_SLIP_LAT, M_TYTAU, M_DT, M_BETA, M_KV, M_KVI, M_KW, M_KWI, M_SLEW, M_LEAK) = range(34)
+M_SIZE = 34
 # slots of the sub-goal vector G
 G_X, G_Y, G_TH, G_V, G_W, G_TOLXY, G_TOLTH, G_ISGOAL, G_DIR = range(9)
 
@@ -92,6 +92,7 @@ def motion_params(config) -> np.ndarray:
     mp[M_KV], mp[M_KVI] = pc.speed_gain, pc.speed_gain_i
     mp[M_KW], mp[M_KWI] = pc.yaw_gain, pc.yaw_gain_i
     mp[M_SLEW] = pc.torque_slew_rate
+    mp[M_LEAK] = pc.integral_leak_time
     return mp
 
 
@@ -360,7 +361,7 @@ def simulate_motion_k(mp, P, tp, sph, sphi, part, adj_ptr, adj, edges, obs, obs_
         wd_eff = (w_new - w_ref) / cdt
         w_ref = w_new
         uc, ud = body_feedback(v_ref, w_ref, xs[ob + B_V], xs[ob + B_OMEGA], cdt, gains,
-                               integ, 0.5 * mp[M_UMAX])
+                               integ, 0.5 * mp[M_UMAX], mp[M_LEAK])
         wheel_torques(a_eff, wd_eff, v_ref, w_ref, mp[M_R], mp[M_TRACK], mp[M_IY],
                       mp[M_UMAX], mp[M_KRATE], mp[M_BETA], uc, ud, contact, tybar, rate, u)
         # slew-rate limit: abrupt torque steps trigger stick/slide switching of single

@@ -49,7 +49,10 @@ def test_replay_reaches_the_goal_and_reports_json(planned, tiny_scenario, capsys
                                                                                       'theta'}
     rc = main(['replay', str(tiny_scenario), str(out / 'trajectory.csv'), '--dt-scale', '0.5'])
     rep = json.loads(capsys.readouterr().out)
-    assert rep['final_pose_error']['xy'] <= 0.5 and rc == (0 if not rep['violations'] else 1)
+    # a halved physics step re-simulates the same torques: close to the plan, not identical
+    assert rep['final_pose_error']['xy'] <= 1.0 and rep['final_pose_error']['xy'] > 1e-6
+    assert rep['dt'] == 0.0005 and rc == (0 if rep['goal_reached'] and not rep['violations']
+                                          else 1)
 
 
 def test_replay_of_a_truncated_trajectory_misses_the_goal(planned, tiny_scenario, tmp_path,

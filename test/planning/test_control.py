@@ -46,11 +46,16 @@ def test_rate_feedback_and_partial_terrain_compensation():
 def test_body_feedback_pi_with_antiwindup():
     integ = np.zeros(2)
     gains = np.array([20.0, 10.0, 50.0, 100.0])
-    uc, ud = body_feedback(0.4, 0.1, 0.3, 0.0, 0.01, gains, integ, 5.0)
+    uc, ud = body_feedback(0.4, 0.1, 0.3, 0.0, 0.01, gains, integ, 5.0, 0.0)
     assert uc == pytest.approx(20 * 0.1 + 10 * 0.001) and ud == pytest.approx(50 * 0.1 + 0.1)
     for _ in range(10_000):
-        body_feedback(0.4, 0.1, 0.3, 0.0, 0.01, gains, integ, 5.0)
+        body_feedback(0.4, 0.1, 0.3, 0.0, 0.01, gains, integ, 5.0, 0.0)
     assert integ[0] * 10.0 == pytest.approx(5.0) and integ[1] * 100.0 == pytest.approx(5.0)
+    # with a leak of 1 s a constant error e settles at e·τ instead of growing without bound
+    integ[:] = 0.0
+    for _ in range(5_000):
+        body_feedback(0.4, 0.1, 0.3, 0.0, 0.01, gains, integ, 50.0, 1.0)
+    assert integ[0] == pytest.approx(0.1 * 1.0, rel=0.02)
 
 
 def test_acceleration_bounds_inequalities_4_to_8():
