@@ -2,7 +2,8 @@
 
 ``python -m rover_kinoplan.ros.bench [--prefix out/prefix] [--repeats N] [--json]``
 
-- ``service``: round trip of ``~/get_plan`` minus the planner's own planning time, for a
+- ``service``: round trip of ``~/get_plan`` minus the planner's own planning time (and the
+  part of it spent inside the node: set-up, conversions, publishing), for a
   request rejected by validation (no planning at all) and for a real plan on a 6 m x 6 m
   flat terrain (in-process node, real planner, median of N);
 - ``ingest``: decoding (:func:`~rover_kinoplan.ros.conversions.cloud_to_arrays`) and terrain
@@ -58,18 +59,21 @@ def bench_service(repeats: int, domain_id: int) -> list[dict]:
                  'flat_2m_plan': (Pose2D(1.5, 3.0, 0.0), Pose2D(3.5, 3.0, 0.0))}
         for name, (s, g) in cases.items():
             first = request_plan(domain_id, s, g, 300.0)  # planner set-up (+ compile if cold)
-            trips, plans = [], []
+            trips, plans, in_node = [], [], []
             for _ in range(repeats):
                 r = request_plan(domain_id, s, g, 300.0)
                 trips.append(r['elapsed_s'])
+                in_node.append(r['result']['node_time_s'])
                 plans.append(r['result']['planning_time_s'] if r['result']['error_code'] in
                              (0, 207, 208) else 0.0)
             over = [t - p for t, p in zip(trips, plans)]
+            node_over = [n - p for n, p in zip(in_node, plans)]
             out.append({'bench': 'ros_service', 'case': name, 'runs': repeats,
                         'error_code': r['result']['error_code'],
                         'first_round_trip_s': first['elapsed_s'],
                         'round_trip_s': _median(trips), 'planning_time_s': _median(plans),
-                        'overhead_s': _median(over), 'overhead_max_s': max(over)})
+                        'overhead_s': _median(over), 'overhead_max_s': max(over),
+                        'in_node_overhead_s': _median(node_over)})
     finally:
         node.stop_planning(5.0)
         ex.shutdown(timeout_sec=5.0)
