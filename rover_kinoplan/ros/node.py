@@ -38,10 +38,7 @@ NODE_NAME = 'rover_kinoplan'
 
 def default_planner_factory(terrain, config: KinoplanConfig):
     """The product planner: :class:`rover_kinoplan.planning.Planner`."""
-    try:
-        from rover_kinoplan.planning import Planner
-    except ImportError:       # facade not re-exported by the package: take it from its module
-        from rover_kinoplan.planning.planner import Planner
+    from rover_kinoplan.planning import Planner
     return Planner(terrain, config)
 
 
