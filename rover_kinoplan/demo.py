@@ -170,7 +170,8 @@ def run(out: pathlib.Path, prefix: pathlib.Path, timeout: float,
               f'{warm_s:.1f} s, error_code {warm_code}')
     print(f'  result: {data["status"]} (error_code {data["error_code"]}) '
           f'{data["error_msg"]}'.rstrip())
-    print(f'  planning {data["planning_time_s"]:.2f} s (service round trip '
+    print(f'  planning {data["planning_time_s"]:.2f} s (in the node '
+          f'{res["result"]["node_time_s"]:.2f} s, service round trip '
           f'{res["elapsed_s"]:.2f} s), trajectory {data["trajectory_duration_s"]:.2f} s, '
           f'{data["path_length_m"]:.2f} m, {len(res["path"].poses) if res["path"] else 0} '
           f'poses, {len(traj.points) if traj else 0} wheel-trajectory points')

@@ -9,6 +9,7 @@ radius); the planned torques go into ``effort``.
 
 from __future__ import annotations
 
+import array
 import math
 from typing import Callable
 
@@ -128,11 +129,9 @@ def trajectory_to_joint_trajectory(traj: np.ndarray, rover: RoverConfig, *,
     if not len(traj):
         return msg
     ns = np.rint((traj[:, COL['t']] - traj[0, COL['t']]) * 1e9).astype(np.int64)
+    # keep a row only if it is later than every row before it
     keep = np.ones(len(ns), dtype=bool)
-    last = ns[0]
-    for k in range(1, len(ns)):
-        keep[k] = ns[k] > last
-        last = max(last, ns[k]) if keep[k] else last
+    keep[1:] = ns[1:] > np.maximum.accumulate(ns)[:-1]
     traj, ns = traj[keep], ns[keep]
     rates = wheel_rates(traj, rover)
     dt = np.diff(ns) * 1e-9
@@ -140,18 +139,25 @@ def trajectory_to_joint_trajectory(traj: np.ndarray, rover: RoverConfig, *,
                         np.cumsum(0.5 * (rates[1:] + rates[:-1]) * dt[:, None], axis=0)])
     rates[-1] = 0.0
     torques = traj[:, COL['u_fl']:COL['u_rr'] + 1]
+    # array('d') slices skip rclpy's per-element checks of Python lists (about 2x faster)
+    pos, vel, eff = (_doubles(a) for a in (angles, rates, torques))
+    secs, nsecs = (ns // 1_000_000_000).tolist(), (ns % 1_000_000_000).tolist()
     points = []
     for k in range(len(traj)):
-        p = JointTrajectoryPoint()
-        p.positions = angles[k].tolist()
-        p.velocities = rates[k].tolist()
+        s = slice(6 * k, 6 * k + 6)
+        p = JointTrajectoryPoint(positions=pos[s], velocities=vel[s],
+                                 time_from_start=Duration(sec=secs[k], nanosec=nsecs[k]))
         if effort:
-            p.effort = torques[k].tolist()
-        p.time_from_start = Duration(sec=int(ns[k] // 1_000_000_000),
-                                     nanosec=int(ns[k] % 1_000_000_000))
+            p.effort = eff[s]
         points.append(p)
     msg.points = points
     return msg
+
+
+def _doubles(a: np.ndarray) -> array.array:
+    out = array.array('d')
+    out.frombytes(np.ascontiguousarray(a, dtype=np.float64).tobytes())
+    return out
 
 
 def joint_trajectory_to_arrays(msg: JointTrajectory) -> dict[str, np.ndarray]:
