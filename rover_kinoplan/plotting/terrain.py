@@ -15,7 +15,7 @@ from matplotlib.collections import PatchCollection
 from matplotlib.patches import Circle, Patch, Polygon, Rectangle
 from matplotlib.transforms import Affine2D
 
-SLIPPERY_RGBA = (0.05, 0.05, 0.10, 0.78)   # dark, as the paper draws slippery areas
+SLIPPERY_RGBA = (0.05, 0.05, 0.10, 0.90)   # dark, as the paper draws slippery areas
 DEFORMABLE_RGBA = (0.90, 0.62, 0.15, 0.45)  # sand/mud tint
 OTHER_RGBA = (0.20, 0.45, 0.85, 0.30)      # any other declared class
 BLOCKED_RGBA = (0.55, 0.0, 0.0, 0.55)      # traversability mask / unknown heights
