@@ -26,7 +26,7 @@ from numba import njit
 
 @njit(cache=True)
 def wheel_torques(vdot, wdot, v_ref, w_ref, radius, track, inertia, u_max, k_rate, beta,
-                  u_common, u_diff, contact, t_y, rate, out):
+                  u_common, u_diff, contact, t_y, rate, out, front_sign=1.0):
     """Saturated inverse-dynamics wheel torques for nominal accelerations.
 
     :param vdot: nominal translation acceleration ṽ [m/s²]
@@ -41,6 +41,12 @@ def wheel_torques(vdot, wdot, v_ref, w_ref, radius, track, inertia, u_max, k_rat
     :param beta: weight of the terrain-torque compensation −T_y (1 = the paper's law)
     :param u_common: body-speed tracking torque added to every wheel [N·m]
     :param u_diff: body yaw-rate tracking torque, + on right wheels, − on left [N·m]
+    :param front_sign: sign applied to ``u_diff`` on the front axle (wheels 0, 1); −1 when
+        reversing.  Why: the front axle yaws passively, so a left/right torque difference on
+        it steers it like a front wheel; driving forward that steering turns the body the same
+        way as skid-steering, driving backward the body turns the other way (curvature =
+        ω / v changes sign with v).  Without the flip the yaw-rate loop fights itself while
+        reversing and the heading drifts (measured: 0.1–0.2 rad over 1.2 m straight back).
     :param contact: per wheel, > 0.5 when in contact, array (n_w,)
     :param t_y: terrain torque on each wheel about its axle [N·m], array (n_w,)
     :param rate: wheel spin rates [rad/s], array (n_w,)
@@ -61,7 +67,8 @@ def wheel_torques(vdot, wdot, v_ref, w_ref, radius, track, inertia, u_max, k_rat
         acc = acc_l if left else acc_r
         ref = ref_l if left else ref_r
         u = -beta * t_y[w] + inertia * acc + k_rate * (ref - rate[w]) + u_common
-        u += -u_diff if left else u_diff
+        ud = front_sign * u_diff if w < 2 else u_diff
+        u += -ud if left else ud
         if abs(u) > u_max:   # the paper's "max(|u|, u_max)" is a typo for min
             u = math.copysign(u_max, u)
             saturated += 1

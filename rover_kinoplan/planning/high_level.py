@@ -235,8 +235,14 @@ class HighLevelSearch:
         # The goal joins as a sub-goal once it lies within reach of one motion.  Euclidean
         # reach (not Reeds–Shepp): with a turning radius of a few metres the exact goal pose
         # looks far for small lateral offsets that V(q_goal) tolerates anyway.
-        reach = math.hypot(goal[0] - q[0], goal[1] - q[1]) <= self.goal_reach * self.s
-        if reach and abs(wrap_angle(goal[2] - q[2])) <= 0.5 * math.pi:
+        dist = math.hypot(goal[0] - q[0], goal[1] - q[1])
+        reach = dist <= self.goal_reach * self.s
+        # ...and only when the heading error left outside V(q_goal) can be turned within that
+        # distance at ρ_min (no turning on the spot: |ω| ≤ |v|/ρ_min).  A goal attempt that
+        # must turn more costs a full cell budget and cannot succeed (a corridor exit facing
+        # away from the goal produced such attempts at every step of the turn).
+        turn = max(0.0, abs(wrap_angle(goal[2] - q[2])) - self.goal_tol_theta)
+        if reach and self.rho * turn <= dist + self.goal_tol_xy:
             d = goal[:2] - q[:2]
             fwd = 1 if d[0] * math.cos(q[2]) + d[1] * math.sin(q[2]) >= 0.0 else -1
             canon = np.array([q, goal], dtype=float)

@@ -363,7 +363,8 @@ def simulate_motion_k(mp, P, tp, sph, sphi, part, adj_ptr, adj, edges, obs, obs_
         uc, ud = body_feedback(v_ref, w_ref, xs[ob + B_V], xs[ob + B_OMEGA], cdt, gains,
                                integ, 0.5 * mp[M_UMAX], mp[M_LEAK])
         wheel_torques(a_eff, wd_eff, v_ref, w_ref, mp[M_R], mp[M_TRACK], mp[M_IY],
-                      mp[M_UMAX], mp[M_KRATE], mp[M_BETA], uc, ud, contact, tybar, rate, u)
+                      mp[M_UMAX], mp[M_KRATE], mp[M_BETA], uc, ud, contact, tybar, rate, u,
+                      -1.0 if v_ref < 0.0 else 1.0)
         # slew-rate limit: abrupt torque steps trigger stick/slide switching of single
         # wheels, which makes the open-loop torques sensitive to the physics step
         for w in range(nw):

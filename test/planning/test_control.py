@@ -74,3 +74,15 @@ def test_acceleration_bounds_inequalities_4_to_8():
     assert out[0] == pytest.approx(out[1]) == pytest.approx(g * math.sin(0.2))
     assert yaw_rate_limit(0.4, 2.5, 0.2, -1.0, 1.0) == pytest.approx(0.16)
     assert yaw_rate_limit(0.0, 2.5, 0.2, -1.0, 1.0) == 0.0
+
+
+def test_yaw_torque_on_the_passive_front_axle_flips_when_reversing():
+    # the front axle yaws passively: its left/right difference steers it, which turns the
+    # body the other way when reversing — only that axle's share of u_diff changes sign
+    contact, zero = np.ones(6), np.zeros(6)
+    fwd, rev = np.zeros(6), np.zeros(6)
+    wheel_torques(0.0, 0.0, 0.0, 0.0, R, D, I, UMAX, 0.0, 0.0, 1.0, 2.0, contact, zero, zero, fwd)
+    wheel_torques(0.0, 0.0, 0.0, 0.0, R, D, I, UMAX, 0.0, 0.0, 1.0, 2.0, contact, zero, zero, rev,
+                  -1.0)
+    assert np.allclose(fwd, [-1.0, 3.0] * 3)
+    assert np.allclose(rev, [3.0, -1.0, -1.0, 3.0, -1.0, 3.0])
