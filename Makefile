@@ -22,9 +22,18 @@ $(STAMP): requirements.txt
 
 # The demo installs the package like a user would (into out/prefix) and drives the
 # installed node: <prefix>/lib/rover_kinoplan/planner_node, what `ros2 run` executes.
-demo: $(STAMP)
+# Reinstalled only when a source file changed, so the numba cache of the installed copy stays
+# valid between runs (the first run after a change compiles the kernels, ~30 s).
+SOURCES := $(shell find rover_kinoplan scripts params msg_config -type f -not -name '*.pyc') \
+           setup.py setup.cfg package.xml
+PREFIX_STAMP := out/prefix/.installed
+
+$(PREFIX_STAMP): $(STAMP) $(SOURCES)
 	rm -rf out/prefix
 	$(PY) -m pip install --quiet --no-deps --no-build-isolation --prefix out/prefix .
+	touch $@
+
+demo: $(PREFIX_STAMP)
 	$(PY) -m rover_kinoplan.demo --out out/demo --prefix out/prefix
 
 test: $(STAMP)

@@ -114,3 +114,4 @@ rover_kinoplan:
       tree_marker_limit: 20000  # most region cells drawn in ~/search_tree [-] [0, 1000000]
       max_region_classes: 256  # most distinct property combinations (region classes) in one terrain cloud [-] [1, 65535]
       quaternion_tolerance: 0.001  # largest accepted | |q| - 1 | of a request orientation [-] [1e-09, 0.5]
+      precompile: true  # run a short warm-up plan at start-up so the first request does not pay the one-time numba compile [-] {true, false}, read-only

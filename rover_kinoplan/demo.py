@@ -101,26 +101,8 @@ def plot(scenario, res: dict, out: pathlib.Path) -> None:
     save_plan_png(out, scenario, result)
 
 
-def warm_up(domain: int, scenario, timeout: float, alive) -> tuple[float, int]:
-    """A short plan (1.5 m straight ahead of the start) before the real request.
-
-    A fresh install has no numba cache for its own copy of the compiled kernels, so the first
-    plan in a new node process spends its budget compiling; this request pays that cost.
-
-    :return: (round trip [s], error code of the warm-up plan)
-    """
-    import math
-
-    from rover_kinoplan.ros.client import request_plan
-    from rover_kinoplan.types import Pose2D
-    s = scenario.start
-    near = Pose2D(s.x + 1.5 * math.cos(s.theta), s.y + 1.5 * math.sin(s.theta), s.theta)
-    r = request_plan(domain, s, near, timeout, alive=alive)
-    return r['elapsed_s'], int(r['result']['error_code'])
-
-
 def run(out: pathlib.Path, prefix: pathlib.Path, timeout: float,
-        time_limit: float | None = None, warm: bool = True) -> int:
+        time_limit: float | None = None) -> int:
     """The demo; see the module docstring.
 
     :param out: output folder
@@ -128,7 +110,6 @@ def run(out: pathlib.Path, prefix: pathlib.Path, timeout: float,
     :param timeout: longest wait for the answer [s]
     :param time_limit: planner budget [s] written into a copy of the params file (None: the
         installed default)
-    :param warm: run :func:`warm_up` first
     :return: exit code
     """
     from rover_kinoplan.ros.client import NodeTimeout, free_domain_id, prefix_env, request_plan
@@ -150,7 +131,6 @@ def run(out: pathlib.Path, prefix: pathlib.Path, timeout: float,
         proc = start_node(prefix, params, prefix_env(prefix, domain), out / 'node.log')
         alive = lambda: proc.poll() is None  # noqa: E731
         try:
-            warm_s, warm_code = warm_up(domain, scenario, timeout, alive) if warm else (0.0, -1)
             res = request_plan(domain, scenario.start, scenario.goal, timeout, alive=alive)
         except NodeTimeout as exc:
             raise DemoError(f'{exc} (node log: {out / "node.log"})') from None
@@ -165,9 +145,6 @@ def run(out: pathlib.Path, prefix: pathlib.Path, timeout: float,
           f'goal {scenario.goal.as_dict()}')
     print(f'  node: {prefix / "lib" / PACKAGE / "planner_node"} (stopped by SIGINT, exit code '
           f'{rc}; log {out / "node.log"})')
-    if warm:
-        print(f'  warm-up plan (1.5 m ahead; compiles the kernels of a fresh install): '
-              f'{warm_s:.1f} s, error_code {warm_code}')
     print(f'  result: {data["status"]} (error_code {data["error_code"]}) '
           f'{data["error_msg"]}'.rstrip())
     print(f'  planning {data["planning_time_s"]:.2f} s (in the node '
@@ -192,11 +169,9 @@ def main(argv=None) -> int:
                     help='longest wait for the plan [s]')
     ap.add_argument('--time-limit', type=float, default=None,
                     help='planner budget [s] (default: planner.time_limit of the params file)')
-    ap.add_argument('--no-warm-up', dest='warm', action='store_false',
-                    help='skip the short warm-up plan before the real request')
     args = ap.parse_args(argv)
     try:
-        return run(args.out, args.prefix, args.timeout, args.time_limit, args.warm)
+        return run(args.out, args.prefix, args.timeout, args.time_limit)
     except DemoError as exc:
         print(f'rover_kinoplan demo: error: {exc}', file=sys.stderr)
         return 1

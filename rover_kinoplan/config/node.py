@@ -39,3 +39,5 @@ class NodeConfig:
                                     'classes) in one terrain cloud', lo=1, hi=65535)
     quaternion_tolerance: float = param(1e-3, '-', 'largest accepted | |q| - 1 | of a request '
                                         'orientation', lo=1e-9, hi=0.5)
+    precompile: bool = param(True, '-', 'run a short warm-up plan at start-up so the first '
+                             'request does not pay the one-time numba compile', read_only=True)

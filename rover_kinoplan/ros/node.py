@@ -28,6 +28,7 @@ from rclpy.node import Node
 
 from rover_kinoplan.config import KinoplanConfig
 from rover_kinoplan.errors import ErrorCode, KinoplanError
+from rover_kinoplan.planning.warmup import warm_up
 from rover_kinoplan.ros import conversions as cv
 from rover_kinoplan.ros import interfaces, params
 from rover_kinoplan.ros.requests import parse_request, stamp_text
@@ -345,6 +346,11 @@ def main(args=None, *, planner_factory=None) -> int:
         node = PlannerNode(planner_factory=planner_factory)
         executor = MultiThreadedExecutor(num_threads=node.config.node.executor_threads)
         executor.add_node(node)
+        if planner_factory is None and node.config.node.precompile:
+            node.get_logger().info('compiling planner kernels (slow only on the first start '
+                                   'after an install; node.precompile:=false skips this)')
+            warm_s, _ = warm_up(node.config)
+            node.get_logger().info(f'planner kernels ready in {warm_s:.1f} s')
         node.get_logger().info(f'ready: {node.interfaces.services["get_plan"].name} '
                                f'(frame {node.config.node.global_frame!r}, default scenario '
                                f'{node.config.node.default_scenario!r})')
