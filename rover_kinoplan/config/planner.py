@@ -27,10 +27,13 @@ class PlannerConfig:
                                      hi=10.0, lo_open=True)
     goal_tolerance_theta: float = param(0.35, 'rad', 'goal reached within this yaw error',
                                         lo=0.0, hi=3.2, lo_open=True)
+    goal_margin: float = param(0.6, '-', 'the search aims for this fraction of the goal '
+                               'tolerances, so that a replay that drifts a little still ends '
+                               'inside them', lo=0.05, hi=1.0)
     nominal_speed: float = param(0.4, 'm/s', 'nominal translation speed of the high-level '
                                  'extreme motions (<= rover.v_max)', lo=0.0, hi=20.0,
                                  lo_open=True)
-    heuristic_weight: float = param(1.5, '-', 'weight of the Reeds-Shepp heuristic in the '
+    heuristic_weight: float = param(3.0, '-', 'weight of the Reeds-Shepp heuristic in the '
                                     'high-level A* (1 = admissible A*)', lo=1.0, hi=10.0)
     goal_reach_factor: float = param(1.5, '-', 'the goal becomes a sub-goal when its '
                                      'Reeds-Shepp distance is within this many motion lengths',

@@ -20,7 +20,9 @@ from rover_kinoplan import physics
 from rover_kinoplan.physics import layout as L
 from rover_kinoplan.planning import motion
 from rover_kinoplan.planning.control import body_feedback, wheel_torques
+from rover_kinoplan.planning.low_level import state_row
 from rover_kinoplan.planning.ompl_adapter import reeds_shepp_path
+from rover_kinoplan.planning.slip import replay_kernel, tick_mean_slip_model
 from rover_kinoplan.types import Pose2D, wrap_angle
 
 LOOKAHEAD = 0.8      # pure-pursuit look-ahead distance [m]
@@ -55,6 +57,9 @@ def drive_baseline(scenario, *, max_time: float | None = None) -> dict:
     path = reeds_shepp_path(q0, q1, rv.rho_min, SAMPLE)
     length = float(np.hypot(*np.diff(path[:, :2], axis=0).T).sum())
     model = physics.build_model(rv, ph)
+    relaxed = tick_mean_slip_model(model)
+    viol = np.zeros((L.N_VIOLATIONS, 3))
+    peak = np.zeros(4)
     tarr = physics.pack_terrain(scenario.terrain)
     state = physics.init(model, tarr, scenario.start)
     mp = motion.motion_params(cfg)
@@ -101,14 +106,20 @@ def drive_baseline(scenario, *, max_time: float | None = None) -> dict:
             wheel_torques(0.0, 0.0, v_ref, w_ref, rv.wheel_radius, rv.track,
                           rv.wheel_inertia, rv.u_max, pc.wheel_rate_gain,
                           pc.terrain_torque_gain, uc, ud, W[:, L.W_CONTACT].copy(), tybar,
-                          rate, u)
-            ro = physics.rollout(model, tarr, state, u[None, :], check=True, record=True,
-                                 stop=False)
-            rows.append(ro.log[0])
+                          rate, u, -1.0 if v_ref < 0.0 else 1.0)
+            row = state_row(state)
+            row[9:9 + nw] = u
+            rows.append(row)
+            # the planner's constraint definition: slip on its control-tick mean (.slip)
+            replay_kernel(relaxed.P, *tarr.args, state.xs, state.xi, u[None, :],
+                          ph.steps_per_tick, ph.slip_long_max, ph.slip_lat_max, viol, peak)
+            for c in range(L.N_VIOLATIONS):
+                if viol[c, 0] >= 0.0:
+                    viols.setdefault(L.VIOLATION_NAMES[c], {
+                        'name': L.VIOLATION_NAMES[c], 't': float(viol[c, 0]),
+                        'value': float(viol[c, 1]), 'limit': float(viol[c, 2])})
             tybar[:] = state.xs[ow:ow + L.W_SIZE * nw].reshape(nw, L.W_SIZE)[:, L.W_TY]
-            for name, v in ro.violations.items():
-                viols.setdefault(name, v.as_dict())
-            if 'off_map' in ro.violations:
+            if viol[L.V_OFF_MAP, 0] >= 0.0:
                 break
         if state.t >= budget or 'off_map' in viols:
             break

@@ -10,7 +10,8 @@ curvature bounds), the wheel torques come from inverse dynamics (:func:`.control
 and the physics kernels advance the rover, with the DESIGN §5 constraints checked after every
 physics step.  No Python runs inside a motion.
 
-End conditions (paper §4.2.1): (1) a constraint is violated; (2) n_fs physics steps;
+End conditions (paper §4.2.1): (1) a constraint is violated (slip velocities
+as control-tick means, see :mod:`.slip`); (2) n_fs physics steps;
 (3) the rover leaves the local domain (farther than ``domain_margin`` from the canonical path
 of the high level); (4) not converging: while driving in the sub-goal's direction the CSC
 length to the sub-goal grows by more than half a cell above its best value, or the rover is
@@ -37,6 +38,7 @@ from rover_kinoplan.physics.layout import (B_OMEGA, B_PITCH, B_ROLL, B_V, B_YAW,
 from rover_kinoplan.planning.control import (accel_bounds, body_feedback, wheel_torques,
                                             yaw_rate_limit)
 from rover_kinoplan.planning.csc import FIRST_TURN, csc_first_arc, csc_shortest
+from rover_kinoplan.planning.slip import slip_accumulate, slip_tick_excess
 
 END_FAIL, END_NEW_CELL, END_REACHED = 0, 1, 2
 #: why a motion ended (4th value returned by :func:`simulate_motion_k`)
@@ -49,8 +51,9 @@ HYST = 0.15
 # slots of the motion parameter vector MP
 (M_RHO, M_R, M_TRACK, M_IY, M_UMAX, M_KRATE, M_MASS, M_IZ, M_G, M_YAWMAX, M_VMAX, M_REST_V,
  M_REST_W, M_DOMAIN, M_CONV, M_CX, M_CTH, M_CV, M_CW, M_SPT, M_ACC, M_WACC, M_VNOM,
- M_CDT, M_SLIP_LAT, M_TYTAU, M_DT, M_BETA, M_KV, M_KVI, M_KW, M_KWI, M_SLEW, M_LEAK) = range(34)
-M_SIZE = 34
+ M_CDT, M_SLIP_LAT, M_TYTAU, M_DT, M_BETA, M_KV, M_KVI, M_KW, M_KWI, M_SLEW, M_LEAK,
+ M_SLONG_CHK, M_SLAT_CHK) = range(36)
+M_SIZE = 36
 # slots of the sub-goal vector G
 G_X, G_Y, G_TH, G_V, G_W, G_TOLXY, G_TOLTH, G_ISGOAL, G_DIR = range(9)
 
@@ -93,6 +96,9 @@ def motion_params(config) -> np.ndarray:
     mp[M_KW], mp[M_KWI] = pc.yaw_gain, pc.yaw_gain_i
     mp[M_SLEW] = pc.torque_slew_rate
     mp[M_LEAK] = pc.integral_leak_time
+    # tick-mean slip bounds of the search, with the planner's constraint margin
+    mp[M_SLONG_CHK] = ph.slip_long_max * pc.constraint_margin
+    mp[M_SLAT_CHK] = ph.slip_lat_max * pc.constraint_margin
     return mp
 
 
@@ -349,6 +355,8 @@ def simulate_motion_k(mp, P, tp, sph, sphi, part, adj_ptr, adj, edges, obs, obs_
     u_prev = ctrl[nw + 2:2 * nw + 2]
     du = mp[M_SLEW] * cdt
     gains = np.array([mp[M_KV], mp[M_KVI], mp[M_KW], mp[M_KWI]])
+    sacc = np.zeros((3, nw))
+    smean = np.zeros(2)
     for tick in range(max_ticks):
         # reference profile: the nominal acceleration, clamped to the velocity bounds
         v_new = min(vlim, max(-vlim, v_ref + vdot * cdt))
@@ -378,6 +386,9 @@ def simulate_motion_k(mp, P, tp, sph, sphi, part, adj_ptr, adj, edges, obs, obs_
                 tybar[w] += alpha * (xs[ow + W_SIZE * w + W_TY] - tybar[w])
             if eval_constraints(P, tp, sph, sphi, obs, obs_fine, xs, xi, u, rot, viol) >= 0:
                 return END_FAIL, tick + 1, aligned, WHY_VIOLATION
+            slip_accumulate(P, xs, sacc)
+        if slip_tick_excess(sacc, mp[M_SLONG_CHK], mp[M_SLAT_CHK], smean) >= 0:
+            return END_FAIL, tick + 1, aligned, WHY_VIOLATION
         x = xs[S_BODY + RB_P]
         y = xs[S_BODY + RB_P + 1]
         yaw = xs[ob + B_YAW]

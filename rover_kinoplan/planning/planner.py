@@ -25,6 +25,7 @@ from rover_kinoplan.planning.high_level import HighLevelSearch
 from rover_kinoplan.planning import motion
 from rover_kinoplan.planning.low_level import BranchState, PhysicsLocalPlanner, state_row
 from rover_kinoplan.planning.ompl_adapter import curve_space
+from rover_kinoplan.planning.slip import tick_mean_slip_model
 from rover_kinoplan.types import PlannerStatus, PlanResult, PlanStats, Pose2D
 
 _STOP_STATUS = {'timeout': PlannerStatus.TIMEOUT, 'canceled': PlannerStatus.CANCELED,
@@ -162,8 +163,10 @@ class Planner:
         search = HighLevelSearch(
             local, self.free.pose_free, rs.length,
             rho=self.config.rover.rho_min, motion_length=pc.nominal_speed * pc.delta_T,
-            speed=pc.nominal_speed, h_xy=pc.h_xy, h_theta=pc.h_theta, goal_tol_xy=tol_xy,
-            goal_tol_theta=pc.goal_tolerance_theta, heuristic_weight=pc.heuristic_weight,
+            speed=pc.nominal_speed, h_xy=pc.h_xy, h_theta=pc.h_theta,
+            goal_tol_xy=tol_xy * pc.goal_margin,
+            goal_tol_theta=pc.goal_tolerance_theta * pc.goal_margin,
+            heuristic_weight=pc.heuristic_weight,
             goal_reach_factor=pc.goal_reach_factor, retries=pc.subgoal_retries,
             lattice=pc.expand_from == 'subgoal')
         branch = BranchState(state, motion.initial_filter(self.model, state))
@@ -198,7 +201,7 @@ class Planner:
 def _search_model(config: KinoplanConfig):
     """The model the search simulates with: the same dynamics, tightened constraint bounds.
 
-    Slip and attitude bounds are scaled by ``planner.constraint_margin`` (speed and yaw
+    Slip (tick mean, checked in :mod:`.motion`) and attitude bounds are scaled by ``planner.constraint_margin`` (speed and yaw
     rate keep theirs: the reference profile already stays below them)
     (the bounds only enter the constraint checks, never the dynamics, so a planned
     trajectory is reproduced exactly by the true model).  Why: an open-loop replay with
@@ -207,11 +210,10 @@ def _search_model(config: KinoplanConfig):
     margin stays feasible.
     """
     k = config.planner.constraint_margin
-    rv, ph = config.rover, config.physics
+    rv = config.rover
     rover = dataclasses.replace(rv, roll_max=rv.roll_max * k, pitch_max=rv.pitch_max * k)
-    phys = dataclasses.replace(ph, slip_long_max=ph.slip_long_max * k,
-                               slip_lat_max=ph.slip_lat_max * k)
-    return physics.build_model(rover, phys)
+    # slip is bounded on its control-tick mean by the motion code itself (see .slip)
+    return tick_mean_slip_model(physics.build_model(rover, config.physics))
 
 
 def _tree(out) -> dict:
