@@ -41,7 +41,8 @@ sim_s = 0.0
 if len(res.trajectory) > 1:
     s = physics.init(pl.model, pl.tarr, sc.start)
     t0 = time.perf_counter()
-    physics.rollout(pl.model, pl.tarr, s, res.trajectory[:-1, 9:15], check=True, record=False)
+    physics.rollout(pl.model, pl.tarr, s, res.trajectory[:-1, 9:15], check=True, record=False,
+                    stop=False)
     sim_s = time.perf_counter() - t0
 st = res.stats
 print(json.dumps({'status': res.status.value, 'planning_time_s': st.planning_time_s,
