@@ -134,7 +134,8 @@ def step_kernel(P, tp, sph, sphi, part, adj_ptr, adj, edges, obs, obs_fine, scra
 
 
 @njit(cache=True)
-def _log_row(P, xs, u, row):
+def log_row(P, xs, u, row):
+    """Write one ``TRAJECTORY_COLUMNS`` row (15,) of state ``xs`` with torques ``u``."""
     ob = int(P[P_OFF_BOUT])
     row[0] = xs[S_T]
     row[1] = xs[S_BODY + RB_P]
@@ -167,7 +168,7 @@ def rollout_kernel(P, tp, sph, sphi, part, adj_ptr, adj, edges, obs, obs_fine, s
     for tick in range(k):
         u = U[tick]
         if record:
-            _log_row(P, xs, u, log[tick])
+            log_row(P, xs, u, log[tick])
         for s in range(nsub):
             step_core(P, tp, sph, sphi, part, adj_ptr, adj, edges, obs, obs_fine, scratch,
                       xs, xi, u, rot, ft, pf, ptouch, plist)
@@ -175,8 +176,8 @@ def rollout_kernel(P, tp, sph, sphi, part, adj_ptr, adj, edges, obs, obs_fine, s
                 first = eval_constraints(P, tp, sph, sphi, obs, obs_fine, xs, xi, u, rot, viol)
                 if stop and first >= 0:
                     if record:
-                        _log_row(P, xs, u, log[tick + 1])
+                        log_row(P, xs, u, log[tick + 1])
                     return tick + 1
     if record:
-        _log_row(P, xs, U[k - 1] * 0.0 if k > 0 else np.zeros(1), log[k])
+        log_row(P, xs, U[k - 1] * 0.0 if k > 0 else np.zeros(1), log[k])
     return k

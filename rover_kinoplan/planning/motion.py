@@ -30,10 +30,10 @@ import numpy as np
 from numba import njit
 
 from rover_kinoplan.physics.constraints_kernel import eval_constraints
-from rover_kinoplan.physics.kernels import make_work, step_core
+from rover_kinoplan.physics.kernels import log_row, make_work, step_core
 from rover_kinoplan.physics.layout import (B_OMEGA, B_PITCH, B_ROLL, B_V, B_YAW,
                                            N_VIOLATIONS, P_N_AXLES, P_OFF_BOUT, P_OFF_SPIN,
-                                           P_OFF_WOUT, RB_P, S_BODY, S_T, W_CONTACT, W_MU_S,
+                                           P_OFF_WOUT, RB_P, S_BODY, W_CONTACT, W_MU_S,
                                            W_N, W_SIZE, W_SLIP_LAT, W_SLIP_LONG, W_TY)
 from rover_kinoplan.planning.control import (accel_bounds, body_feedback, wheel_torques,
                                             yaw_rate_limit)
@@ -289,22 +289,6 @@ def cell_key_k(mp, P, xs):
 
 
 @njit(cache=True)
-def _log_row(P, xs, u, row):
-    ob = int(P[P_OFF_BOUT])
-    row[0] = xs[S_T]
-    row[1] = xs[S_BODY + RB_P]
-    row[2] = xs[S_BODY + RB_P + 1]
-    row[3] = xs[S_BODY + RB_P + 2]
-    row[4] = xs[ob + B_YAW]
-    row[5] = xs[ob + B_ROLL]
-    row[6] = xs[ob + B_PITCH]
-    row[7] = xs[ob + B_V]
-    row[8] = xs[ob + B_OMEGA]
-    for k in range(6):
-        row[9 + k] = u[k] if k < u.shape[0] else 0.0
-
-
-@njit(cache=True)
 def simulate_motion_k(mp, P, tp, sph, sphi, part, adj_ptr, adj, edges, obs, obs_fine, scratch,
                       xs, xi, ctrl, vdot, wdot, g, canon, aligned, max_ticks, rows):
     """Steps 4–7 of CellExpansion for one nominal acceleration, in place on (xs, xi).
@@ -378,7 +362,7 @@ def simulate_motion_k(mp, P, tp, sph, sphi, part, adj_ptr, adj, edges, obs, obs_
         for w in range(nw):
             u[w] = min(u_prev[w] + du, max(u_prev[w] - du, u[w]))
             u_prev[w] = u[w]
-        _log_row(P, xs, u, rows[tick])
+        log_row(P, xs, u, rows[tick])
         for s in range(spt):
             step_core(P, tp, sph, sphi, part, adj_ptr, adj, edges, obs, obs_fine, scratch,
                       xs, xi, u, rot, ft, pf, ptouch, plist)
