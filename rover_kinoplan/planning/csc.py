@@ -36,6 +36,51 @@ def _mod2pi(a):
 
 
 @njit(cache=True)
+def _normalised(x0, y0, th0, x1, y1, th1, rho):
+    """(d, α, β) of the closed forms: chord length / ρ, start and end heading vs the chord."""
+    dx = x1 - x0
+    dy = y1 - y0
+    d = math.hypot(dx, dy) / rho
+    phi = math.atan2(dy, dx) if d > 0.0 else 0.0
+    return d, _mod2pi(th0 - phi), _mod2pi(th1 - phi)
+
+
+@njit(cache=True)
+def _word(kind, d, a, b):
+    """Arc angle t, segment length p (in units of ρ) and arc angle q of one CSC word.
+
+    :return: (t, p, q); (inf, inf, inf) where the word does not exist (no tangent line)
+    """
+    sa, ca, sb, cb = math.sin(a), math.cos(a), math.sin(b), math.cos(b)
+    cab = math.cos(a - b)
+    if kind == LSL:
+        p2 = 2.0 + d * d - 2.0 * cab + 2.0 * d * (sa - sb)
+        if p2 < 0.0:
+            return np.inf, np.inf, np.inf
+        tmp = math.atan2(cb - ca, d + sa - sb)
+        return _mod2pi(tmp - a), math.sqrt(p2), _mod2pi(b - tmp)
+    if kind == RSR:
+        p2 = 2.0 + d * d - 2.0 * cab + 2.0 * d * (sb - sa)
+        if p2 < 0.0:
+            return np.inf, np.inf, np.inf
+        tmp = math.atan2(ca - cb, d - sa + sb)
+        return _mod2pi(a - tmp), math.sqrt(p2), _mod2pi(tmp - b)
+    if kind == LSR:
+        p2 = -2.0 + d * d + 2.0 * cab + 2.0 * d * (sa + sb)
+        if p2 < 0.0:
+            return np.inf, np.inf, np.inf
+        p = math.sqrt(p2)
+        tmp = math.atan2(-ca - cb, d + sa + sb) - math.atan2(-2.0, p)
+        return _mod2pi(tmp - a), p, _mod2pi(tmp - b)
+    p2 = -2.0 + d * d + 2.0 * cab - 2.0 * d * (sa + sb)
+    if p2 < 0.0:
+        return np.inf, np.inf, np.inf
+    p = math.sqrt(p2)
+    tmp = math.atan2(ca + cb, d - sa - sb) - math.atan2(2.0, p)
+    return _mod2pi(a - tmp), p, _mod2pi(b - tmp)
+
+
+@njit(cache=True)
 def csc_words(x0, y0, th0, x1, y1, th1, rho):
     """Lengths of the four CSC words from (x0, y0, θ0) to (x1, y1, θ1), forward.
 
@@ -49,39 +94,11 @@ def csc_words(x0, y0, th0, x1, y1, th1, rho):
     :return: array (4,) of lengths [m] in type order LSL, RSR, LSR, RSL; inf where a word
         does not exist (its tangent line is undefined)
     """
-    out = np.full(4, np.inf)
-    dx = x1 - x0
-    dy = y1 - y0
-    d = math.hypot(dx, dy) / rho
-    phi = math.atan2(dy, dx) if d > 0.0 else 0.0
-    a = _mod2pi(th0 - phi)
-    b = _mod2pi(th1 - phi)
-    sa, ca, sb, cb = math.sin(a), math.cos(a), math.sin(b), math.cos(b)
-    cab = math.cos(a - b)
-    # LSL
-    p2 = 2.0 + d * d - 2.0 * cab + 2.0 * d * (sa - sb)
-    if p2 >= 0.0:
-        tmp = math.atan2(cb - ca, d + sa - sb)
-        out[LSL] = _mod2pi(tmp - a) + math.sqrt(p2) + _mod2pi(b - tmp)
-    # RSR
-    p2 = 2.0 + d * d - 2.0 * cab + 2.0 * d * (sb - sa)
-    if p2 >= 0.0:
-        tmp = math.atan2(ca - cb, d - sa + sb)
-        out[RSR] = _mod2pi(a - tmp) + math.sqrt(p2) + _mod2pi(tmp - b)
-    # LSR
-    p2 = -2.0 + d * d + 2.0 * cab + 2.0 * d * (sa + sb)
-    if p2 >= 0.0:
-        p = math.sqrt(p2)
-        tmp = math.atan2(-ca - cb, d + sa + sb) - math.atan2(-2.0, p)
-        out[LSR] = _mod2pi(tmp - a) + p + _mod2pi(tmp - b)
-    # RSL
-    p2 = -2.0 + d * d + 2.0 * cab - 2.0 * d * (sa + sb)
-    if p2 >= 0.0:
-        p = math.sqrt(p2)
-        tmp = math.atan2(ca + cb, d - sa - sb) - math.atan2(2.0, p)
-        out[RSL] = _mod2pi(a - tmp) + p + _mod2pi(b - tmp)
+    d, a, b = _normalised(x0, y0, th0, x1, y1, th1, rho)
+    out = np.empty(4)
     for k in range(4):
-        out[k] *= rho
+        t, p, q = _word(k, d, a, b)
+        out[k] = rho * (t + p + q)
     return out
 
 
@@ -93,33 +110,8 @@ def csc_first_arc(x0, y0, th0, x1, y1, th1, rho, kind):
     :return: ρ·t, the arc length turned before the straight segment; inf if the word does
         not exist
     """
-    dx = x1 - x0
-    dy = y1 - y0
-    d = math.hypot(dx, dy) / rho
-    phi = math.atan2(dy, dx) if d > 0.0 else 0.0
-    a = _mod2pi(th0 - phi)
-    b = _mod2pi(th1 - phi)
-    sa, ca, sb, cb = math.sin(a), math.cos(a), math.sin(b), math.cos(b)
-    cab = math.cos(a - b)
-    if kind == LSL:
-        if 2.0 + d * d - 2.0 * cab + 2.0 * d * (sa - sb) < 0.0:
-            return np.inf
-        return rho * _mod2pi(math.atan2(cb - ca, d + sa - sb) - a)
-    if kind == RSR:
-        if 2.0 + d * d - 2.0 * cab + 2.0 * d * (sb - sa) < 0.0:
-            return np.inf
-        return rho * _mod2pi(a - math.atan2(ca - cb, d - sa + sb))
-    if kind == LSR:
-        p2 = -2.0 + d * d + 2.0 * cab + 2.0 * d * (sa + sb)
-        if p2 < 0.0:
-            return np.inf
-        tmp = math.atan2(-ca - cb, d + sa + sb) - math.atan2(-2.0, math.sqrt(p2))
-        return rho * _mod2pi(tmp - a)
-    p2 = -2.0 + d * d + 2.0 * cab - 2.0 * d * (sa + sb)
-    if p2 < 0.0:
-        return np.inf
-    tmp = math.atan2(ca + cb, d - sa - sb) - math.atan2(2.0, math.sqrt(p2))
-    return rho * _mod2pi(a - tmp)
+    d, a, b = _normalised(x0, y0, th0, x1, y1, th1, rho)
+    return rho * _word(kind, d, a, b)[0]
 
 
 @njit(cache=True)
