@@ -68,6 +68,21 @@ def activate_particle(P, part, scratch, xs, xi, p):
 
 
 @njit(cache=True)
+def wheel_centre(P, xs, w, R):
+    """World position (x, y, z) [m] of the centre of wheel ``w`` (left wheels at +y of the axle).
+
+    :param P: model parameters
+    :param xs: float state
+    :param w: wheel index (2·axle + 0 left / 1 right)
+    :param R: rotation matrix (3, 3) of the wheel's axle
+    """
+    oa = S_AXLE + RB * (w // 2)
+    ht = P[P_HALF_TRACK] * (1.0 if w % 2 == 0 else -1.0)
+    return (xs[oa + RB_P] + R[0, 1] * ht, xs[oa + RB_P + 1] + R[1, 1] * ht,
+            xs[oa + RB_P + 2] + R[2, 1] * ht)
+
+
+@njit(cache=True)
 def wheel_contact(P, tp, sph, sphi, part, scratch, xs, xi, w, R, F, T, pf, ptouch, plist, dt):
     """Compute the contact of wheel ``w`` and accumulate its forces.
 
@@ -86,14 +101,9 @@ def wheel_contact(P, tp, sph, sphi, part, scratch, xs, xi, w, R, F, T, pf, ptouc
     :param dt: step [s]
     :return: terrain torque on the wheel about its axle T_y [N*m]
     """
-    a = w // 2
-    oa = S_AXLE + RB * a
-    side = 1.0 if w % 2 == 0 else -1.0
-    ht = P[P_HALF_TRACK] * side
+    oa = S_AXLE + RB * (w // 2)
     nx_, ny_, nz_ = R[0, 1], R[1, 1], R[2, 1]
-    cx = xs[oa + RB_P] + nx_ * ht
-    cy = xs[oa + RB_P + 1] + ny_ * ht
-    cz = xs[oa + RB_P + 2] + nz_ * ht
+    cx, cy, cz = wheel_centre(P, xs, w, R)
     rad = P[P_WHEEL_R]
     rs = tp[T_SPHERE_R]
     kc = P[P_K_CONTACT]

@@ -20,13 +20,14 @@ from numba import njit
 from rover_kinoplan.physics.layout import (I_NACTIVE, I_PART, P_AXLE_IXX, P_AXLE_IYY,
                                            P_AXLE_IZZ, P_AXLE_M, P_AXLE_X, P_AXLE_Z,
                                            P_BODY_IXX, P_BODY_IYY, P_BODY_IZZ, P_BODY_M,
-                                           P_G, P_HALF_TRACK, P_K_CONTACT, P_K_LIMIT,
+                                           P_G, P_K_CONTACT, P_K_LIMIT,
                                            P_K_PITCH, P_K_PIV_H, P_K_PIV_V, P_K_ROLL, P_K_STEER,
                                            P_K_YAW, P_LIM_PITCH, P_LIM_ROLL, P_N_AXLES,
                                            P_OFF_PART, P_OFF_SPIN, P_PHI_MAX, P_PRELOAD,
                                            P_WHEEL_I, P_WHEEL_R, PA_K, PA_M, PT_SIZE, RB, RB_P,
                                            RB_V, RB_W, S_AXLE, S_BODY, SPI_PART, SPI_VALID,
                                            T_NX, T_NY, T_RES, T_SPHERE_R, T_X0, T_Y0)
+from rover_kinoplan.physics.contact import wheel_centre
 from rover_kinoplan.physics.rigid import quat_to_rot
 
 
@@ -100,11 +101,8 @@ def total_energy(P, tp, sph, sphi, part, adj_ptr, adj, edges, xs, xi):
         for side in range(2):
             w = 2 * a + side
             ke += 0.5 * P[P_WHEEL_I] * xs[ospin + 2 * w + 1] ** 2
-            ht = P[P_HALF_TRACK] * (1.0 if side == 0 else -1.0)
             nx_, ny_, nz_ = Ra[0, 1], Ra[1, 1], Ra[2, 1]
-            cx = xs[oa + RB_P] + nx_ * ht
-            cy = xs[oa + RB_P + 1] + ny_ * ht
-            cz = xs[oa + RB_P + 2] + nz_ * ht
+            cx, cy, cz = wheel_centre(P, xs, w, Ra)
             rad = P[P_WHEEL_R]
             rs = tp[T_SPHERE_R]
             res = tp[T_RES]
