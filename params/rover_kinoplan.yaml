@@ -75,6 +75,7 @@ rover_kinoplan:
       goal_margin: 0.6  # the search aims for this fraction of the goal tolerances, so that a replay that drifts a little still ends inside them [-] [0.05, 1]
       nominal_speed: 0.4  # nominal translation speed of the high-level extreme motions (<= rover.v_max) [m/s] (0, 20]
       heuristic_weight: 3.0  # weight of the Reeds-Shepp heuristic in the high-level A* (1 = admissible A*) [-] [1, 10]
+      reversal_penalty: 4.8  # cost added to a high-level motion that reverses the direction of travel (a cusp, reached at rest) [m] [0, 1000]
       goal_reach_factor: 1.5  # the goal becomes a sub-goal when its Reeds-Shepp distance is within this many motion lengths [-] [0.5, 10]
       cell_xy: 0.4  # edge delta_x of a local 5D cell in x and y [m] [0.02, 5]
       cell_theta: 0.25  # edge of a local cell in yaw [rad] [0.01, 3.2]

@@ -35,6 +35,9 @@ class PlannerConfig:
                                  lo_open=True)
     heuristic_weight: float = param(3.0, '-', 'weight of the Reeds-Shepp heuristic in the '
                                     'high-level A* (1 = admissible A*)', lo=1.0, hi=10.0)
+    reversal_penalty: float = param(4.8, 'm', 'cost added to a high-level motion that '
+                                    'reverses the direction of travel (a cusp, reached at '
+                                    'rest)', lo=0.0, hi=1000.0)
     goal_reach_factor: float = param(1.5, '-', 'the goal becomes a sub-goal when its '
                                      'Reeds-Shepp distance is within this many motion lengths',
                                      lo=0.5, hi=10.0)

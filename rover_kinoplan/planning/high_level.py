@@ -42,6 +42,7 @@ class SubGoal:
     :param tol_xy: neighbourhood radius to reach [m]
     :param tol_theta: neighbourhood yaw half-width to reach [rad]
     :param is_goal: True for the final goal (to be reached at rest)
+    :param reversal: True when reaching q reverses the parent's direction of travel (a cusp)
     """
 
     q: np.ndarray
@@ -53,6 +54,7 @@ class SubGoal:
     tol_xy: float
     tol_theta: float
     is_goal: bool = False
+    reversal: bool = False
 
 
 @dataclass
@@ -200,13 +202,14 @@ class HighLevelSearch:
         again from another parent (the failed sub-goal itself is never retried)
     :param lattice: expand reached nodes from their nominal sub-goal pose instead of the
         reached pose
+    :param reversal_penalty: cost added to a motion that reverses the direction of travel [m]
     """
 
     def __init__(self, local: LocalPlanner, is_free: Callable[[float, float, float], bool],
                  heuristic: Callable, *, rho: float, motion_length: float, speed: float,
                  h_xy: float, h_theta: float, goal_tol_xy: float, goal_tol_theta: float,
                  heuristic_weight: float = 1.0, goal_reach_factor: float = 1.5,
-                 retries: int = 0, lattice: bool = False):
+                 retries: int = 0, lattice: bool = False, reversal_penalty: float = 0.0):
         self.local, self.is_free, self.heuristic = local, is_free, heuristic
         self.rho, self.s, self.speed = rho, motion_length, speed
         self.h_xy, self.h_theta = h_xy, h_theta
@@ -214,6 +217,7 @@ class HighLevelSearch:
         self.w, self.goal_reach = heuristic_weight, goal_reach_factor
         self.retries = retries
         self.lattice = lattice
+        self.reversal_penalty = reversal_penalty
 
     def _arc_free(self, path: np.ndarray) -> bool:
         return all(self.is_free(float(p[0]), float(p[1]), float(p[2])) for p in path)
@@ -259,7 +263,7 @@ class HighLevelSearch:
             v = 0.0 if reversal else direction * self.speed
             omega = 0.0 if reversal else turn * self.speed / self.rho
             out.append(SubGoal(path[-1], direction, turn, v, omega, path, self.h_xy,
-                               self.h_theta))
+                               self.h_theta, reversal=reversal))
         return out
 
     def search(self, start_state: Any, start_pose, goal, *, should_stop: Callable[[], str | None],
@@ -298,6 +302,10 @@ class HighLevelSearch:
                     visited.add(sg.q)
                 # g of the parent + nominal arc to the sub-goal + weighted cost-to-go
                 arc = self.heuristic(node.result.pose, sg.q) if sg.is_goal else self.s
+                if sg.reversal:
+                    # a cusp stops the rover and costs a local search of its own: like the
+                    # direction-change penalty of Hybrid A*, it is taken only when it pays
+                    arc += self.reversal_penalty
                 f = node.g + arc + self.w * self.heuristic(sg.q, goal)
                 counter += 1
                 heapq.heappush(open_list, (f, counter, Node(sg, node, node.g,

@@ -125,3 +125,36 @@ def test_reversal_subgoals_are_at_rest_others_nominal():
     assert all(k.v == pytest.approx(0.4) for k in fwd)
     assert {round(k.omega, 6) for k in fwd} == {0.4, 0.0, -0.4}
     assert all(k.v == 0.0 and k.omega == 0.0 for k in back)
+
+
+def _reversals(out):
+    return sum(1 for n in out.processed if n.subgoal.reversal)
+
+
+def test_reversal_penalty_defers_cusps_without_changing_the_cost():
+    # the goal lies one motion ahead but faces back, with a wall behind it: driving forward
+    # and then backing up (a cusp) is one way in; the penalty makes the search try the
+    # cusp-free ways first
+    wall = lambda x, y, th=0.0: not (1.6 < x < 2.2 and -1.2 < y < 1.2)
+    searches = {}
+    for penalty in (0.0, 100.0):
+        local = KinematicDouble()
+        rs = curve_space(1.0)
+        search = HighLevelSearch(local, wall, rs.length, rho=1.0, motion_length=1.0, speed=0.4,
+                                 h_xy=0.4, h_theta=0.3, goal_tol_xy=0.2, goal_tol_theta=0.2,
+                                 heuristic_weight=1.0, goal_reach_factor=1.5,
+                                 reversal_penalty=penalty)
+        searches[penalty] = search.search(None, (0, 0, 0), (1.0, 0.0, math.pi),
+                                          should_stop=never, max_iterations=400)
+    plain, penalised = searches[0.0], searches[100.0]
+    assert plain.goal_node is not None and penalised.goal_node is not None
+    assert _reversals(plain) > _reversals(penalised)
+    # g stays the driven length: the penalty orders the search, it is not a trajectory cost
+    for out in (plain, penalised):
+        chain = out.chain()
+        assert chain[-1].g == pytest.approx(sum(n.result.length for n in chain[1:]))
+    # the flag marks exactly the backward children of a node that drives forward
+    first = [n for n in plain.processed if n.subgoal.direction == 1 and n.result][0]
+    kids = make(KinematicDouble()).children(first, np.array([9.0, 9.0, 0.0]))
+    assert [k.reversal for k in kids if not k.is_goal] == [k.direction == -1 for k in kids
+                                                           if not k.is_goal]
