@@ -16,6 +16,8 @@ a kinematic double on tiny maps; the product uses the physics-based one (``low_l
 from __future__ import annotations
 
 import heapq
+import queue
+from concurrent.futures import ThreadPoolExecutor
 import math
 from dataclasses import dataclass, field
 from typing import Any, Callable, Protocol
@@ -268,8 +270,17 @@ class HighLevelSearch:
 
     def search(self, start_state: Any, start_pose, goal, *, should_stop: Callable[[], str | None],
                max_iterations: int = 100_000,
-               on_processed: Callable[[Node], None] | None = None) -> SearchOutcome:
+               on_processed: Callable[[Node], None] | None = None,
+               speculative: list | None = None) -> SearchOutcome:
         """Run A* from the (reached) start to the goal.
+
+        With ``speculative`` local planners (independent instances), the local searches run on
+        1 + len(speculative) worker threads: the popped sub-goal and the next best ones on the
+        open list are connected at the same time.  A local search depends only on its parent's
+        state and its sub-goal, so a result computed ahead is kept until its node is popped
+        and used then: the nodes are processed in the same order and get the same results as
+        one at a time — the plan does not change, only the wall time does.  (Results computed
+        ahead for nodes never popped are dropped.)
 
         :param start_state: full state at the start (passed to the local planner)
         :param start_pose: start (x, y, θ)
@@ -277,6 +288,8 @@ class HighLevelSearch:
         :param should_stop: returns 'timeout'/'canceled' when the search must end, else None
         :param max_iterations: bound on sub-goals processed
         :param on_processed: called after each local-planner call with the processed node
+        :param speculative: extra local planners for searching ahead (None or empty: one
+            local search at a time, on this thread)
         :return: the outcome (goal node or None, best partial node, stop reason, counters)
         """
         start_pose = np.asarray(start_pose, float)
@@ -319,42 +332,93 @@ class HighLevelSearch:
                 stop_flag[0] = should_stop()
             return stop_flag[0] is not None
 
-        iterations = 0
-        while open_list:
-            reason = should_stop()
-            if reason is not None:
-                outcome.stop_reason = reason
-                return outcome
-            if iterations >= max_iterations:
-                outcome.stop_reason = 'iterations'
-                return outcome
-            _, _, node = heapq.heappop(open_list)
-            iterations += 1
-            node.result = self.local.connect(node.parent.result.state, node.subgoal, local_stop)
-            node.processed = True
-            outcome.processed.append(node)
-            if on_processed is not None:
-                on_processed(node)
-            if stop_flag[0] is not None and node.result is None:
-                outcome.stop_reason = stop_flag[0]
-                return outcome
-            if node.result is None:
-                outcome.unreached += 1
-                if not node.subgoal.is_goal:
-                    # recorded as not reachable; its neighbourhood may be tried again from
-                    # another parent (at most ``retries`` times), never this sub-goal itself
-                    visited.remove(node.subgoal.q)
-                    failed.add(node.subgoal.q)
-                continue
-            outcome.reached += 1
-            visited.add(node.result.pose)
-            if node.subgoal.is_goal:
-                outcome.goal_node = node
-                outcome.best_node = node
-                return outcome
-            h = self.heuristic(node.result.pose, goal)
-            if h < best_h:
-                best_h, outcome.best_node = h, node
-            expand(node)
-        outcome.stop_reason = 'exhausted'
-        return outcome
+        planners = [self.local] + list(speculative or [])
+        pool = (ThreadPoolExecutor(len(planners), 'kinoplan-local') if len(planners) > 1
+                else None)
+        idle: queue.SimpleQueue = queue.SimpleQueue()
+        for p in planners:
+            idle.put(p)
+        pending: dict = {}            # push counter of a node → Future of its local search
+        abandon = [False]
+
+        def worker_stop() -> bool:
+            # the main thread polls should_stop (also while it waits for a result) and sets
+            # stop_flag; the workers only read it, so progress is reported from one thread
+            return abandon[0] or stop_flag[0] is not None
+
+        def connect(node: Node):
+            planner = idle.get()
+            try:
+                return planner.connect(node.parent.result.state, node.subgoal, worker_stop)
+            finally:
+                idle.put(planner)
+
+        def search_ahead() -> None:
+            # keep every worker busy with the best nodes still waiting on the open list
+            free = len(planners) - 1 - sum(not f.done() for f in pending.values())
+            if free <= 0:
+                return
+            for _, cid, nxt in heapq.nsmallest(len(planners), open_list):
+                if free == 0:
+                    break
+                if cid not in pending:
+                    pending[cid] = pool.submit(connect, nxt)
+                    free -= 1
+
+        def wait(future):
+            while True:
+                try:
+                    return future.result(timeout=0.02)
+                except TimeoutError:
+                    local_stop()
+
+        try:
+            iterations = 0
+            while open_list:
+                reason = should_stop()
+                if reason is not None:
+                    outcome.stop_reason = reason
+                    return outcome
+                if iterations >= max_iterations:
+                    outcome.stop_reason = 'iterations'
+                    return outcome
+                _, cid, node = heapq.heappop(open_list)
+                iterations += 1
+                if pool is None:
+                    node.result = self.local.connect(node.parent.result.state, node.subgoal,
+                                                     local_stop)
+                else:
+                    future = pending.pop(cid, None) or pool.submit(connect, node)
+                    search_ahead()
+                    node.result = wait(future)
+                node.processed = True
+                outcome.processed.append(node)
+                if on_processed is not None:
+                    on_processed(node)
+                if stop_flag[0] is not None and node.result is None:
+                    outcome.stop_reason = stop_flag[0]
+                    return outcome
+                if node.result is None:
+                    outcome.unreached += 1
+                    if not node.subgoal.is_goal:
+                        # recorded as not reachable; its neighbourhood may be tried again from
+                        # another parent (at most ``retries`` times), never this sub-goal itself
+                        visited.remove(node.subgoal.q)
+                        failed.add(node.subgoal.q)
+                    continue
+                outcome.reached += 1
+                visited.add(node.result.pose)
+                if node.subgoal.is_goal:
+                    outcome.goal_node = node
+                    outcome.best_node = node
+                    return outcome
+                h = self.heuristic(node.result.pose, goal)
+                if h < best_h:
+                    best_h, outcome.best_node = h, node
+                expand(node)
+            outcome.stop_reason = 'exhausted'
+            return outcome
+        finally:
+            abandon[0] = True
+            if pool is not None:
+                pool.shutdown(wait=True, cancel_futures=True)

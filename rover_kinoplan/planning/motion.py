@@ -288,7 +288,7 @@ def cell_key_k(mp, P, xs):
     return key
 
 
-@njit(cache=True)
+@njit(cache=True, nogil=True)
 def simulate_motion_k(mp, P, tp, sph, sphi, part, adj_ptr, adj, edges, obs, obs_fine, scratch,
                       xs, xi, ctrl, vdot, wdot, g, canon, aligned, max_ticks, rows):
     """Steps 4–7 of CellExpansion for one nominal acceleration, in place on (xs, xi).

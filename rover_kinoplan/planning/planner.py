@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import os
 import time
 from typing import Callable
 
@@ -130,6 +131,13 @@ class Planner:
         deadline = t0 + limit
         last_progress = [t0]
         local = PhysicsLocalPlanner(self.search_model, self.tarr, self.config, self.free)
+        threads = pc.threads if pc.threads > 0 else (os.cpu_count() or 1)
+        # more local planners to search ahead on worker threads, each with its own particle
+        # scratch map (the kernels write it during a step)
+        spec = [PhysicsLocalPlanner(self.search_model,
+                                    dataclasses.replace(
+                                        self.tarr, scratch=np.full_like(self.tarr.scratch, -1)),
+                                    self.config, self.free) for _ in range(threads - 1)]
         rs = curve_space(self.config.rover.rho_min)
         counters = {'processed': 0, 'unreached': 0, 'best': rs.length(
             (start.x, start.y, start.theta), (goal.x, goal.y, goal.theta))}
@@ -172,12 +180,12 @@ class Planner:
         branch = BranchState(state, motion.initial_filter(self.model, state))
         out = search.search(branch, (start.x, start.y, start.theta), goal_q,
                             should_stop=should_stop, max_iterations=iters,
-                            on_processed=on_processed)
+                            on_processed=on_processed, speculative=spec)
         report(time.perf_counter())
         stats.subgoals_processed = len(out.processed)
         stats.subgoals_not_reached = out.unreached
-        stats.cells_expanded = local.cells_expanded
-        stats.sim_steps = local.sim_steps
+        stats.cells_expanded = sum(p.cells_expanded for p in [local, *spec])
+        stats.sim_steps = sum(p.sim_steps for p in [local, *spec])
         chain = out.chain()
         stats.subgoals_on_path = len(chain) - 1
         # segment rows hold the state at the start of each tick and the torques applied

@@ -158,3 +158,23 @@ def test_reversal_penalty_defers_cusps_without_changing_the_cost():
     kids = make(KinematicDouble()).children(first, np.array([9.0, 9.0, 0.0]))
     assert [k.reversal for k in kids if not k.is_goal] == [k.direction == -1 for k in kids
                                                            if not k.is_goal]
+
+
+def test_searching_ahead_on_threads_processes_the_same_nodes_in_the_same_order():
+    wall = lambda x, y, th=0.0: not (1.2 < x < 1.8 and -0.8 < y < 0.8)
+    refuse = lambda q: 2.2 < q[0] < 3.2 and q[1] > 0.7
+    outs = []
+    for extra in (0, 1, 2):
+        doubles = [KinematicDouble(refuse) for _ in range(extra)]
+        out = make(KinematicDouble(refuse), is_free=wall, w=1.5).search(
+            None, (0, 0, 0), (5.0, 0, 0), should_stop=never, speculative=doubles)
+        outs.append(out)
+        if extra:
+            # the extra planners did take part
+            assert sum(len(d.calls) for d in doubles) > 0
+    order = [[tuple(np.round(n.subgoal.q, 9)) for n in o.processed] for o in outs]
+    assert order[1] == order[0] and order[2] == order[0]
+    assert [o.unreached for o in outs] == [outs[0].unreached] * 3
+    assert outs[0].unreached >= 1
+    for o in outs[1:]:
+        assert o.chain()[-1].g == pytest.approx(outs[0].chain()[-1].g)

@@ -108,3 +108,16 @@ def test_cancel_and_progress(config):
                      'best_cost_to_go_m'} <= set(seen[-1])
     gaps = np.diff([0.0] + [p['elapsed_s'] for p in seen])
     assert gaps.max() <= 1.0 + 0.3
+
+
+def test_thread_count_does_not_change_the_plan(flat_terrain, config):
+    start, goal = Pose2D(2.0, 3.0, 0.0), Pose2D(5.0, 2.6, 0.3)
+    runs = [Planner(flat_terrain, config.with_overrides(planner={'threads': n})).plan(
+        start, goal) for n in (1, 2, 3)]
+    assert all(r.status is PlannerStatus.SUCCESS for r in runs)
+    for r in runs[1:]:
+        assert np.array_equal(r.trajectory, runs[0].trajectory)
+        for key in ('subgoals_processed', 'subgoals_on_path', 'subgoals_not_reached'):
+            assert getattr(r.stats, key) == getattr(runs[0].stats, key)
+        # searching ahead can only add work, never skip any
+        assert r.stats.sim_steps >= runs[0].stats.sim_steps
