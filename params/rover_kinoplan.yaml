@@ -83,7 +83,7 @@ rover_kinoplan:
       cell_omega: 0.2  # edge of a local cell in yaw rate [rad/s] [0.005, 5]
       domain_margin: 1.0  # half-width of the local domain around the parent-to-sub-goal canonical path [m] [0.05, 20]
       converge_tolerance: 0.5  # a CSC path counts as near the canonical path when its start lies within this distance of it [m] [0.01, 20]
-      cells_per_subgoal: 80  # local cell expansions allowed per sub-goal [-] [1, 1000000]
+      cells_per_subgoal: 30  # local cell expansions allowed per sub-goal [-] [1, 1000000]
       threads: 0  # threads: 1 = one local search at a time; more = the next sub-goal on the open list is searched speculatively on a second thread (0 = 2 when the machine has 2 or more cores); the plan does not depend on it [-] [0, 64]
       n_accelerations: 5  # nominal accelerations tried per cell expansion [-] [1, 9]
       rest_speed: 0.05  # at rest: |v| below this [m/s] (0, 5]

@@ -53,7 +53,7 @@ class PlannerConfig:
     converge_tolerance: float = param(0.5, 'm', 'a CSC path counts as near the canonical '
                                       'path when its start lies within this distance of it',
                                       lo=0.01, hi=20.0)
-    cells_per_subgoal: int = param(80, '-', 'local cell expansions allowed per sub-goal',
+    cells_per_subgoal: int = param(30, '-', 'local cell expansions allowed per sub-goal',
                                    lo=1, hi=1_000_000)
     threads: int = param(0, '-', 'threads: 1 = one local search at a time; more = the next '
                          'sub-goal on the open list is searched speculatively on a second '
