@@ -31,12 +31,16 @@ class Rollout:
     :param violation: the first violated constraint, or None
     :param violations: first violation of every violated constraint, by name
     :param ticks: control ticks simulated
+    :param slip_peaks: largest slip velocities seen [m/s] (with ``check``): ``tick_mean_long``,
+        ``tick_mean_lat`` (what the bounds judge, :mod:`.tick_slip`), ``per_step_long``,
+        ``per_step_lat``
     """
 
     log: np.ndarray
     violation: Violation | None
     violations: dict = field(default_factory=dict)
     ticks: int = 0
+    slip_peaks: dict = field(default_factory=dict)
 
     @property
     def feasible(self) -> bool:
@@ -81,7 +85,8 @@ def rollout(model, terrain_arrays, state: RoverState, torques, *, check: bool = 
     :param terrain_arrays: :class:`~.world.TerrainArrays`
     :param state: the state (advanced in place)
     :param torques: (k, 2·n_a) torques per control tick [N·m]
-    :param check: evaluate the constraints after every step
+    :param check: evaluate the constraints after every step (slip on its control-tick mean,
+        after every tick)
     :param record: fill :attr:`Rollout.log`
     :param stop: return at the first violation (only with ``check``)
     :param brake: None keeps the state's brake flags; else a bool or (2·n_a,) bools set before
@@ -95,11 +100,14 @@ def rollout(model, terrain_arrays, state: RoverState, torques, *, check: bool = 
     k = U.shape[0]
     log = np.zeros((k + 1 if record else 0, len(TRAJECTORY_COLUMNS)))
     viol = np.zeros((L.N_VIOLATIONS, 3))
+    peak = np.zeros(4)
     ticks = rollout_kernel(model.P, *terrain_arrays.args, state.xs, state.xi, U, bool(check),
-                           bool(stop), log, viol)
+                           bool(stop), log, viol, peak)
     if record:
         log = log[:ticks + 1]
-    return Rollout(log, first_violation(viol), violations_from(viol), int(ticks))
+    peaks = dict(zip(('tick_mean_long', 'tick_mean_lat', 'per_step_long', 'per_step_lat'),
+                     map(float, peak)))
+    return Rollout(log, first_violation(viol), violations_from(viol), int(ticks), peaks)
 
 
 def _surface(terrain, x: float, y: float) -> tuple[float, np.ndarray]:

@@ -11,7 +11,8 @@ Evaluated in :data:`~.layout.VIOLATION_NAMES` order; each constraint's first vio
   grace period ``physics.contact_grace`` (wheels bounce off small bumps); value = time [s].
 - ``speed``: |v| ≤ V_max + ``physics.speed_tolerance``; ``yaw_rate``: |θ̇| ≤ θ̇_max·(1 +
   tolerance/V_max) (the same relative tolerance).
-- ``slip_long``/``slip_lat``: largest |slip| over the wheels in contact; ``torque``: max |u_i|.
+- ``slip_long``/``slip_lat``: not per step — largest |mean slip over a control tick| over the
+  wheels in contact, see :mod:`.tick_slip`; ``torque``: max |u_i|.
 """
 
 from __future__ import annotations
@@ -24,14 +25,13 @@ from numba import njit
 from rover_kinoplan.physics.layout import (B_OMEGA, B_PITCH, B_ROLL, B_V, I_GRACE_L,
                                            I_GRACE_R, P_DT, P_GRACE_STEPS, P_HALF_TRACK,
                                            P_N_AXLES, P_OFF_BOUT, P_OFF_WOUT, P_PITCH_MAX,
-                                           P_ROLL_MAX, P_SLIP_LAT_MAX, P_SLIP_LONG_MAX,
+                                           P_ROLL_MAX,
                                            P_U_MAX, P_V_MAX, P_V_TOL, P_YAW_RATE_MAX, RB,
                                            RB_P, S_AXLE, S_BODY, S_T, SPI_VALID, T_NX, T_NY,
                                            T_RES, T_X0, T_Y0, V_COLLISION, V_CONTACT_L,
                                            V_CONTACT_R, V_OFF_MAP, V_PITCH, V_ROLL,
-                                           V_SLIP_LAT, V_SLIP_LONG, V_SPEED, V_TORQUE,
-                                           V_YAW_RATE, W_CONTACT, W_SIZE, W_SLIP_LAT,
-                                           W_SLIP_LONG)
+                                           V_SPEED, V_TORQUE,
+                                           V_YAW_RATE, W_CONTACT, W_SIZE)
 from rover_kinoplan.physics.obstacles import body_clearance
 from rover_kinoplan.physics.rigid import quat_to_rot
 
@@ -65,7 +65,9 @@ def _record(viol, code, t, value, limit, first):
 
 @njit(cache=True)
 def eval_constraints(P, tp, sph, sphi, obs, obs_fine, xs, xi, u, rot, viol):
-    """Evaluate every constraint on the current state; update the grace counters.
+    """Evaluate every per-step constraint on the current state; update the grace counters.
+
+    Slip velocities are judged on their control-tick mean instead (:mod:`.tick_slip`).
 
     :param rot: (n_a + 1, 3, 3) body rotation (current) and axle rotations (at most one step
         old: only used to locate the wheels for the map test)
@@ -99,20 +101,13 @@ def eval_constraints(P, tp, sph, sphi, obs, obs_fine, xs, xi, u, rot, viol):
         first = _record(viol, V_PITCH, t, pitch, P[P_PITCH_MAX], first)
     left = False
     right = False
-    slong = 0.0
-    slat = 0.0
     ow = int(P[P_OFF_WOUT])
     for w in range(2 * na):
-        o = ow + W_SIZE * w
-        if xs[o + W_CONTACT] > 0.5:
+        if xs[ow + W_SIZE * w + W_CONTACT] > 0.5:
             if w % 2 == 0:
                 left = True
             else:
                 right = True
-            if abs(xs[o + W_SLIP_LONG]) > abs(slong):
-                slong = xs[o + W_SLIP_LONG]
-            if abs(xs[o + W_SLIP_LAT]) > abs(slat):
-                slat = xs[o + W_SLIP_LAT]
     xi[I_GRACE_L] = 0 if left else xi[I_GRACE_L] + 1
     xi[I_GRACE_R] = 0 if right else xi[I_GRACE_R] + 1
     grace = P[P_GRACE_STEPS]
@@ -128,10 +123,6 @@ def eval_constraints(P, tp, sph, sphi, obs, obs_fine, xs, xi, u, rot, viol):
     wlim = P[P_YAW_RATE_MAX] * (1.0 + P[P_V_TOL] / P[P_V_MAX])
     if abs(om) > wlim:
         first = _record(viol, V_YAW_RATE, t, om, wlim, first)
-    if abs(slong) > P[P_SLIP_LONG_MAX]:
-        first = _record(viol, V_SLIP_LONG, t, slong, P[P_SLIP_LONG_MAX], first)
-    if abs(slat) > P[P_SLIP_LAT_MAX]:
-        first = _record(viol, V_SLIP_LAT, t, slat, P[P_SLIP_LAT_MAX], first)
     umax = 0.0
     for w in range(u.shape[0]):
         if abs(u[w]) > abs(umax):

@@ -6,7 +6,7 @@ them directly; ``TerrainArrays.args`` is the terrain tuple in this order)::
     step_kernel(P, tp, sph, sphi, part, adj_ptr, adj, edges, obs, obs_fine, scratch,
                 xs, xi, u)                                   -> None   (one δt, in place)
     rollout_kernel(P, tp, sph, sphi, part, adj_ptr, adj, edges, obs, obs_fine, scratch,
-                   xs, xi, U, check, stop, log, viol)         -> int    (ticks simulated)
+                   xs, xi, U, check, stop, log, viol, peak)   -> int    (ticks simulated)
 
 - ``P`` model parameters (float64, :mod:`.layout` ``P_*``); ``xs``/``xi`` the float/int state
 - ``tp`` (T_SIZE,) terrain scalars; ``sph`` (n, 5) sphere centre + μ_s, μ_k; ``sphi`` (n, 3)
@@ -15,9 +15,12 @@ them directly; ``TerrainArrays.args`` is the terrain tuple in this order)::
   discs and footprints;
   ``scratch`` (p,) int64 particle→slot map, all −1 between steps (single-threaded use)
 - ``u`` (2·n_a,) wheel torques [N·m] (FL, FR, ML, MR, ...); ``U`` (k, 2·n_a) per control tick
-- ``check``: evaluate the constraints after every step; ``stop``: return at the first
-  violation; ``log`` (k+1, 15) rows in ``TRAJECTORY_COLUMNS`` order (or shape (0, 15) for none);
-  ``viol`` (N_VIOLATIONS, 3): first (t, value, limit) per constraint, t = −1 where none.
+- ``check``: evaluate the constraints after every step (slip: after every control tick, on
+  its tick mean, :mod:`.tick_slip`); ``stop``: return at the first violation; ``log`` (k+1,
+  15) rows in ``TRAJECTORY_COLUMNS`` order (or shape (0, 15) for none); ``viol``
+  (N_VIOLATIONS, 3): first (t, value, limit) per constraint, t = −1 where none; ``peak`` (4,):
+  largest tick-mean |slip_long|, |slip_lat|, then the largest per-step ones [m/s] (with
+  ``check``)
 
 One step (semi-implicit Euler at δt): gravity, chassis spring–dampers, wheel contacts and
 friction, obstacle push, wheel spin dynamics (I·θ̈ = u + T_y, or held at zero when braked),
@@ -37,11 +40,12 @@ from rover_kinoplan.physics.layout import (B_OMEGA, B_PITCH, B_ROLL, B_V, B_YAW,
                                            P_AXLE_IYY, P_AXLE_IZZ, P_AXLE_M, P_BODY_IXX,
                                            P_BODY_IYY, P_BODY_IZZ, P_BODY_M, P_CAPACITY, P_DT,
                                            P_G, P_N_AXLES, P_OFF_BOUT, P_OFF_SPIN,
-                                           P_STEPS_PER_TICK, P_WHEEL_I, RB, RB_P, RB_V, RB_W,
+                                           P_SLIP_LAT_MAX, P_SLIP_LONG_MAX, P_STEPS_PER_TICK, P_WHEEL_I, RB, RB_P, RB_V, RB_W,
                                            S_AXLE, S_BODY, S_T)
 from rover_kinoplan.physics.obstacles import wheel_obstacles
 from rover_kinoplan.physics.rigid import euler_zyx, integrate_body, quat_to_rot
 from rover_kinoplan.physics.soil import soil_step
+from rover_kinoplan.physics.tick_slip import slip_accumulate, tick_slip_check
 
 
 @njit(cache=True)
@@ -153,7 +157,7 @@ def log_row(P, xs, u, row):
 
 @njit(cache=True)
 def rollout_kernel(P, tp, sph, sphi, part, adj_ptr, adj, edges, obs, obs_fine, scratch, xs,
-                   xi, U, check, stop, log, viol):
+                   xi, U, check, stop, log, viol, peak):
     """Simulate ``U.shape[0]`` control ticks (zero-order hold) in place.
 
     :return: number of ticks completed (less than ``U.shape[0]`` only when stopped by a
@@ -162,8 +166,12 @@ def rollout_kernel(P, tp, sph, sphi, part, adj_ptr, adj, edges, obs, obs_fine, s
     rot, ft, pf, ptouch, plist = make_work(P)
     nsub = int(P[P_STEPS_PER_TICK])
     k = U.shape[0]
+    acc = np.zeros((3, 2 * int(P[P_N_AXLES])))
+    mean = np.zeros(2)
     for c in range(viol.shape[0]):
         viol[c, 0] = -1.0
+    for c in range(peak.shape[0]):
+        peak[c] = 0.0
     record = log.shape[0] > 0
     for tick in range(k):
         u = U[tick]
@@ -174,10 +182,18 @@ def rollout_kernel(P, tp, sph, sphi, part, adj_ptr, adj, edges, obs, obs_fine, s
                       xs, xi, u, rot, ft, pf, ptouch, plist)
             if check:
                 first = eval_constraints(P, tp, sph, sphi, obs, obs_fine, xs, xi, u, rot, viol)
+                slip_accumulate(P, xs, acc, peak)
                 if stop and first >= 0:
                     if record:
                         log_row(P, xs, u, log[tick + 1])
                     return tick + 1
+        if check:
+            code = tick_slip_check(acc, P[P_SLIP_LONG_MAX], P[P_SLIP_LAT_MAX], xs[S_T], mean,
+                                   viol, peak)
+            if stop and code >= 0:
+                if record:
+                    log_row(P, xs, u, log[tick + 1])
+                return tick + 1
     if record:
         log_row(P, xs, U[k - 1] * 0.0 if k > 0 else np.zeros(1), log[k])
     return k

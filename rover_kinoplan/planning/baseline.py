@@ -18,11 +18,11 @@ import numpy as np
 
 from rover_kinoplan import physics
 from rover_kinoplan.physics import layout as L
+from rover_kinoplan.physics.kernels import rollout_kernel
 from rover_kinoplan.planning import motion
 from rover_kinoplan.planning.control import body_feedback, wheel_torques
 from rover_kinoplan.planning.low_level import state_row
 from rover_kinoplan.planning.ompl_adapter import reeds_shepp_path
-from rover_kinoplan.planning.slip import replay_kernel, tick_mean_slip_model
 from rover_kinoplan.types import Pose2D, wrap_angle
 
 LOOKAHEAD = 0.8      # pure-pursuit look-ahead distance [m]
@@ -57,9 +57,9 @@ def drive_baseline(scenario, *, max_time: float | None = None) -> dict:
     path = reeds_shepp_path(q0, q1, rv.rho_min, SAMPLE)
     length = float(np.hypot(*np.diff(path[:, :2], axis=0).T).sum())
     model = physics.build_model(rv, ph)
-    relaxed = tick_mean_slip_model(model)
     viol = np.zeros((L.N_VIOLATIONS, 3))
     peak = np.zeros(4)
+    no_log = np.zeros((0, 15))
     tarr = physics.pack_terrain(scenario.terrain)
     state = physics.init(model, tarr, scenario.start)
     mp = motion.motion_params(cfg)
@@ -110,9 +110,9 @@ def drive_baseline(scenario, *, max_time: float | None = None) -> dict:
             row = state_row(state)
             row[9:9 + nw] = u
             rows.append(row)
-            # the planner's constraint definition: slip on its control-tick mean (.slip)
-            replay_kernel(relaxed.P, *tarr.args, state.xs, state.xi, u[None, :],
-                          ph.steps_per_tick, ph.slip_long_max, ph.slip_lat_max, viol, peak)
+            # one tick, every constraint checked (slip on its tick mean), never stopping
+            rollout_kernel(model.P, *tarr.args, state.xs, state.xi, u[None, :], True, False,
+                           no_log, viol, peak)
             for c in range(L.N_VIOLATIONS):
                 if viol[c, 0] >= 0.0:
                     viols.setdefault(L.VIOLATION_NAMES[c], {

@@ -16,8 +16,6 @@ import numpy as np
 
 from rover_kinoplan import physics
 from rover_kinoplan.errors import KinoplanError
-from rover_kinoplan.physics.layout import N_VIOLATIONS, VIOLATION_NAMES
-from rover_kinoplan.planning.slip import replay_kernel, tick_mean_slip_model
 from rover_kinoplan.types import TRAJECTORY_COLUMNS, PlanResult, Pose2D, wrap_angle
 
 #: keys of ``result.json``, in file order (DESIGN §6)
@@ -112,8 +110,8 @@ def replay(scenario, traj: np.ndarray, *, dt_scale: float = 1.0) -> dict:
         steps
     :return: ``{'goal_reached', 'final_pose_error': {'xy', 'theta'}, 'violations',
         'final_pose', 'ticks', 'dt', 'slip_peaks'}``; slip violations are judged on the
-        control-tick mean (:mod:`rover_kinoplan.planning.slip`), every other constraint per
-        physics step
+        control-tick mean (:mod:`rover_kinoplan.physics.tick_slip`), every other constraint
+        per physics step
     :raises KinoplanError: on a bad ``dt_scale``
     """
     if not (math.isfinite(dt_scale) and dt_scale > 0.0):
@@ -128,16 +126,8 @@ def replay(scenario, traj: np.ndarray, *, dt_scale: float = 1.0) -> dict:
     tarr = physics.pack_terrain(scenario.terrain)
     state = physics.init(model, tarr, scenario.start)
     torques = np.ascontiguousarray(traj[:-1, 9:9 + model.n_wheels])
-    viol = np.zeros((N_VIOLATIONS, 3))
-    peak = np.zeros(4)
-    # every constraint per physics step, slip velocities on their control-tick mean (the
-    # planner's definition, see planning.slip); the per-step peaks are reported alongside
-    ticks = replay_kernel(tick_mean_slip_model(model).P, *tarr.args, state.xs, state.xi,
-                          torques, ph.steps_per_tick, ph.slip_long_max, ph.slip_lat_max,
-                          viol, peak) if len(torques) else 0
-    violations = [{'name': VIOLATION_NAMES[c], 't': float(viol[c, 0]),
-                   'value': float(viol[c, 1]), 'limit': float(viol[c, 2])}
-                  for c in range(N_VIOLATIONS) if viol[c, 0] >= 0.0]
+    ro = physics.rollout(model, tarr, state, torques, check=True, record=False, stop=False)
+    violations = [v.as_dict() for v in ro.violations.values()]
     x, y, _, yaw, _, _ = state.pose()
     final = Pose2D(x, y, yaw)
     goal = scenario.goal
@@ -148,6 +138,4 @@ def replay(scenario, traj: np.ndarray, *, dt_scale: float = 1.0) -> dict:
                                  'theta': abs(wrap_angle(final.theta - goal.theta))},
             'violations': sorted(violations, key=lambda v: v['t']),
             'final_pose': final.as_dict(), 'final_speed': {'v': state.v, 'omega': state.omega},
-            'ticks': int(ticks), 'dt': ph.dt,
-            'slip_peaks': {'tick_mean_long': float(peak[0]), 'tick_mean_lat': float(peak[1]),
-                           'per_step_long': float(peak[2]), 'per_step_lat': float(peak[3])}}
+            'ticks': ro.ticks, 'dt': ph.dt, 'slip_peaks': ro.slip_peaks}

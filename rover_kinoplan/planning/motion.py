@@ -11,7 +11,7 @@ and the physics kernels advance the rover, with the DESIGN §5 constraints check
 physics step.  No Python runs inside a motion.
 
 End conditions (paper §4.2.1): (1) a constraint is violated (slip velocities
-as control-tick means, see :mod:`.slip`); (2) n_fs physics steps;
+as control-tick means, see :mod:`rover_kinoplan.physics.tick_slip`); (2) n_fs physics steps;
 (3) the rover leaves the local domain (farther than ``domain_margin`` from the canonical path
 of the high level); (4) not converging: while driving in the sub-goal's direction the CSC
 length to the sub-goal grows by more than half a cell above its best value, or the rover is
@@ -35,10 +35,10 @@ from rover_kinoplan.physics.layout import (B_OMEGA, B_PITCH, B_ROLL, B_V, B_YAW,
                                            N_VIOLATIONS, P_N_AXLES, P_OFF_BOUT, P_OFF_SPIN,
                                            P_OFF_WOUT, RB_P, S_BODY, W_CONTACT, W_MU_S,
                                            W_N, W_SIZE, W_SLIP_LAT, W_SLIP_LONG, W_TY)
+from rover_kinoplan.physics.tick_slip import slip_accumulate, slip_tick_excess
 from rover_kinoplan.planning.control import (accel_bounds, body_feedback, wheel_torques,
                                             yaw_rate_limit)
 from rover_kinoplan.planning.csc import FIRST_TURN, csc_first_arc, csc_shortest
-from rover_kinoplan.planning.slip import slip_accumulate, slip_tick_excess
 
 END_FAIL, END_NEW_CELL, END_REACHED = 0, 1, 2
 #: why a motion ended (4th value returned by :func:`simulate_motion_k`)
@@ -341,6 +341,7 @@ def simulate_motion_k(mp, P, tp, sph, sphi, part, adj_ptr, adj, edges, obs, obs_
     gains = np.array([mp[M_KV], mp[M_KVI], mp[M_KW], mp[M_KWI]])
     sacc = np.zeros((3, nw))
     smean = np.zeros(2)
+    speak = np.zeros(4)
     for tick in range(max_ticks):
         # reference profile: the nominal acceleration, clamped to the velocity bounds
         v_new = min(vlim, max(-vlim, v_ref + vdot * cdt))
@@ -370,7 +371,7 @@ def simulate_motion_k(mp, P, tp, sph, sphi, part, adj_ptr, adj, edges, obs, obs_
                 tybar[w] += alpha * (xs[ow + W_SIZE * w + W_TY] - tybar[w])
             if eval_constraints(P, tp, sph, sphi, obs, obs_fine, xs, xi, u, rot, viol) >= 0:
                 return END_FAIL, tick + 1, aligned, WHY_VIOLATION
-            slip_accumulate(P, xs, sacc)
+            slip_accumulate(P, xs, sacc, speak)
         if slip_tick_excess(sacc, mp[M_SLONG_CHK], mp[M_SLAT_CHK], smean) >= 0:
             return END_FAIL, tick + 1, aligned, WHY_VIOLATION
         x = xs[S_BODY + RB_P]

@@ -26,7 +26,6 @@ from rover_kinoplan.planning.high_level import HighLevelSearch
 from rover_kinoplan.planning import motion
 from rover_kinoplan.planning.low_level import BranchState, PhysicsLocalPlanner, state_row
 from rover_kinoplan.planning.ompl_adapter import curve_space
-from rover_kinoplan.planning.slip import tick_mean_slip_model
 from rover_kinoplan.types import PlannerStatus, PlanResult, PlanStats, Pose2D
 
 _STOP_STATUS = {'timeout': PlannerStatus.TIMEOUT, 'canceled': PlannerStatus.CANCELED,
@@ -209,8 +208,9 @@ class Planner:
 def _search_model(config: KinoplanConfig):
     """The model the search simulates with: the same dynamics, tightened constraint bounds.
 
-    Slip (tick mean, checked in :mod:`.motion`) and attitude bounds are scaled by ``planner.constraint_margin`` (speed and yaw
-    rate keep theirs: the reference profile already stays below them)
+    Slip (tick mean, checked in :mod:`.motion` with the margin) and attitude bounds are
+    scaled by ``planner.constraint_margin`` (speed and yaw rate keep theirs: the reference
+    profile already stays below them)
     (the bounds only enter the constraint checks, never the dynamics, so a planned
     trajectory is reproduced exactly by the true model).  Why: an open-loop replay with
     another physics step drifts slowly away from the plan; a trajectory planned right at a
@@ -220,8 +220,7 @@ def _search_model(config: KinoplanConfig):
     k = config.planner.constraint_margin
     rv = config.rover
     rover = dataclasses.replace(rv, roll_max=rv.roll_max * k, pitch_max=rv.pitch_max * k)
-    # slip is bounded on its control-tick mean by the motion code itself (see .slip)
-    return tick_mean_slip_model(physics.build_model(rover, config.physics))
+    return physics.build_model(rover, config.physics)
 
 
 def _tree(out) -> dict:

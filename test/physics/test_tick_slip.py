@@ -1,13 +1,11 @@
-"""Slip bound on the control-tick mean (planning.slip)."""
+"""Slip bound on the control-tick mean (physics.tick_slip), alone and inside a rollout."""
 
 import math
 
 import numpy as np
 
-from rover_kinoplan import physics
-from rover_kinoplan.config import KinoplanConfig
-from rover_kinoplan.physics.layout import P_SLIP_LAT_MAX, P_SLIP_LONG_MAX, V_SLIP_LAT, V_SLIP_LONG
-from rover_kinoplan.planning.slip import slip_tick_excess, tick_mean_slip_model
+from rover_kinoplan.physics.layout import N_VIOLATIONS, V_SLIP_LAT, V_SLIP_LONG
+from rover_kinoplan.physics.tick_slip import slip_tick_excess, tick_slip_check
 
 
 def _sums(long_steps, lat_steps):
@@ -37,11 +35,17 @@ def test_lasting_slip_and_steps_without_contact():
     assert slip_tick_excess(acc, 0.08, 0.08, out) == V_SLIP_LONG   # long reported first
 
 
-def test_tick_mean_model_only_drops_the_per_step_slip_test():
-    cfg = KinoplanConfig()
-    m = physics.build_model(cfg.rover, cfg.physics)
-    t = tick_mean_slip_model(m)
-    assert t.P[P_SLIP_LONG_MAX] == math.inf and t.P[P_SLIP_LAT_MAX] == math.inf
-    keep = np.ones(len(m.P), bool)
-    keep[[P_SLIP_LONG_MAX, P_SLIP_LAT_MAX]] = False
-    assert np.array_equal(t.P[keep], m.P[keep]) and m.P[P_SLIP_LONG_MAX] == cfg.physics.slip_long_max
+def test_tick_check_records_first_violations_and_peaks():
+    viol = np.zeros((N_VIOLATIONS, 3))
+    viol[:, 0] = -1.0
+    peak, mean = np.zeros(4), np.zeros(2)
+    acc = _sums([[0.05, 0.0]] * 2, [[0.0, 0.02]] * 2)
+    assert tick_slip_check(acc, 0.08, 0.08, 0.01, mean, viol, peak) == -1
+    assert (viol[:, 0] < 0).all() and math.isclose(peak[0], 0.05)
+    acc = _sums([[0.1, 0.0]] * 2, [[0.0, 0.09]] * 2)
+    assert tick_slip_check(acc, 0.08, 0.08, 0.02, mean, viol, peak) == V_SLIP_LONG
+    assert viol[V_SLIP_LONG].tolist() == [0.02, 0.1, 0.08]
+    assert viol[V_SLIP_LAT].tolist() == [0.02, 0.09, 0.08]      # both recorded
+    acc = _sums([[0.2, 0.0]] * 2, [[0.0, 0.0]] * 2)
+    tick_slip_check(acc, 0.08, 0.08, 0.03, mean, viol, peak)
+    assert viol[V_SLIP_LONG, 0] == 0.02 and math.isclose(peak[0], 0.2)   # first one kept
