@@ -84,7 +84,7 @@ rover_kinoplan:
       domain_margin: 1.0  # half-width of the local domain around the parent-to-sub-goal canonical path [m] [0.05, 20]
       converge_tolerance: 0.5  # a CSC path counts as near the canonical path when its start lies within this distance of it [m] [0.01, 20]
       cells_per_subgoal: 30  # local cell expansions allowed per sub-goal [-] [1, 1000000]
-      threads: 0  # threads: 1 = one local search at a time; more = the next sub-goal on the open list is searched speculatively on a second thread (0 = 2 when the machine has 2 or more cores); the plan does not depend on it [-] [0, 64]
+      threads: 0  # local searches run at once: 1 = one at a time; n > 1 = the next best sub-goals on the open list are searched ahead on n threads in all (0 = min(2, CPU cores)); the plan does not depend on it [-] [0, 64]
       n_accelerations: 5  # nominal accelerations tried per cell expansion [-] [1, 9]
       rest_speed: 0.05  # at rest: |v| below this [m/s] (0, 5]
       rest_yaw_rate: 0.05  # at rest: |omega| below this [rad/s] (0, 5]

@@ -55,10 +55,10 @@ class PlannerConfig:
                                       lo=0.01, hi=20.0)
     cells_per_subgoal: int = param(30, '-', 'local cell expansions allowed per sub-goal',
                                    lo=1, hi=1_000_000)
-    threads: int = param(0, '-', 'threads: 1 = one local search at a time; more = the next '
-                         'sub-goal on the open list is searched speculatively on a second '
-                         'thread (0 = 2 when the machine has 2 or more cores); the plan does '
-                         'not depend on it', lo=0, hi=64)
+    threads: int = param(0, '-', 'local searches run at once: 1 = one at a time; n > 1 = the '
+                         'next best sub-goals on the open list are searched ahead on n '
+                         'threads in all (0 = min(2, CPU cores)); the plan does not depend '
+                         'on it', lo=0, hi=64)
     n_accelerations: int = param(5, '-', 'nominal accelerations tried per cell expansion',
                                  lo=1, hi=9)
     rest_speed: float = param(0.05, 'm/s', 'at rest: |v| below this', lo=0.0, hi=5.0,

@@ -130,7 +130,7 @@ class Planner:
         deadline = t0 + limit
         last_progress = [t0]
         local = PhysicsLocalPlanner(self.search_model, self.tarr, self.config, self.free)
-        threads = pc.threads if pc.threads > 0 else (os.cpu_count() or 1)
+        threads = pc.threads if pc.threads > 0 else min(2, os.cpu_count() or 1)
         # more local planners to search ahead on worker threads, each with its own particle
         # scratch map (the kernels write it during a step)
         spec = [PhysicsLocalPlanner(self.search_model,
