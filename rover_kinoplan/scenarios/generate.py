@@ -79,6 +79,11 @@ def pose(x: float, y: float, theta: float) -> dict:
     return {'x': float(x), 'y': float(y), 'theta': round(float(theta), 6)}
 
 
+#: planner overrides of the built-ins that take longer than the default 10 s budget here
+#: (11–23 s, BENCHMARKS.md), so that ``rover-kinoplan plan NAME`` succeeds without flags
+LONG_TASK = {'time_limit': 60.0}
+
+
 def fig5_slippery():
     """Paper Fig. 5: an uneven mu = 0 region between start and goal, detour around it."""
     rng = np.random.default_rng(5)
@@ -104,6 +109,7 @@ def fig6_large_slippery():
                             'tighter slip-velocity bounds (Fig. 6)',
                 elevation=z, labels=labels, classes={1: SLIPPERY},
                 physics={'slip_long_max': 0.08, 'slip_lat_max': 0.08},
+                planner=LONG_TASK,
                 start=pose(3.0, 12.0, 0.0), goal=pose(17.0, 12.0, 0.0))
 
 
@@ -137,7 +143,7 @@ def sand_crossing():
               | (np.abs(X - 10.0) < 2.0) & (np.abs(Y - 10.0) < 6.5)).astype(np.uint8) * 2
     return dict(description='deformable sand (k = 3e4 N/m, c = 800 N*s/m, 2 kg particles) '
                             'across the direct route; crossing it is feasible',
-                elevation=z, labels=labels, classes={2: SAND},
+                elevation=z, labels=labels, classes={2: SAND}, planner=LONG_TASK,
                 start=pose(3.0, 10.0, 0.0), goal=pose(17.0, 10.0, 0.0))
 
 
@@ -174,7 +180,7 @@ def narrow_passage():
     return dict(description='start deep inside a 1.8 m wide dead-end corridor facing its closed '
                             'end; the goal lies behind: back out, then turn',
                 elevation=z, labels=np.zeros((N, N), np.uint8), classes={},
-                obstacles=obstacles,
+                obstacles=obstacles, planner=LONG_TASK,
                 start=pose(13.8, yc, 0.0), goal=pose(4.0, yc, math.pi))
 
 
@@ -199,6 +205,8 @@ def _doc(name: str, s: dict) -> dict:
         doc['obstacles'] = s['obstacles']
     if s.get('physics'):
         doc['physics'] = s['physics']
+    if s.get('planner'):
+        doc['planner'] = s['planner']
     doc['start'], doc['goal'] = s['start'], s['goal']
     return doc
 

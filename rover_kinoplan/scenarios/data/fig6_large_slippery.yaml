@@ -13,5 +13,6 @@ terrain:
     classes:
       1: {name: slippery, mu_static: 0.0, mu_kinetic: 0.0, sticky: false}
 physics: {slip_long_max: 0.08, slip_lat_max: 0.08}
+planner: {time_limit: 60.0}
 start: {x: 3.0, y: 12.0, theta: 0.0}
 goal: {x: 17.0, y: 12.0, theta: 0.0}

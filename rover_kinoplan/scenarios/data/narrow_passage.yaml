@@ -27,5 +27,6 @@ obstacles:
   size: [0.4, 2.6]
   yaw: 0.0
   height: 1.0
+planner: {time_limit: 60.0}
 start: {x: 13.8, y: 10.0, theta: 0.0}
 goal: {x: 4.0, y: 10.0, theta: 3.141593}

@@ -16,5 +16,6 @@ terrain:
         mu_static: 0.6
         mu_kinetic: 0.5
         deformable: {stiffness: 30000.0, damping: 800.0, particle_mass: 2.0}
+planner: {time_limit: 60.0}
 start: {x: 3.0, y: 10.0, theta: 0.0}
 goal: {x: 17.0, y: 10.0, theta: 0.0}
