@@ -80,11 +80,25 @@ class LocalResult:
 
 
 class LocalPlanner(Protocol):
-    """What the high level needs from a local planner."""
+    """What the high level needs from a local planner.
+
+    It may also have ``work() -> (cells expanded, physics steps)``, running totals: the search
+    then sums the work of the local searches whose results it used (so the counts do not
+    depend on how much was searched ahead).
+    """
 
     def connect(self, state: Any, subgoal: SubGoal,
                 should_stop: Callable[[], bool]) -> LocalResult | None:
         """Steer from ``state`` into V(subgoal.q) with the desired velocity, or return None."""
+
+
+def _connect_counted(planner, node: 'Node', should_stop) -> tuple:
+    """``planner.connect`` for a node, with the work it took (zeros without ``work``)."""
+    work = getattr(planner, 'work', None)
+    before = np.asarray(work(), dtype=np.int64) if work else np.zeros(2, dtype=np.int64)
+    result = planner.connect(node.parent.result.state, node.subgoal, should_stop)
+    after = np.asarray(work(), dtype=np.int64) if work else np.zeros(2, dtype=np.int64)
+    return result, after - before
 
 
 @dataclass
@@ -114,6 +128,8 @@ class SearchOutcome:
     processed: list = field(default_factory=list)   # every N⁺ node, in processing order
     reached: int = 0
     unreached: int = 0
+    #: work of the local searches whose results were used, summed (see ``LocalPlanner.work``)
+    work: np.ndarray = field(default_factory=lambda: np.zeros(2, dtype=np.int64))
 
     def chain(self, node: Node | None = None) -> list[Node]:
         """Nodes from the start to ``node`` (default: the goal, else the best partial)."""
@@ -349,7 +365,7 @@ class HighLevelSearch:
         def connect(node: Node):
             planner = idle.get()
             try:
-                return planner.connect(node.parent.result.state, node.subgoal, worker_stop)
+                return _connect_counted(planner, node, worker_stop)
             finally:
                 idle.put(planner)
 
@@ -385,12 +401,12 @@ class HighLevelSearch:
                 _, cid, node = heapq.heappop(open_list)
                 iterations += 1
                 if pool is None:
-                    node.result = self.local.connect(node.parent.result.state, node.subgoal,
-                                                     local_stop)
+                    node.result, work = _connect_counted(self.local, node, local_stop)
                 else:
                     future = pending.pop(cid, None) or pool.submit(connect, node)
                     search_ahead()
-                    node.result = wait(future)
+                    node.result, work = wait(future)
+                outcome.work += work
                 node.processed = True
                 outcome.processed.append(node)
                 if on_processed is not None:

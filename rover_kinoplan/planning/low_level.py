@@ -90,6 +90,10 @@ class PhysicsLocalPlanner:
         self.why = np.zeros(7, dtype=np.int64)
         self._rows = np.zeros((self.max_ticks, 15))
 
+    def work(self) -> tuple[int, int]:
+        """Running totals (cells expanded, physics steps simulated) of this planner."""
+        return self.cells_expanded, self.sim_steps
+
     def _key(self, s) -> tuple:
         return motion.cell_key(self.params, self.model, s)
 

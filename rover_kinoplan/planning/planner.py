@@ -183,8 +183,9 @@ class Planner:
         report(time.perf_counter())
         stats.subgoals_processed = len(out.processed)
         stats.subgoals_not_reached = out.unreached
-        stats.cells_expanded = sum(p.cells_expanded for p in [local, *spec])
-        stats.sim_steps = sum(p.sim_steps for p in [local, *spec])
+        # the work of the local searches whose results the search used: the same for any
+        # thread count (searches done ahead and never needed are not counted)
+        stats.cells_expanded, stats.sim_steps = (int(v) for v in out.work)
         chain = out.chain()
         stats.subgoals_on_path = len(chain) - 1
         # segment rows hold the state at the start of each tick and the torques applied

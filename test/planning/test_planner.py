@@ -117,7 +117,5 @@ def test_thread_count_does_not_change_the_plan(flat_terrain, config):
     assert all(r.status is PlannerStatus.SUCCESS for r in runs)
     for r in runs[1:]:
         assert np.array_equal(r.trajectory, runs[0].trajectory)
-        for key in ('subgoals_processed', 'subgoals_on_path', 'subgoals_not_reached'):
-            assert getattr(r.stats, key) == getattr(runs[0].stats, key)
-        # searching ahead can only add work, never skip any
-        assert r.stats.sim_steps >= runs[0].stats.sim_steps
+        # Table 1 counts and the work of the searches used, all equal
+        assert r.stats.as_dict() == runs[0].stats.as_dict()
