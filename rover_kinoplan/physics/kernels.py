@@ -40,8 +40,9 @@ from rover_kinoplan.physics.layout import (B_OMEGA, B_PITCH, B_ROLL, B_V, B_YAW,
                                            P_AXLE_IYY, P_AXLE_IZZ, P_AXLE_M, P_BODY_IXX,
                                            P_BODY_IYY, P_BODY_IZZ, P_BODY_M, P_CAPACITY, P_DT,
                                            P_G, P_N_AXLES, P_OFF_BOUT, P_OFF_SPIN,
-                                           P_SLIP_LAT_MAX, P_SLIP_LONG_MAX, P_STEPS_PER_TICK, P_WHEEL_I, RB, RB_P, RB_V, RB_W,
-                                           S_AXLE, S_BODY, S_T)
+                                           P_SLIP_LAT_MAX, P_SLIP_LONG_MAX, P_STEPS_PER_TICK,
+                                           P_WHEEL_I, RB, RB_P, RB_V, RB_W, S_AXLE, S_BODY,
+                                           S_T)
 from rover_kinoplan.physics.obstacles import wheel_obstacles
 from rover_kinoplan.physics.rigid import euler_zyx, integrate_body, quat_to_rot
 from rover_kinoplan.physics.soil import soil_step
