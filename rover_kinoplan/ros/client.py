@@ -3,6 +3,13 @@
 It runs in a private rclpy context, calls ``~/get_plan`` once and collects what the node
 publishes for that request: the ``~/plan_result`` values (matched by the goal stamp echoed in
 ``goal_stamp``) and the latched ``~/plan`` and ``~/wheel_trajectory``.
+
+Before the first call it waits for a ``/diagnostics`` message of the node: that proves the
+node's executor spins (its start-up warm-up is over) and that the node's writers have matched
+this client's readers.  A client that only waits for ``service_is_ready`` sees the node's
+endpoints before the node has seen the client's, and Fast DDS then drops a quick answer
+("failed to send response (timeout)") — the call would wait forever.  Should the answer still
+be lost, the ``~/plan_result`` of the request and the latched outputs stand in for it.
 """
 
 from __future__ import annotations
@@ -17,7 +24,7 @@ import time
 from typing import Callable
 
 import rclpy
-from diagnostic_msgs.msg import DiagnosticStatus
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from nav_msgs.msg import Path
 from nav_msgs.srv import GetPlan
 from rclpy.executors import SingleThreadedExecutor
@@ -25,11 +32,13 @@ from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from trajectory_msgs.msg import JointTrajectory
 from visualization_msgs.msg import MarkerArray
 
-from rover_kinoplan.ros.conversions import status_values
+from rover_kinoplan.ros.conversions import NODE_NAME, status_values
 
 NS = '/rover_kinoplan'
 _LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                       durability=DurabilityPolicy.TRANSIENT_LOCAL)
+#: how long after the request's ~/plan_result the service answer may still arrive [s]
+LOST_ANSWER_GRACE_S = 5.0
 
 
 def prefix_env(prefix: pathlib.Path, domain_id: int) -> dict:
@@ -72,15 +81,27 @@ def free_domain_id():
 
 
 def _wait(pred, timeout: float, what: str, alive: Callable[[], bool] | None):
+    """``pred()`` once it is truthy (tested at least once); NodeTimeout after ``timeout`` [s]."""
     end = time.monotonic() + timeout
-    while time.monotonic() < end:
+    while True:
         v = pred()
         if v:
             return v
         if alive is not None and not alive():
             raise NodeTimeout(f'node exited while waiting for {what}')
+        if time.monotonic() >= end:
+            raise NodeTimeout(f'timed out waiting for {what}')
         time.sleep(0.02)
-    raise NodeTimeout(f'timed out after {timeout:.0f} s waiting for {what}')
+
+
+def _result_for(messages: list, key: str) -> dict | None:
+    """The ``~/plan_result`` values (+ 'message') whose ``goal_stamp`` is ``key``, or None."""
+    for m in messages:
+        v = status_values(m)
+        if v.get('goal_stamp') == key:
+            v['message'] = m.message
+            return v
+    return None
 
 
 def make_request(start, goal, frame: str = 'map', stamp_sec: int = 0) -> GetPlan.Request:
@@ -102,20 +123,24 @@ def request_plan(domain_id: int, start, goal, timeout: float, *,
     :param domain_id: ROS domain of the node
     :param start: start pose (x, y, theta)
     :param goal: goal pose (x, y, theta)
-    :param timeout: longest wait for one answer [s]
+    :param timeout: longest wait for the node to become ready, and then for each answer [s]
     :param alive: returns False when the node process died (stops waiting early)
     :param repeats: number of identical calls (for timing)
-    :return: ``{'response', 'result' (plan_result values + 'message'), 'path', 'trajectory',
+    :return: ``{'response' (None if the answer was lost), 'result' (plan_result values +
+        'message'), 'path', 'trajectory',
         'tree' (the last ~/search_tree), 'elapsed_s' (round trip of each call),
-        'ready_s' (time until the service answered)}``
+        'ready_s' (time until the node was ready for the first call)}``
     :raises NodeTimeout: when the node never answers
     """
     t_start = time.monotonic()
     ctx = rclpy.Context()
     rclpy.init(context=ctx, domain_id=domain_id)
     node = rclpy.create_node('kinoplan_client', context=ctx)
-    got = {'result': [], 'path': [], 'trajectory': [], 'tree': []}
+    got = {'result': [], 'path': [], 'trajectory': [], 'tree': [], 'diagnostics': []}
     node.create_subscription(DiagnosticStatus, f'{NS}/plan_result', got['result'].append, 50)
+    node.create_subscription(
+        DiagnosticArray, '/diagnostics',
+        lambda m: got['diagnostics'].extend(s for s in m.status if s.name == NODE_NAME), 10)
     node.create_subscription(Path, f'{NS}/plan', got['path'].append, _LATCHED)
     node.create_subscription(JointTrajectory, f'{NS}/wheel_trajectory',
                              got['trajectory'].append, _LATCHED)
@@ -126,13 +151,16 @@ def request_plan(domain_id: int, start, goal, timeout: float, *,
     spinner = threading.Thread(target=ex.spin, daemon=True)
     spinner.start()
     try:
-        _wait(cli.service_is_ready, timeout, 'the ~/get_plan service', alive)
+        # one budget for the node to become ready (start-up warm-up included)
+        left = lambda: max(0.0, t_start + timeout - time.monotonic())  # noqa: E731
+        _wait(cli.service_is_ready, left(), 'the ~/get_plan service', alive)
         # the volatile ~/plan_result must be matched before the answer is published
-        _wait(lambda: node.count_publishers(f'{NS}/plan_result') > 0, 30.0,
+        _wait(lambda: node.count_publishers(f'{NS}/plan_result') > 0, left(),
               'the ~/plan_result publisher', alive)
-        time.sleep(0.2)
+        # the node sees us (see the module docstring) and spins: its /diagnostics reach us
+        _wait(lambda: got['diagnostics'], left(), "the node's /diagnostics", alive)
         ready = time.monotonic() - t_start
-        elapsed, key, fut = [], '', None
+        elapsed, key, fut, lost = [], '', None, False
         for n in range(repeats):
             # a stamp unique to this call (Time.sec is int32) to find its ~/plan_result
             req = make_request(start, goal, stamp_sec=(int(time.time()) % 1_000_000) * 1000 + n)
@@ -143,17 +171,25 @@ def request_plan(domain_id: int, start, goal, timeout: float, *,
             t0 = time.monotonic()
             fut = cli.call_async(req)
             fut.add_done_callback(lambda _f: done.set())
-            # an event, not polling, so the measured round trip has no sleep granularity
-            _wait(lambda: done.wait(0.5), timeout, 'the plan', alive)
+            result_seen = [None]
+
+            def answered():
+                # an event, not polling, so the measured round trip has no sleep granularity
+                if done.wait(0.5):
+                    return True
+                if result_seen[0] is None and _result_for(got['result'], key) is not None:
+                    result_seen[0] = time.monotonic()
+                return (result_seen[0] is not None and
+                        time.monotonic() - result_seen[0] > LOST_ANSWER_GRACE_S)
+            _wait(answered, timeout, 'the plan', alive)
+            lost = not done.is_set()
+            if lost:
+                node.get_logger().warning(
+                    f'the answer to request {key} was lost; using its ~/plan_result and the '
+                    f'latched outputs')
             elapsed.append(time.monotonic() - t0)
 
-        def mine():
-            for m in got['result']:
-                v = status_values(m)
-                if v.get('goal_stamp') == key:
-                    v['message'] = m.message
-                    return v
-        result = _wait(mine, 10.0, '~/plan_result', alive)
+        result = _wait(lambda: _result_for(got['result'], key), 10.0, '~/plan_result', alive)
 
         def fresh(key):
             return got[key][-1] if len(got[key]) > seen[key] else None
@@ -162,7 +198,8 @@ def request_plan(domain_id: int, start, goal, timeout: float, *,
         if result['error_code'] == 0:
             _wait(lambda: fresh('path') and fresh('trajectory'), 10.0,
                   'the latched ~/plan and ~/wheel_trajectory', alive)
-        return {'response': fut.result(), 'result': result, 'path': fresh('path'),
+        return {'response': None if lost else fut.result(), 'result': result,
+                'path': fresh('path'),
                 'trajectory': fresh('trajectory'), 'tree': fresh('tree'),
                 'elapsed_s': elapsed if repeats > 1 else elapsed[0], 'ready_s': ready}
     finally:

@@ -12,7 +12,7 @@ import pathlib
 import pytest
 import rclpy
 import yaml
-from diagnostic_msgs.msg import DiagnosticStatus
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from nav_msgs.srv import GetPlan
 from rclpy.executors import SingleThreadedExecutor
 
@@ -31,11 +31,15 @@ class Client:
         self.ctx = rclpy.Context()
         rclpy.init(context=self.ctx, domain_id=domain_id)
         self.node = rclpy.create_node('blackbox_client', context=self.ctx)
-        self.results, self.progress = [], []
+        self.results, self.progress, self.diagnostics = [], [], []
         self.node.create_subscription(DiagnosticStatus, '/rover_kinoplan/plan_result',
                                       self.results.append, 50)
         self.node.create_subscription(DiagnosticStatus, '/rover_kinoplan/progress',
                                       self.progress.append, 50)
+        # a /diagnostics message proves the node matched this client (else Fast DDS may drop
+        # an early answer) and that its executor spins
+        self.node.create_subscription(DiagnosticArray, '/diagnostics',
+                                      self.diagnostics.append, 10)
         self.cli = self.node.create_client(GetPlan, '/rover_kinoplan/get_plan')
         self.ex = SingleThreadedExecutor(context=self.ctx)
         self.ex.add_node(self.node)
@@ -57,7 +61,7 @@ class Client:
         self.wait(lambda: self.node.count_publishers('/rover_kinoplan/plan_result') > 0 and
                   self.node.count_publishers('/rover_kinoplan/progress') > 0, 30.0,
                   'publishers', proc)
-        time.sleep(0.5)
+        self.wait(lambda: len(self.diagnostics) > 0, timeout, '/diagnostics', proc)
 
     def result_for(self, req, timeout, proc=None):
         key = f'{req.goal.header.stamp.sec}.{req.goal.header.stamp.nanosec:09d}'

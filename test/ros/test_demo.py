@@ -13,12 +13,20 @@ STATS = {'subgoals_processed', 'subgoals_on_path', 'subgoals_not_reached', 'cell
          'sim_steps'}
 
 
+def _node_log(out) -> str:
+    log = out / 'node.log'
+    return log.read_text()[-4000:] if log.is_file() else '(no node.log)'
+
+
 def test_demo_writes_result_and_picture_and_stops_node(installed_prefix, tmp_path):
     out = tmp_path / 'demo'
+    # the demo's own --timeout ends a wait for the node well before the subprocess limit, so a
+    # node that never answers fails with the demo's error line and the node's log
     p = subprocess.run([sys.executable, '-m', 'rover_kinoplan.demo', '--out', str(out),
-                        '--prefix', str(installed_prefix['prefix']), '--time-limit', '3'],
+                        '--prefix', str(installed_prefix['prefix']), '--time-limit', '3',
+                        '--timeout', '100'],
                        capture_output=True, text=True, timeout=280)
-    assert p.returncode in (0, 2), p.stdout + p.stderr
+    assert p.returncode in (0, 2), p.stdout + p.stderr + '\nnode.log:\n' + _node_log(out)
     data = json.loads((out / 'result.json').read_text())
     assert set(data) == KEYS and set(data['stats']) == STATS
     assert data['error_code'] in (0, 207)
