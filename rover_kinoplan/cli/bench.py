@@ -1,4 +1,4 @@
-"""``rover-kinoplan bench physics|planner [--json]`` (DESIGN §7).
+"""``rover-kinoplan bench physics|planner|replay [--json]`` (DESIGN §7; ``replay`` is an extra).
 
 Each benchmark lives in :mod:`rover_kinoplan.bench` and yields one dict per case; this module
 only prints them — one JSON object per line with ``--json``, else an aligned text table.
@@ -11,12 +11,12 @@ import importlib
 import json
 import sys
 
-BENCHES = ('physics', 'planner')
+BENCHES = ('physics', 'planner', 'replay')
 
 
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``bench`` sub-command."""
-    p = sub.add_parser('bench', help='run the physics or planner benchmark',
+    p = sub.add_parser('bench', help='run the physics, planner or replay-sensitivity benchmark',
                        description='Benchmarks of DESIGN §7: medians of several runs.')
     p.add_argument('which', choices=BENCHES, help='which benchmark')
     p.add_argument('--json', action='store_true', help='one JSON object per case and line')
