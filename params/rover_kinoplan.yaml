@@ -102,6 +102,9 @@ rover_kinoplan:
       subgoal_retries: 1  # times a neighbourhood whose sub-goal was not reached may be tried again from another parent [-] [0, 100]
       expand_from: 'subgoal'  # pose a reached node is expanded from: the nominal sub-goal (regular lattice) or the reached pose (paper) [-] {subgoal, reached}
       integral_leak_time: 1.0  # leak time constant of the body PI integrals (0 = no leak) [s] [0, 100]
+      track_gain_x: 0.5  # closed-loop replay: speed correction per metre of along-track error [1/s] [0, 20]
+      track_gain_y: 2.0  # closed-loop replay: yaw-rate correction per metre of cross-track error and m/s of speed [1/m^2] [0, 100]
+      track_gain_theta: 1.0  # closed-loop replay: yaw-rate correction per radian of heading error (sine) [1/s] [0, 20]
     node:
       global_frame: 'map'  # frame_id every request and terrain must use [-] any, read-only
       default_scenario: 'fig5_slippery'  # built-in scenario (or scenario file) served until a terrain arrives; empty = none [-] any

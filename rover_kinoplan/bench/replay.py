@@ -15,7 +15,9 @@ open-loop rollouts of the plan's torques (rover body position, per control tick)
 
 Each gap is reported at the times in ``CHECKPOINTS_S`` that the trajectory reaches, plus its
 end. ``t_1cm_*`` is the first time a gap reaches 1 cm (None if never). ``goal_reached`` /
-``final_error_m`` are those of the replays at δt and δt/2. The runs are deterministic, so
+``final_error_m`` are those of the replays at δt and δt/2, and ``closed_loop_dt_x0.5`` those of
+``replay --dt-scale 0.5 --closed-loop`` (:mod:`rover_kinoplan.planning.tracking`) with the
+violated constraints and the worst value/limit ratio. The runs are deterministic, so
 ``--runs`` is ignored.
 """
 
@@ -127,6 +129,14 @@ def run(runs: int | None = None, cases=None, log=print):
             r = replay(sc, traj, dt_scale=k)
             row[f'goal_reached_dt_x{k:g}'] = bool(r['goal_reached'])
             row[f'final_error_m_dt_x{k:g}'] = float(r['final_pose_error']['xy'])
+        # the same trajectory driven by the tracking controller (replay --closed-loop)
+        r = replay(sc, traj, dt_scale=0.5, closed_loop=True)
+        row['closed_loop_dt_x0.5'] = {
+            'goal_reached': bool(r['goal_reached']),
+            'final_error_m': float(r['final_pose_error']['xy']),
+            'violations': [v['name'] for v in r['violations']],
+            'worst_value_over_limit': max([abs(v['value'] / v['limit'])
+                                           for v in r['violations'] if v['limit']] or [0.0])}
         row.update(sensitivity(sc, traj))
         log(f'bench replay {name}: 1 cm gap after {row["t_1cm_perturbed_s"]} s '
             f'(1 µm start shift), {row["t_1cm_dt_half_s"]} s (δt vs δt/2); '

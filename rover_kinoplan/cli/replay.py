@@ -1,9 +1,13 @@
-"""``rover-kinoplan replay SCENARIO TRAJECTORY.csv [--dt-scale K]`` (DESIGN §6).
+"""``rover-kinoplan replay SCENARIO TRAJECTORY.csv [--dt-scale K] [--closed-loop]`` (DESIGN §6).
 
 Re-simulates the planned torques open-loop from the settled start with the physics core
 (physics step × K, same control tick) and prints one JSON object: ``goal_reached``,
-``final_pose_error {xy, theta}``, ``violations`` (plus the final pose and speed).  Exit 0 iff
-no constraint was violated and the goal neighbourhood was reached.
+``final_pose_error {xy, theta}``, ``violations`` (plus the mode, the final pose and speed).
+Exit 0 iff no constraint was violated and the goal neighbourhood was reached.
+
+``--closed-loop`` (an extension) drives the trajectory with the planner's control law tracking
+its poses and velocities instead of applying its torques
+(:mod:`rover_kinoplan.planning.tracking`).
 """
 
 from __future__ import annotations
@@ -22,6 +26,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument('trajectory', type=pathlib.Path, help='trajectory.csv written by `plan`')
     p.add_argument('--dt-scale', type=float, default=1.0,
                    help='multiply the physics step by K (e.g. 0.5 halves it)')
+    p.add_argument('--closed-loop', action='store_true',
+                   help='track the trajectory with the planner\'s controller instead of '
+                        'applying its torques open-loop')
     p.set_defaults(func=run)
 
 
@@ -32,6 +39,6 @@ def run(args: argparse.Namespace) -> int:
 
     sc = load_scenario(args.scenario)
     traj = read_trajectory_csv(args.trajectory)
-    rep = replay(sc, traj, dt_scale=args.dt_scale)
+    rep = replay(sc, traj, dt_scale=args.dt_scale, closed_loop=args.closed_loop)
     print(json.dumps(rep))
     return 0 if rep['goal_reached'] and not rep['violations'] else 1

@@ -99,3 +99,9 @@ class PlannerConfig:
                              choices=('subgoal', 'reached'))
     integral_leak_time: float = param(1.0, 's', 'leak time constant of the body PI integrals '
                                       '(0 = no leak)', lo=0.0, hi=100.0)
+    track_gain_x: float = param(0.5, '1/s', 'closed-loop replay: speed correction per metre '
+                                'of along-track error', lo=0.0, hi=20.0)
+    track_gain_y: float = param(2.0, '1/m^2', 'closed-loop replay: yaw-rate correction per '
+                                'metre of cross-track error and m/s of speed', lo=0.0, hi=100.0)
+    track_gain_theta: float = param(1.0, '1/s', 'closed-loop replay: yaw-rate correction per '
+                                    'radian of heading error (sine)', lo=0.0, hi=20.0)

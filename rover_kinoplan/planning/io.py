@@ -98,7 +98,8 @@ def read_trajectory_csv(path) -> np.ndarray:
     return data
 
 
-def replay(scenario, traj: np.ndarray, *, dt_scale: float = 1.0) -> dict:
+def replay(scenario, traj: np.ndarray, *, dt_scale: float = 1.0,
+           closed_loop: bool = False) -> dict:
     """Re-simulate the torques of a trajectory open-loop from the settled start.
 
     The physics step is ``physics.dt × dt_scale``; the control tick stays the same, so each
@@ -108,7 +109,10 @@ def replay(scenario, traj: np.ndarray, *, dt_scale: float = 1.0) -> dict:
     :param traj: trajectory rows (n, 15); the torques of rows 0..n−2 are applied
     :param dt_scale: physics step multiplier K, > 0, such that the tick is a whole number of
         steps
-    :return: ``{'goal_reached', 'final_pose_error': {'xy', 'theta'}, 'violations',
+    :param closed_loop: instead of applying the planned torques, drive the trajectory with the
+        planner's control law tracking its poses and velocities
+        (:mod:`rover_kinoplan.planning.tracking`, an extension of DESIGN §6)
+    :return: ``{'mode' ('open_loop' or 'closed_loop'), 'goal_reached', 'final_pose_error': {'xy', 'theta'}, 'violations',
         'final_pose', 'ticks', 'dt', 'slip_peaks'}``; slip violations are judged on the
         control-tick mean (:mod:`rover_kinoplan.physics.tick_slip`), every other constraint
         per physics step
@@ -122,20 +126,27 @@ def replay(scenario, traj: np.ndarray, *, dt_scale: float = 1.0) -> dict:
         ph.validate()
     except KinoplanError as exc:
         raise KinoplanError(f'--dt-scale {dt_scale:g}: {exc.message}') from None
-    model = physics.build_model(cfg.rover, ph)
-    tarr = physics.pack_terrain(scenario.terrain)
-    state = physics.init(model, tarr, scenario.start)
-    torques = np.ascontiguousarray(traj[:-1, 9:9 + model.n_wheels])
-    ro = physics.rollout(model, tarr, state, torques, check=True, record=False, stop=False)
-    violations = [v.as_dict() for v in ro.violations.values()]
+    if closed_loop:
+        from rover_kinoplan.planning.tracking import track
+        state, _, found, slip_peaks = track(scenario, traj, dt_scale=dt_scale)
+        ticks = len(traj) - 1
+    else:
+        model = physics.build_model(cfg.rover, ph)
+        tarr = physics.pack_terrain(scenario.terrain)
+        state = physics.init(model, tarr, scenario.start)
+        torques = np.ascontiguousarray(traj[:-1, 9:9 + model.n_wheels])
+        ro = physics.rollout(model, tarr, state, torques, check=True, record=False, stop=False)
+        found, slip_peaks, ticks = ro.violations, ro.slip_peaks, ro.ticks
+    violations = [v.as_dict() for v in found.values()]
     x, y, _, yaw, _, _ = state.pose()
     final = Pose2D(x, y, yaw)
     goal = scenario.goal
     pc = cfg.planner
-    return {'goal_reached': goal_reached(final, goal, pc.goal_tolerance_xy,
+    return {'mode': 'closed_loop' if closed_loop else 'open_loop',
+            'goal_reached': goal_reached(final, goal, pc.goal_tolerance_xy,
                                          pc.goal_tolerance_theta),
             'final_pose_error': {'xy': final.distance(goal),
                                  'theta': abs(wrap_angle(final.theta - goal.theta))},
             'violations': sorted(violations, key=lambda v: v['t']),
             'final_pose': final.as_dict(), 'final_speed': {'v': state.v, 'omega': state.omega},
-            'ticks': ro.ticks, 'dt': ph.dt, 'slip_peaks': ro.slip_peaks}
+            'ticks': ticks, 'dt': ph.dt, 'slip_peaks': slip_peaks}

@@ -44,6 +44,9 @@ def test_replay_bench_row_on_tiny_scenario(tiny_scenario):
     row = rows[0]
     assert row['bench'] == 'replay' and row['plan_status'] == 'SUCCESS'
     assert row['goal_reached_dt_x1'] is True and row['final_error_m_dt_x1'] < 0.5
+    closed = row['closed_loop_dt_x0.5']
+    assert closed['goal_reached'] is True and closed['final_error_m'] < 0.5
+    assert (closed['worst_value_over_limit'] > 1.0) == bool(closed['violations'])
     for key in ('dt_half', 'dt_quarter', 'perturbed'):
         gaps = row[f'{key}_gap_m']
         assert gaps and all(v >= 0.0 for v in gaps.values())

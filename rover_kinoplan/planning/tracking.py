@@ -1,0 +1,161 @@
+"""Closed-loop replay: drive a planned trajectory Γ with feed-forward plus feedback (compiled).
+
+``replay`` re-simulates Γ's torques open-loop. That is the strict check of the plan, and it
+holds at the planning step δt. Open-loop torque replays of these terrains are very sensitive,
+though (``rover-kinoplan bench replay``): a 1 µm change of the start grows to 1 cm within
+seconds. So a replay at another step, or a real rover, drifts off the plan. This module checks
+whether Γ can be *driven*. Every control tick it applies Γ's planned torques (feed-forward)
+plus the body-tracking torques of the local planner's own PI law
+(:func:`.control.body_feedback`, common and left/right parts as in
+:func:`.control.wheel_torques`). The PI law acts on the speed and yaw-rate errors against a
+reference corrected by the pose error, in the rover frame (a Kanayama-type tracking law):
+
+    v_c = v_r cos e_θ + k_x e_x,    ω_c = ω_r + k_y v_r e_y + k_θ sin e_θ
+
+(v_r, ω_r, pose) are Γ's row at the start of the tick and e_x, e_y, e_θ the along-track,
+cross-track and heading errors; the gains are ``planner.track_gain_*``. On the rover exactly
+on Γ all errors are zero, the feedback is zero and the run *is* the open-loop replay; off Γ
+the feedback steers it back. The constraints are evaluated as in ``replay``.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+from numba import njit
+
+from rover_kinoplan.physics.constraints_kernel import eval_constraints
+from rover_kinoplan.physics.kernels import log_row, make_work, step_core
+from rover_kinoplan.physics.layout import (B_OMEGA, B_V, B_YAW, N_VIOLATIONS, P_N_AXLES,
+                                           P_OFF_BOUT, P_OFF_WOUT, P_SLIP_LAT_MAX,
+                                           P_SLIP_LONG_MAX, RB_P, S_BODY, S_T, W_CONTACT,
+                                           W_MU_K, W_N, W_SIZE, W_SLIP_LONG)
+from rover_kinoplan.physics.tick_slip import slip_accumulate, tick_slip_check
+from rover_kinoplan.planning.control import body_feedback
+from rover_kinoplan.planning.motion import (M_CDT, M_KV, M_KVI, M_KW, M_KWI, M_LEAK, M_SPT,
+                                            M_UMAX, _wrap, motion_params)
+
+
+#: tick-mean slip, as a fraction of the bound, above which a wheel's torque is eased [-]
+ANTI_SPIN_FRACTION = 0.9
+#: torque eased per m/s of tick-mean longitudinal slip [N·m·s/m]
+ANTI_SPIN_GAIN = 100.0
+
+
+@njit(cache=True, nogil=True)
+def track_kernel(mp, gains, P, tp, sph, sphi, part, adj_ptr, adj, edges, obs, obs_fine,
+                 scratch, xs, xi, ref, integ, log, viol, peak):
+    """Track the rows ``ref`` for ``ref.shape[0] − 1`` control ticks, in place.
+
+    :param mp: motion parameters (:func:`.motion.motion_params`)
+    :param gains: (k_x [1/s], k_y [1/m²], k_θ [1/s])
+    :param ref: trajectory rows (n, 15) of Γ: row k is the state at the start of tick k and
+        the torques planned for it
+    :param integ: integrals of the speed and yaw-rate errors (2,), updated in place
+    :param log: (n, 15) written with the driven rows (state at the start of each tick and the
+        torques applied during it; the final state with zero torques)
+    :param viol: (N_VIOLATIONS, 3) first (t, value, limit) per constraint (t < 0: none)
+    :param peak: (4,) slip peaks as in :func:`rover_kinoplan.physics.kernels.rollout_kernel`
+    :return: number of ticks simulated
+    """
+    rot, ft, pf, ptouch, plist = make_work(P)
+    nw = 2 * int(P[P_N_AXLES])
+    u = np.zeros(nw)
+    cap = np.zeros(nw)
+    slong = np.zeros(nw)
+    acc = np.zeros((3, nw))
+    mean = np.zeros(2)
+    for c in range(viol.shape[0]):
+        viol[c, 0] = -1.0
+    for c in range(peak.shape[0]):
+        peak[c] = 0.0
+    ob = int(P[P_OFF_BOUT])
+    ow = int(P[P_OFF_WOUT])
+    spt = int(mp[M_SPT])
+    cdt = mp[M_CDT]
+    umax = mp[M_UMAX]
+    fb = np.array([mp[M_KV], mp[M_KVI], mp[M_KW], mp[M_KWI]])
+    k = ref.shape[0] - 1
+    for tick in range(k):
+        yaw = xs[ob + B_YAW]
+        c = math.cos(yaw)
+        s = math.sin(yaw)
+        dx = ref[tick, 1] - xs[S_BODY + RB_P]
+        dy = ref[tick, 2] - xs[S_BODY + RB_P + 1]
+        ex = c * dx + s * dy
+        ey = -s * dx + c * dy
+        eth = _wrap(ref[tick, 4] - yaw)
+        vr = ref[tick, 7]
+        v_c = vr * math.cos(eth) + gains[0] * ex
+        w_c = ref[tick, 8] + gains[1] * vr * ey + gains[2] * math.sin(eth)
+        uc, ud = body_feedback(v_c, w_c, xs[ob + B_V], xs[ob + B_OMEGA], cdt, fb, integ,
+                               0.5 * umax, mp[M_LEAK])
+        # the front axle yaws passively: its left/right difference steers the other way
+        # when reversing (see control.wheel_torques)
+        front = -1.0 if vr < 0.0 else 1.0
+        # traction control: the correction goes to the wheels in proportion to the friction
+        # they can bring (μ_k·N), and not to a wheel already slipping past half the bound — a
+        # torque on a wheel without grip only spins it up
+        cap_sum = 0.0
+        for w in range(nw):
+            o = ow + W_SIZE * w
+            cap[w] = xs[o + W_MU_K] * xs[o + W_N] if xs[o + W_CONTACT] > 0.5 else 0.0
+            if abs(xs[o + W_SLIP_LONG]) > 0.5 * P[P_SLIP_LONG_MAX]:
+                cap[w] = 0.0
+            cap_sum += cap[w]
+        for w in range(nw):
+            uw = ref[tick, 9 + w]
+            if cap_sum > 0.0:
+                d = front * ud if w < 2 else ud
+                uw += (uc + (-d if w % 2 == 0 else d)) * cap[w] * nw / cap_sum
+            # anti-spin: a wheel whose last tick-mean slip passed ANTI_SPIN_FRACTION of the
+            # bound gets its torque eased against the slip (slip_long < 0 when a forward torque
+            # spins the wheel); Γ itself keeps its tick means below the planner's margin, so
+            # on Γ this never acts
+            if abs(slong[w]) > ANTI_SPIN_FRACTION * P[P_SLIP_LONG_MAX]:
+                uw += ANTI_SPIN_GAIN * slong[w]
+            u[w] = min(umax, max(-umax, uw))
+        log_row(P, xs, u, log[tick])
+        for _ in range(spt):
+            step_core(P, tp, sph, sphi, part, adj_ptr, adj, edges, obs, obs_fine, scratch,
+                      xs, xi, u, rot, ft, pf, ptouch, plist)
+            eval_constraints(P, tp, sph, sphi, obs, obs_fine, xs, xi, u, rot, viol)
+            slip_accumulate(P, xs, acc, peak)
+        for w in range(nw):
+            slong[w] = acc[0, w] / acc[2, w] if acc[2, w] > 0.0 else 0.0
+        tick_slip_check(acc, P[P_SLIP_LONG_MAX], P[P_SLIP_LAT_MAX], xs[S_T], mean, viol, peak)
+    log_row(P, xs, u * 0.0, log[k])
+    return k
+
+
+def track(scenario, traj: np.ndarray, *, dt_scale: float = 1.0) -> tuple:
+    """Drive ``traj`` closed-loop from the settled start (see the module docstring).
+
+    :param scenario: the scenario the trajectory was planned in
+    :param traj: trajectory rows (n, 15) of Γ
+    :param dt_scale: physics step multiplier (the control tick is unchanged)
+    :return: (final RoverState, tracked rows (n, 15), violations as ``physics`` reports them,
+        slip peaks dict)
+    """
+    from rover_kinoplan import physics
+    from rover_kinoplan.physics.constraints import violations_from
+    cfg = scenario.config
+    ph = dataclasses.replace(cfg.physics, dt=cfg.physics.dt * dt_scale)
+    run_cfg = dataclasses.replace(cfg, physics=ph)
+    model = physics.build_model(cfg.rover, ph)
+    tarr = physics.pack_terrain(scenario.terrain)
+    state = physics.init(model, tarr, scenario.start)
+    pc = cfg.planner
+    gains = np.array([pc.track_gain_x, pc.track_gain_y, pc.track_gain_theta])
+    ref = np.ascontiguousarray(traj, dtype=np.float64)
+    integ = np.zeros(2)
+    log = np.zeros_like(ref)
+    viol = np.zeros((N_VIOLATIONS, 3))
+    peak = np.zeros(4)
+    track_kernel(motion_params(run_cfg), gains, model.P, *tarr.args, state.xs, state.xi, ref,
+                 integ, log, viol, peak)
+    peaks = dict(zip(('tick_mean_long', 'tick_mean_lat', 'per_step_long', 'per_step_lat'),
+                     map(float, peak)))
+    return state, log, violations_from(viol), peaks
