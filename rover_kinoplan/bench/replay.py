@@ -23,8 +23,6 @@ violated constraints and the worst value/limit ratio. The runs are deterministic
 
 from __future__ import annotations
 
-import dataclasses
-
 import numpy as np
 
 from rover_kinoplan.physics import layout as L
@@ -50,11 +48,8 @@ def open_loop_log(scenario, traj: np.ndarray, dt_scale: float = 1.0,
     :return: rows (n, 15), one per control tick (state at its start), then the final state
     """
     from rover_kinoplan import physics
-    cfg = scenario.config
-    ph = dataclasses.replace(cfg.physics, dt=cfg.physics.dt * dt_scale)
-    model = physics.build_model(cfg.rover, ph)
-    tarr = physics.pack_terrain(scenario.terrain)
-    state = physics.init(model, tarr, scenario.start)
+    from rover_kinoplan.planning.io import settled_start
+    model, tarr, state = settled_start(scenario, dt_scale)
     if shift_x:
         for b in range(1 + int(model.P[L.P_N_AXLES])):
             state.xs[L.S_BODY + L.RB * b + L.RB_P] += shift_x

@@ -17,6 +17,7 @@ from rover_kinoplan.physics.constraints import Violation, first_violation, viola
 from rover_kinoplan.physics.kernels import rollout_kernel, step_kernel
 from rover_kinoplan.physics.rigid import rotation_matrix, set_quat_from_euler
 from rover_kinoplan.physics.state import RoverState
+from rover_kinoplan.physics.tick_slip import peaks_dict
 from rover_kinoplan.types import TRAJECTORY_COLUMNS
 
 
@@ -105,9 +106,8 @@ def rollout(model, terrain_arrays, state: RoverState, torques, *, check: bool = 
                            bool(stop), log, viol, peak)
     if record:
         log = log[:ticks + 1]
-    peaks = dict(zip(('tick_mean_long', 'tick_mean_lat', 'per_step_long', 'per_step_lat'),
-                     map(float, peak)))
-    return Rollout(log, first_violation(viol), violations_from(viol), int(ticks), peaks)
+    return Rollout(log, first_violation(viol), violations_from(viol), int(ticks),
+                   peaks_dict(peak))
 
 
 def _surface(terrain, x: float, y: float) -> tuple[float, np.ndarray]:

@@ -92,3 +92,12 @@ def tick_slip_check(acc, long_max, lat_max, t, mean, viol, peak):
         viol[V_SLIP_LAT, 1] = mean[1]
         viol[V_SLIP_LAT, 2] = lat_max
     return code
+
+
+#: names of the four entries of a slip ``peak`` array, in order [m/s]
+PEAK_NAMES = ('tick_mean_long', 'tick_mean_lat', 'per_step_long', 'per_step_lat')
+
+
+def peaks_dict(peak) -> dict:
+    """``{name: value}`` of a (4,) slip ``peak`` array (see :data:`PEAK_NAMES`) [m/s]."""
+    return dict(zip(PEAK_NAMES, map(float, peak)))

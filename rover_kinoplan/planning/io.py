@@ -98,9 +98,31 @@ def read_trajectory_csv(path) -> np.ndarray:
     return data
 
 
+def settled_start(scenario, dt_scale: float = 1.0) -> tuple:
+    """Model, packed terrain and settled start state for a replay at ``physics.dt × dt_scale``.
+
+    :param scenario: the scenario the trajectory was planned in
+    :param dt_scale: physics step multiplier K, > 0, such that the tick is a whole number of
+        steps
+    :return: (``RoverModel``, ``TerrainArrays``, ``RoverState``)
+    :raises KinoplanError: on a bad ``dt_scale``
+    """
+    if not (math.isfinite(dt_scale) and dt_scale > 0.0):
+        raise KinoplanError(f'--dt-scale must be positive, got {dt_scale!r}')
+    cfg = scenario.config
+    ph = dataclasses.replace(cfg.physics, dt=cfg.physics.dt * dt_scale)
+    try:
+        ph.validate()
+    except KinoplanError as exc:
+        raise KinoplanError(f'--dt-scale {dt_scale:g}: {exc.message}') from None
+    model = physics.build_model(cfg.rover, ph)
+    tarr = physics.pack_terrain(scenario.terrain)
+    return model, tarr, physics.init(model, tarr, scenario.start)
+
+
 def replay(scenario, traj: np.ndarray, *, dt_scale: float = 1.0,
            closed_loop: bool = False) -> dict:
-    """Re-simulate the torques of a trajectory open-loop from the settled start.
+    """Re-simulate a trajectory from the settled start: its torques open-loop, or driven.
 
     The physics step is ``physics.dt × dt_scale``; the control tick stays the same, so each
     row's torques are held for one control tick exactly as planned.
@@ -112,28 +134,19 @@ def replay(scenario, traj: np.ndarray, *, dt_scale: float = 1.0,
     :param closed_loop: instead of applying the planned torques, drive the trajectory with the
         planner's control law tracking its poses and velocities
         (:mod:`rover_kinoplan.planning.tracking`, an extension of DESIGN §6)
-    :return: ``{'mode' ('open_loop' or 'closed_loop'), 'goal_reached', 'final_pose_error': {'xy', 'theta'}, 'violations',
-        'final_pose', 'ticks', 'dt', 'slip_peaks'}``; slip violations are judged on the
+    :return: ``{'mode' ('open_loop' or 'closed_loop'), 'goal_reached', 'final_pose_error':
+        {'xy', 'theta'}, 'violations', 'final_pose', 'ticks', 'dt', 'slip_peaks'}``; slip violations are judged on the
         control-tick mean (:mod:`rover_kinoplan.physics.tick_slip`), every other constraint
         per physics step
     :raises KinoplanError: on a bad ``dt_scale``
     """
-    if not (math.isfinite(dt_scale) and dt_scale > 0.0):
-        raise KinoplanError(f'--dt-scale must be positive, got {dt_scale!r}')
     cfg = scenario.config
-    ph = dataclasses.replace(cfg.physics, dt=cfg.physics.dt * dt_scale)
-    try:
-        ph.validate()
-    except KinoplanError as exc:
-        raise KinoplanError(f'--dt-scale {dt_scale:g}: {exc.message}') from None
     if closed_loop:
         from rover_kinoplan.planning.tracking import track
         state, _, found, slip_peaks = track(scenario, traj, dt_scale=dt_scale)
         ticks = len(traj) - 1
     else:
-        model = physics.build_model(cfg.rover, ph)
-        tarr = physics.pack_terrain(scenario.terrain)
-        state = physics.init(model, tarr, scenario.start)
+        model, tarr, state = settled_start(scenario, dt_scale)
         torques = np.ascontiguousarray(traj[:-1, 9:9 + model.n_wheels])
         ro = physics.rollout(model, tarr, state, torques, check=True, record=False, stop=False)
         found, slip_peaks, ticks = ro.violations, ro.slip_peaks, ro.ticks
@@ -149,4 +162,4 @@ def replay(scenario, traj: np.ndarray, *, dt_scale: float = 1.0,
                                  'theta': abs(wrap_angle(final.theta - goal.theta))},
             'violations': sorted(violations, key=lambda v: v['t']),
             'final_pose': final.as_dict(), 'final_speed': {'v': state.v, 'omega': state.omega},
-            'ticks': ticks, 'dt': ph.dt, 'slip_peaks': slip_peaks}
+            'ticks': ticks, 'dt': cfg.physics.dt * dt_scale, 'slip_peaks': slip_peaks}

@@ -32,7 +32,7 @@ from rover_kinoplan.physics.layout import (B_OMEGA, B_V, B_YAW, N_VIOLATIONS, P_
                                            P_OFF_BOUT, P_OFF_WOUT, P_SLIP_LAT_MAX,
                                            P_SLIP_LONG_MAX, RB_P, S_BODY, S_T, W_CONTACT,
                                            W_MU_K, W_N, W_SIZE, W_SLIP_LONG)
-from rover_kinoplan.physics.tick_slip import slip_accumulate, tick_slip_check
+from rover_kinoplan.physics.tick_slip import peaks_dict, slip_accumulate, tick_slip_check
 from rover_kinoplan.planning.control import body_feedback
 from rover_kinoplan.planning.motion import (M_CDT, M_KV, M_KVI, M_KW, M_KWI, M_LEAK, M_SPT,
                                             M_UMAX, _wrap, motion_params)
@@ -139,14 +139,12 @@ def track(scenario, traj: np.ndarray, *, dt_scale: float = 1.0) -> tuple:
     :return: (final RoverState, tracked rows (n, 15), violations as ``physics`` reports them,
         slip peaks dict)
     """
-    from rover_kinoplan import physics
     from rover_kinoplan.physics.constraints import violations_from
+    from rover_kinoplan.planning.io import settled_start
     cfg = scenario.config
-    ph = dataclasses.replace(cfg.physics, dt=cfg.physics.dt * dt_scale)
-    run_cfg = dataclasses.replace(cfg, physics=ph)
-    model = physics.build_model(cfg.rover, ph)
-    tarr = physics.pack_terrain(scenario.terrain)
-    state = physics.init(model, tarr, scenario.start)
+    model, tarr, state = settled_start(scenario, dt_scale)
+    run_cfg = dataclasses.replace(
+        cfg, physics=dataclasses.replace(cfg.physics, dt=cfg.physics.dt * dt_scale))
     pc = cfg.planner
     gains = np.array([pc.track_gain_x, pc.track_gain_y, pc.track_gain_theta])
     ref = np.ascontiguousarray(traj, dtype=np.float64)
@@ -156,6 +154,4 @@ def track(scenario, traj: np.ndarray, *, dt_scale: float = 1.0) -> tuple:
     peak = np.zeros(4)
     track_kernel(motion_params(run_cfg), gains, model.P, *tarr.args, state.xs, state.xi, ref,
                  integ, log, viol, peak)
-    peaks = dict(zip(('tick_mean_long', 'tick_mean_lat', 'per_step_long', 'per_step_lat'),
-                     map(float, peak)))
-    return state, log, violations_from(viol), peaks
+    return state, log, violations_from(viol), peaks_dict(peak)
