@@ -10,8 +10,16 @@ open-loop rollouts of the plan's torques (rover body position, per control tick)
 - ``dt_quarter_gap_m``: δt/2 against δt/4, which is how far the δt/2 run itself is from
   converged;
 - ``perturbed_gap_m``: two runs at δt whose settled starts differ only by ``PERTURBATION_M``
-  along x (every rigid body shifted). This is the sensitivity of the open-loop dynamics. No
-  integrator can remove it, because any change of the step is a perturbation of the state.
+  along x (every rigid body shifted). This is the sensitivity of the discretised open-loop
+  dynamics at δt.
+
+How these change as the step shrinks: ``t_1cm_perturbed_dt_x0.25_s`` and
+``t_1cm_perturbed_dt_x0.125_s`` are the 1 µm sensitivity at δt/4 and δt/8, and
+``t_1cm_dt_eighth_s`` is δt/4 against δt/8 (if the discretisation caused the drift, these
+times grow as the step shrinks).  ``windows_dt_x0.5`` is ``replay --dt-scale 0.5 --window
+1`` (:mod:`rover_kinoplan.planning.windowed`): every 1 s window re-simulated at δt/2 from the
+δt state at its start, with the start times of the windows that violate a constraint, the
+worst value/limit ratio and the largest drift within one window.
 
 Each gap is reported at the times in ``CHECKPOINTS_S`` that the trajectory reaches, plus its
 end. ``t_1cm_*`` is the first time a gap reaches 1 cm (None if never). ``goal_reached`` /
@@ -31,6 +39,8 @@ from rover_kinoplan.physics import layout as L
 PERTURBATION_M = 1e-6
 #: times at which the gaps are reported [s]
 CHECKPOINTS_S = (2.0, 5.0, 10.0, 20.0, 40.0, 80.0, 160.0)
+#: window of the windowed replay [s]
+WINDOW_S = 1.0
 #: gap size whose first crossing is reported [m]
 THRESHOLD_M = 0.01
 DEFAULT_CASES = ('fig5_slippery', 'fig6_large_slippery', 'fig7_obstacles', 'narrow_passage',
@@ -96,6 +106,13 @@ def sensitivity(scenario, traj: np.ndarray) -> dict:
             'perturbed': xy_gap(full, shifted)}
     row = {f'{k}_gap_m': at_checkpoints(g, tick) for k, g in gaps.items()}
     row.update({f't_1cm_{k}_s': first_time_over(g, tick, THRESHOLD_M) for k, g in gaps.items()})
+    # the same sensitivity at finer steps, and the two finest steps against each other
+    eighth = open_loop_log(scenario, traj, 0.125)
+    row['t_1cm_dt_eighth_s'] = first_time_over(xy_gap(quarter, eighth), tick, THRESHOLD_M)
+    for k, base in ((0.25, quarter), (0.125, eighth)):
+        moved = open_loop_log(scenario, traj, k, shift_x=PERTURBATION_M)
+        row[f't_1cm_perturbed_dt_x{k:g}_s'] = first_time_over(xy_gap(base, moved), tick,
+                                                              THRESHOLD_M)
     return row
 
 
@@ -132,6 +149,10 @@ def run(runs: int | None = None, cases=None, log=print):
             'violations': [v['name'] for v in r['violations']],
             'worst_value_over_limit': max([abs(v['value'] / v['limit'])
                                            for v in r['violations'] if v['limit']] or [0.0])}
+        # each 1 s window at δt/2 from the δt state at its start (replay --window 1)
+        win = replay(sc, traj, dt_scale=0.5, window_s=WINDOW_S)
+        row['windows_dt_x0.5'] = {**win['windows'],
+                                  'violations': [v['name'] for v in win['violations']]}
         row.update(sensitivity(sc, traj))
         log(f'bench replay {name}: 1 cm gap after {row["t_1cm_perturbed_s"]} s '
             f'(1 µm start shift), {row["t_1cm_dt_half_s"]} s (δt vs δt/2); '

@@ -1,4 +1,6 @@
-"""``rover-kinoplan replay SCENARIO TRAJECTORY.csv [--dt-scale K] [--closed-loop]`` (DESIGN §6).
+"""``rover-kinoplan replay SCENARIO TRAJECTORY.csv [--dt-scale K] [--closed-loop | --window S]``.
+
+The ``replay`` command of DESIGN §6, with two extensions.
 
 Re-simulates the planned torques open-loop from the settled start with the physics core
 (physics step × K, same control tick) and prints one JSON object: ``goal_reached``,
@@ -8,6 +10,13 @@ Exit 0 iff no constraint was violated and the goal neighbourhood was reached.
 ``--closed-loop`` (an extension) drives the trajectory with the planner's control law tracking
 its poses and velocities instead of applying its torques
 (:mod:`rover_kinoplan.planning.tracking`).
+
+``--window S`` (an extension) replays at the planned step and re-simulates every S-second
+window at the ``--dt-scale`` step from the state the planned-step replay has at the window's
+start (:mod:`rover_kinoplan.planning.windowed`); the JSON then has ``windows`` (count, start
+times of the violating ones, worst value/limit, worst drift) and ``reference_violations``.
+Exit 0 iff no window and no step of the planned-step replay violates a constraint and the last
+window ends in V(q_goal).
 """
 
 from __future__ import annotations
@@ -29,6 +38,11 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument('--closed-loop', action='store_true',
                    help='track the trajectory with the planner\'s controller instead of '
                         'applying its torques open-loop')
+    p.add_argument('--window', type=float, default=None, metavar='S',
+                   help='replay at the planned step and re-simulate every S-second window at '
+                        'the --dt-scale step from the state the planned-step replay has at '
+                        'its start (checks the torques at the finer step without the drift '
+                        'of a whole open-loop replay)')
     p.set_defaults(func=run)
 
 
@@ -39,6 +53,8 @@ def run(args: argparse.Namespace) -> int:
 
     sc = load_scenario(args.scenario)
     traj = read_trajectory_csv(args.trajectory)
-    rep = replay(sc, traj, dt_scale=args.dt_scale, closed_loop=args.closed_loop)
+    rep = replay(sc, traj, dt_scale=args.dt_scale, closed_loop=args.closed_loop,
+                 window_s=args.window)
     print(json.dumps(rep))
-    return 0 if rep['goal_reached'] and not rep['violations'] else 1
+    ok = rep['goal_reached'] and not rep['violations'] and not rep.get('reference_violations')
+    return 0 if ok else 1

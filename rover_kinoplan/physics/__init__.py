@@ -8,7 +8,8 @@ Static model separate from the per-step state: :func:`build_model` → :class:`R
 compiled step/rollout kernels are in :mod:`.kernels` (signatures documented there).
 """
 
-from rover_kinoplan.physics.api import Rollout, init, place, rollout, step, zero_velocities
+from rover_kinoplan.physics.api import (Rollout, init, place, rebase, rollout, step,
+                                        zero_velocities)
 from rover_kinoplan.physics.constraints import Violation, check
 from rover_kinoplan.physics.model import RoverModel, build_model
 from rover_kinoplan.physics.state import RoverState
@@ -16,4 +17,4 @@ from rover_kinoplan.physics.world import TerrainArrays, pack_terrain
 
 __all__ = ['build_model', 'RoverModel', 'pack_terrain', 'TerrainArrays', 'init', 'place',
            'step', 'rollout', 'Rollout', 'RoverState', 'Violation', 'check',
-           'zero_velocities']
+           'zero_velocities', 'rebase']

@@ -213,3 +213,24 @@ def init(model, terrain_arrays, pose, *, settle_time: float | None = None) -> Ro
     state.xi[L.I_GRACE_R] = 0
     state.set_brakes(False)
     return state
+
+
+def rebase(state: RoverState, model) -> RoverState:
+    """The same physical state on ``model``: the same rover with another physics step δt.
+
+    Every physical quantity carries over unchanged (poses, velocities, spin angles and rates,
+    sticky anchors, soil particles).  The contact-grace counters count physics steps, so they
+    are rescaled to measure the same time at the new step.
+
+    :param state: a state of a model with the same rover (same array layout)
+    :param model: the target :class:`~.model.RoverModel`
+    :return: an independent state of ``model``
+    :raises KinoplanError: when the layouts differ (another rover)
+    """
+    if state.xs.shape != (model.sizes['xs'],) or state.xi.shape != (model.sizes['xi'],):
+        raise KinoplanError('rebase: the state belongs to a rover with another layout')
+    out = RoverState(model, state.xs.copy(), state.xi.copy())
+    ratio = state.model.physics.dt / model.physics.dt
+    for k in (L.I_GRACE_L, L.I_GRACE_R):
+        out.xi[k] = int(round(out.xi[k] * ratio))
+    return out

@@ -98,13 +98,13 @@ def read_trajectory_csv(path) -> np.ndarray:
     return data
 
 
-def settled_start(scenario, dt_scale: float = 1.0) -> tuple:
-    """Model, packed terrain and settled start state for a replay at ``physics.dt × dt_scale``.
+def replay_model(scenario, dt_scale: float = 1.0):
+    """The scenario's rover model with the physics step ``physics.dt × dt_scale``.
 
     :param scenario: the scenario the trajectory was planned in
     :param dt_scale: physics step multiplier K, > 0, such that the tick is a whole number of
         steps
-    :return: (``RoverModel``, ``TerrainArrays``, ``RoverState``)
+    :return: the ``RoverModel``
     :raises KinoplanError: on a bad ``dt_scale``
     """
     if not (math.isfinite(dt_scale) and dt_scale > 0.0):
@@ -115,13 +115,24 @@ def settled_start(scenario, dt_scale: float = 1.0) -> tuple:
         ph.validate()
     except KinoplanError as exc:
         raise KinoplanError(f'--dt-scale {dt_scale:g}: {exc.message}') from None
-    model = physics.build_model(cfg.rover, ph)
+    return physics.build_model(cfg.rover, ph)
+
+
+def settled_start(scenario, dt_scale: float = 1.0) -> tuple:
+    """Model, packed terrain and settled start state for a replay at ``physics.dt × dt_scale``.
+
+    :param scenario: the scenario the trajectory was planned in
+    :param dt_scale: physics step multiplier K (see :func:`replay_model`)
+    :return: (``RoverModel``, ``TerrainArrays``, ``RoverState``)
+    :raises KinoplanError: on a bad ``dt_scale``
+    """
+    model = replay_model(scenario, dt_scale)
     tarr = physics.pack_terrain(scenario.terrain)
     return model, tarr, physics.init(model, tarr, scenario.start)
 
 
 def replay(scenario, traj: np.ndarray, *, dt_scale: float = 1.0,
-           closed_loop: bool = False) -> dict:
+           closed_loop: bool = False, window_s: float | None = None) -> dict:
     """Re-simulate a trajectory from the settled start: its torques open-loop, or driven.
 
     The physics step is ``physics.dt × dt_scale``; the control tick stays the same, so each
@@ -134,14 +145,33 @@ def replay(scenario, traj: np.ndarray, *, dt_scale: float = 1.0,
     :param closed_loop: instead of applying the planned torques, drive the trajectory with the
         planner's control law tracking its poses and velocities
         (:mod:`rover_kinoplan.planning.tracking`, an extension of DESIGN §6)
-    :return: ``{'mode' ('open_loop' or 'closed_loop'), 'goal_reached', 'final_pose_error':
-        {'xy', 'theta'}, 'violations', 'final_pose', 'ticks', 'dt', 'slip_peaks'}``; slip violations are judged on the
-        control-tick mean (:mod:`rover_kinoplan.physics.tick_slip`), every other constraint
-        per physics step
-    :raises KinoplanError: on a bad ``dt_scale``
+    :param window_s: replay at ``physics.dt`` and re-simulate every window of this many
+        seconds at the scaled step from the state the ``dt`` replay has at its start
+        (:mod:`rover_kinoplan.planning.windowed`, an extension of DESIGN §6); None: one
+        replay of the whole trajectory
+    :return: ``{'mode' ('open_loop', 'closed_loop' or 'windowed'), 'goal_reached',
+        'final_pose_error': {'xy', 'theta'}, 'violations', 'final_pose', 'final_speed',
+        'ticks', 'dt', 'slip_peaks'}``, in windowed mode also ``'windows'`` (summary) and
+        ``'reference_violations'`` (those of the ``dt`` replay); slip violations are judged
+        on the control-tick mean (:mod:`rover_kinoplan.physics.tick_slip`), every other
+        constraint per physics step
+    :raises KinoplanError: on a bad ``dt_scale`` or ``window_s``, or both ``closed_loop`` and
+        ``window_s``
     """
     cfg = scenario.config
-    if closed_loop:
+    extra = {}
+    if closed_loop and window_s is not None:
+        raise KinoplanError('--closed-loop and --window cannot be combined')
+    if window_s is not None:
+        from rover_kinoplan.planning.windowed import replay_windows
+        win = replay_windows(scenario, traj, dt_scale=dt_scale, window_s=window_s)
+        state, found, slip_peaks = win['state'], win['violations'], win['slip_peaks']
+        ticks = len(traj) - 1
+        extra = {'windows': win['windows'],
+                 'reference_violations': sorted((v.as_dict() for v in
+                                                 win['reference_violations'].values()),
+                                                key=lambda v: v['t'])}
+    elif closed_loop:
         from rover_kinoplan.planning.tracking import track
         state, _, found, slip_peaks = track(scenario, traj, dt_scale=dt_scale)
         ticks = len(traj) - 1
@@ -155,11 +185,14 @@ def replay(scenario, traj: np.ndarray, *, dt_scale: float = 1.0,
     final = Pose2D(x, y, yaw)
     goal = scenario.goal
     pc = cfg.planner
-    return {'mode': 'closed_loop' if closed_loop else 'open_loop',
+    mode = 'windowed' if window_s is not None else (
+        'closed_loop' if closed_loop else 'open_loop')
+    return {'mode': mode,
             'goal_reached': goal_reached(final, goal, pc.goal_tolerance_xy,
                                          pc.goal_tolerance_theta),
             'final_pose_error': {'xy': final.distance(goal),
                                  'theta': abs(wrap_angle(final.theta - goal.theta))},
             'violations': sorted(violations, key=lambda v: v['t']),
             'final_pose': final.as_dict(), 'final_speed': {'v': state.v, 'omega': state.omega},
-            'ticks': ticks, 'dt': cfg.physics.dt * dt_scale, 'slip_peaks': slip_peaks}
+            'ticks': ticks, 'dt': cfg.physics.dt * dt_scale, 'slip_peaks': slip_peaks,
+            **extra}

@@ -73,3 +73,24 @@ def test_two_and_four_axle_rovers(flat, n_axles):
     r = rollout(m, flat, s, np.full((30, 2 * n_axles), 3.0))
     assert r.violation is None and s.v > 0.1
     assert r.log.shape == (31, len(TRAJECTORY_COLUMNS))
+
+
+def test_rebase_carries_the_state_to_another_step(model, flat):
+    """rebase: every float carries over, step-counting grace counters are rescaled."""
+    import dataclasses
+    from rover_kinoplan.config import PhysicsConfig, RoverConfig
+    from rover_kinoplan.physics import build_model, layout as L, rebase
+    s = init(model, flat, Pose2D(4.0, 4.0, 0.0))
+    rollout(model, flat, s, np.full((20, 6), 5.0))
+    s.xi[L.I_GRACE_L], s.xi[L.I_GRACE_R] = 40, 7
+    half = build_model(RoverConfig(), dataclasses.replace(PhysicsConfig(), dt=model.dt / 2))
+    r = rebase(s, half)
+    assert r.model is half and np.array_equal(r.xs, s.xs) and r.xs is not s.xs
+    assert (r.xi[L.I_GRACE_L], r.xi[L.I_GRACE_R]) == (80, 14)     # same time at half the step
+    others = np.setdiff1d(np.arange(len(s.xi)), [L.I_GRACE_L, L.I_GRACE_R])
+    assert np.array_equal(r.xi[others], s.xi[others])
+    # the rebased state steps at the new δt
+    step(half, flat, r, np.zeros(6))
+    assert r.t == pytest.approx(s.t + model.dt / 2)
+    with pytest.raises(KinoplanError):
+        rebase(s, build_model(RoverConfig(n_axles=2), PhysicsConfig()))

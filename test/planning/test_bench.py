@@ -47,6 +47,12 @@ def test_replay_bench_row_on_tiny_scenario(tiny_scenario):
     closed = row['closed_loop_dt_x0.5']
     assert closed['goal_reached'] is True and closed['final_error_m'] < 0.5
     assert (closed['worst_value_over_limit'] > 1.0) == bool(closed['violations'])
+    win = row['windows_dt_x0.5']
+    assert win['window_s'] == 1.0 and win['count'] >= 1 and win['worst_drift_m'] > 0.0
+    assert bool(win['violating']) == bool(win['violations'])
+    for key in ('t_1cm_dt_eighth_s', 't_1cm_perturbed_dt_x0.25_s',
+                't_1cm_perturbed_dt_x0.125_s'):
+        assert row[key] is None or 0.0 <= row[key] <= row['trajectory_duration_s']
     for key in ('dt_half', 'dt_quarter', 'perturbed'):
         gaps = row[f'{key}_gap_m']
         assert gaps and all(v >= 0.0 for v in gaps.values())

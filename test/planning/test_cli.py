@@ -55,6 +55,34 @@ def test_replay_reaches_the_goal_and_reports_json(planned, tiny_scenario, capsys
                                           else 1)
 
 
+def test_windowed_replay(planned, tiny_scenario, capsys):
+    """--window: at the planned step every window restarts from the same state, so it is the
+    plain replay exactly; at δt/2 each 1 s window starts from the δt state."""
+    _, out = planned
+    traj = str(out / 'trajectory.csv')
+    capsys.readouterr()
+    assert main(['replay', str(tiny_scenario), traj]) == 0
+    plain = json.loads(capsys.readouterr().out)
+    rc = main(['replay', str(tiny_scenario), traj, '--window', '1'])
+    rep = json.loads(capsys.readouterr().out)
+    assert rc == 0 and rep['mode'] == 'windowed'
+    assert rep['final_pose'] == plain['final_pose'] and rep['violations'] == []
+    n = len(read_trajectory_csv(traj)) - 1
+    assert rep['windows'] == {'window_s': 1.0, 'count': -(-n // 100), 'violating': [],
+                              'worst_value_over_limit': 0.0, 'worst_drift_m': 0.0}
+    rc = main(['replay', str(tiny_scenario), traj, '--window', '0.5', '--dt-scale', '0.5'])
+    rep = json.loads(capsys.readouterr().out)
+    win = rep['windows']
+    assert win['count'] == -(-n // 50) and rep['dt'] == 0.0005
+    # within half a second the two steps stay close, but not identical
+    assert 1e-9 < win['worst_drift_m'] < 0.05
+    assert rc == (0 if rep['goal_reached'] and not rep['violations'] else 1)
+    for bad in (['--window', '0'], ['--window', 'nan'], ['--window', '1', '--closed-loop']):
+        assert main(['replay', str(tiny_scenario), traj, *bad]) == 1
+        err = capsys.readouterr().err.strip().splitlines()
+        assert len(err) == 1 and 'window' in err[0]
+
+
 def test_replay_of_a_truncated_trajectory_misses_the_goal(planned, tiny_scenario, tmp_path,
                                                           capsys):
     _, out = planned

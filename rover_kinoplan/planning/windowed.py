@@ -1,0 +1,89 @@
+"""Windowed replay: a plan's torques re-simulated at another physics step, one window at a time.
+
+An open-loop replay of a whole trajectory at ``dt × K`` drifts far from the one at ``dt``
+because the open-loop dynamics amplify any small difference (``rover-kinoplan bench replay``).
+That drift says little about whether the plan's torques are physically sound at the finer
+step.  The windowed replay separates the two: the replay at ``dt`` runs as usual, and every
+window of ``window_s`` seconds is also re-simulated at ``dt × K`` starting from the ``dt``
+state at the window's start (:func:`rover_kinoplan.physics.rebase`).  A window then fails only
+through what happens inside it: a constraint violated at the finer step, or a large drift
+within one window.
+
+This is an extension of DESIGN §6 (``replay --window S``).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from rover_kinoplan import physics
+from rover_kinoplan.errors import KinoplanError
+
+
+def window_ticks(window_s: float, control_dt: float) -> int:
+    """Control ticks of one window.
+
+    :param window_s: window length [s], at least one control tick
+    :param control_dt: control tick [s]
+    :return: whole ticks (the window rounded to the nearest tick)
+    :raises KinoplanError: on a non-finite window or one shorter than a tick
+    """
+    if not (math.isfinite(window_s) and window_s >= control_dt * (1.0 - 1e-9)):
+        raise KinoplanError(f'--window must be at least one control tick ({control_dt:g} s), '
+                            f'got {window_s!r}')
+    return max(1, int(round(window_s / control_dt)))
+
+
+def replay_windows(scenario, traj: np.ndarray, *, dt_scale: float, window_s: float) -> dict:
+    """Replay at ``dt`` and re-simulate each window at ``dt × dt_scale`` from its ``dt`` state.
+
+    :param scenario: the scenario the trajectory was planned in
+    :param traj: trajectory rows (n, 15); the torques of rows 0..n−2 are applied
+    :param dt_scale: physics step multiplier K of the windows
+    :param window_s: window length [s]
+    :return: ``{'state'``: the ``dt × K`` state at the end of the last window,
+        ``'violations'``: first violation per constraint over all windows at ``dt × K``
+        (``Violation`` by name), ``'reference_violations'``: the same for the replay at
+        ``dt``, ``'windows'``: summary dict (``window_s``, ``count``, ``violating``: start
+        times [s] of the windows with a violation, ``worst_value_over_limit``,
+        ``worst_drift_m``: largest end-of-window distance between the two runs [m]),
+        ``'slip_peaks'``: largest slip velocities of the ``dt × K`` windows [m/s]}
+    :raises KinoplanError: on a bad ``dt_scale`` or ``window_s``
+    """
+    from rover_kinoplan.planning.io import replay_model, settled_start
+    ref_model, tarr, ref = settled_start(scenario, 1.0)
+    fine_model = replay_model(scenario, dt_scale)
+    ticks = window_ticks(window_s, scenario.config.physics.control_dt)
+    torques = np.ascontiguousarray(traj[:-1, 9:9 + ref_model.n_wheels])
+    found: dict = {}
+    ref_found: dict = {}
+    violating = []
+    worst_ratio = 0.0
+    worst_drift = 0.0
+    peaks: dict = {}
+    fine = physics.rebase(ref, fine_model)
+    for k0 in range(0, len(torques), ticks):
+        u = np.ascontiguousarray(torques[k0:k0 + ticks])
+        t0 = ref.t
+        fine = physics.rebase(ref, fine_model)
+        ro_ref = physics.rollout(ref_model, tarr, ref, u, check=True, record=False, stop=False)
+        ro = physics.rollout(fine_model, tarr, fine, u, check=True, record=False, stop=False)
+        for name, v in ro_ref.violations.items():
+            ref_found.setdefault(name, v)
+        if ro.violations:
+            violating.append(round(t0, 6))
+            for name, v in ro.violations.items():
+                found.setdefault(name, v)
+                if v.limit:
+                    worst_ratio = max(worst_ratio, abs(v.value / v.limit))
+        for key, val in ro.slip_peaks.items():
+            peaks[key] = max(peaks.get(key, 0.0), val)
+        a, b = ref.position, fine.position
+        worst_drift = max(worst_drift, math.hypot(a[0] - b[0], a[1] - b[1]))
+    summary = {'window_s': ticks * scenario.config.physics.control_dt,
+               'count': -(-len(torques) // ticks), 'violating': violating,
+               'worst_value_over_limit': worst_ratio, 'worst_drift_m': worst_drift}
+    return {'state': fine, 'violations': found, 'reference_violations': ref_found,
+            'windows': summary, 'slip_peaks': peaks}
