@@ -6,8 +6,8 @@ That drift says little about whether the plan's torques are physically sound at 
 step.  The windowed replay separates the two: the replay at ``dt`` runs as usual, and every
 window of ``window_s`` seconds is also re-simulated at ``dt × K`` starting from the ``dt``
 state at the window's start (:func:`rover_kinoplan.physics.rebase`).  A window then fails only
-through what happens inside it: a constraint violated at the finer step, or a large drift
-within one window.
+through what happens inside it: a constraint violated at the finer step.  How far the two
+steps part within each window is reported as well.
 
 This is an extension of DESIGN §6 (``replay --window S``).
 """
@@ -63,7 +63,7 @@ def replay_windows(scenario, traj: np.ndarray, *, dt_scale: float, window_s: flo
     worst_ratio = 0.0
     worst_drift = 0.0
     peaks: dict = {}
-    fine = physics.rebase(ref, fine_model)
+    fine = physics.rebase(ref, fine_model)      # the answer when there is no torque row
     for k0 in range(0, len(torques), ticks):
         u = np.ascontiguousarray(torques[k0:k0 + ticks])
         t0 = ref.t
