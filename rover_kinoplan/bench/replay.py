@@ -19,13 +19,16 @@ How these change as the step shrinks: ``t_1cm_perturbed_dt_x0.25_s`` and
 times grow as the step shrinks).  ``windows_dt_x0.5`` is ``replay --dt-scale 0.5 --window
 1`` (:mod:`rover_kinoplan.planning.windowed`): every 1 s window re-simulated at δt/2 from the
 δt state at its start, with the start times of the windows that violate a constraint, the
-worst value/limit ratio and the largest drift within one window.
+largest slip and yaw rate over their bounds at δt/2 and at δt, and the largest drift within
+one window.
 
 Each gap is reported at the times in ``CHECKPOINTS_S`` that the trajectory reaches, plus its
 end. ``t_1cm_*`` is the first time a gap reaches 1 cm (None if never). ``goal_reached`` /
-``final_error_m`` are those of the replays at δt and δt/2, and ``closed_loop_dt_x0.5`` those of
+``final_error_m`` are those of the replays at δt and δt/2 (``peak_over_limit_dt_x1``: how
+close the δt replay comes to the slip and yaw-rate bounds), and ``closed_loop_dt_x0.5`` those of
 ``replay --dt-scale 0.5 --closed-loop`` (:mod:`rover_kinoplan.planning.tracking`) with the
-violated constraints and the worst value/limit ratio. The runs are deterministic, so
+violated constraints and the largest slip and yaw rate over their bounds
+(:func:`rover_kinoplan.planning.io.peak_ratios`). The runs are deterministic, so
 ``--runs`` is ignored.
 """
 
@@ -141,14 +144,15 @@ def run(runs: int | None = None, cases=None, log=print):
             r = replay(sc, traj, dt_scale=k)
             row[f'goal_reached_dt_x{k:g}'] = bool(r['goal_reached'])
             row[f'final_error_m_dt_x{k:g}'] = float(r['final_pose_error']['xy'])
+            if k == 1.0:
+                row['peak_over_limit_dt_x1'] = r['peak_over_limit']
         # the same trajectory driven by the tracking controller (replay --closed-loop)
         r = replay(sc, traj, dt_scale=0.5, closed_loop=True)
         row['closed_loop_dt_x0.5'] = {
             'goal_reached': bool(r['goal_reached']),
             'final_error_m': float(r['final_pose_error']['xy']),
             'violations': [v['name'] for v in r['violations']],
-            'worst_value_over_limit': max([abs(v['value'] / v['limit'])
-                                           for v in r['violations'] if v['limit']] or [0.0])}
+            'peak_over_limit': r['peak_over_limit']}
         # each 1 s window at δt/2 from the δt state at its start (replay --window 1)
         win = replay(sc, traj, dt_scale=0.5, window_s=WINDOW_S)
         row['windows_dt_x0.5'] = {**win['windows'],

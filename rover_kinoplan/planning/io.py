@@ -131,6 +131,26 @@ def settled_start(scenario, dt_scale: float = 1.0) -> tuple:
     return model, tarr, physics.init(model, tarr, scenario.start)
 
 
+def peak_ratios(config, slip_peaks: dict, omega: np.ndarray) -> dict:
+    """How close a run came to the slip and yaw-rate bounds: largest value / bound.
+
+    A violation records the first value past a bound; this is the largest one.
+
+    :param config: the :class:`~rover_kinoplan.config.KinoplanConfig` the run used
+    :param slip_peaks: ``Rollout.slip_peaks`` (tick-mean slips are what the bounds judge)
+    :param omega: yaw rates of the run [rad/s], one per control tick (a sample: the bound is
+        checked per physics step)
+    :return: ``{'slip_long', 'slip_lat', 'yaw_rate'}`` ratios (> 1: the bound was exceeded)
+    """
+    rv, ph = config.rover, config.physics
+    # the yaw-rate bound as the constraint check applies it (kinematic bound plus tolerance)
+    yaw_limit = rv.yaw_rate_max * (1.0 + ph.speed_tolerance / rv.v_max)
+    yaw = float(np.max(np.abs(omega))) if len(omega) else 0.0
+    return {'slip_long': slip_peaks.get('tick_mean_long', 0.0) / ph.slip_long_max,
+            'slip_lat': slip_peaks.get('tick_mean_lat', 0.0) / ph.slip_lat_max,
+            'yaw_rate': yaw / yaw_limit}
+
+
 def replay(scenario, traj: np.ndarray, *, dt_scale: float = 1.0,
            closed_loop: bool = False, window_s: float | None = None) -> dict:
     """Re-simulate a trajectory from the settled start: its torques open-loop, or driven.
@@ -151,7 +171,8 @@ def replay(scenario, traj: np.ndarray, *, dt_scale: float = 1.0,
         replay of the whole trajectory
     :return: ``{'mode' ('open_loop', 'closed_loop' or 'windowed'), 'goal_reached',
         'final_pose_error': {'xy', 'theta'}, 'violations', 'final_pose', 'final_speed',
-        'ticks', 'dt', 'slip_peaks'}``, in windowed mode also ``'windows'`` (summary) and
+        'ticks', 'dt', 'slip_peaks', 'peak_over_limit'}`` (:func:`peak_ratios`), in
+        windowed mode also ``'windows'`` (summary) and
         ``'reference_violations'`` (those of the ``dt`` replay); slip violations are judged
         on the control-tick mean (:mod:`rover_kinoplan.physics.tick_slip`), every other
         constraint per physics step
@@ -166,6 +187,7 @@ def replay(scenario, traj: np.ndarray, *, dt_scale: float = 1.0,
         from rover_kinoplan.planning.windowed import replay_windows
         win = replay_windows(scenario, traj, dt_scale=dt_scale, window_s=window_s)
         state, found, slip_peaks = win['state'], win['violations'], win['slip_peaks']
+        omega = win['omega']
         ticks = len(traj) - 1
         extra = {'windows': win['windows'],
                  'reference_violations': sorted((v.as_dict() for v in
@@ -173,13 +195,15 @@ def replay(scenario, traj: np.ndarray, *, dt_scale: float = 1.0,
                                                 key=lambda v: v['t'])}
     elif closed_loop:
         from rover_kinoplan.planning.tracking import track
-        state, _, found, slip_peaks = track(scenario, traj, dt_scale=dt_scale)
+        state, log, found, slip_peaks = track(scenario, traj, dt_scale=dt_scale)
+        omega = log[:, 8]
         ticks = len(traj) - 1
     else:
         model, tarr, state = settled_start(scenario, dt_scale)
         torques = np.ascontiguousarray(traj[:-1, 9:9 + model.n_wheels])
-        ro = physics.rollout(model, tarr, state, torques, check=True, record=False, stop=False)
+        ro = physics.rollout(model, tarr, state, torques, check=True, stop=False)
         found, slip_peaks, ticks = ro.violations, ro.slip_peaks, ro.ticks
+        omega = ro.log[:, 8]
     violations = [v.as_dict() for v in found.values()]
     x, y, _, yaw, _, _ = state.pose()
     final = Pose2D(x, y, yaw)
@@ -195,4 +219,4 @@ def replay(scenario, traj: np.ndarray, *, dt_scale: float = 1.0,
             'violations': sorted(violations, key=lambda v: v['t']),
             'final_pose': final.as_dict(), 'final_speed': {'v': state.v, 'omega': state.omega},
             'ticks': ticks, 'dt': cfg.physics.dt * dt_scale, 'slip_peaks': slip_peaks,
-            **extra}
+            'peak_over_limit': peak_ratios(cfg, slip_peaks, omega), **extra}

@@ -47,12 +47,15 @@ def replay_windows(scenario, traj: np.ndarray, *, dt_scale: float, window_s: flo
         ``'violations'``: first violation per constraint over all windows at ``dt × K``
         (``Violation`` by name), ``'reference_violations'``: the same for the replay at
         ``dt``, ``'windows'``: summary dict (``window_s``, ``count``, ``violating``: start
-        times [s] of the windows with a violation, ``worst_value_over_limit``,
+        times [s] of the windows with a violation, ``peak_over_limit`` and
+        ``reference_peak_over_limit``: largest slip and yaw rate over their bounds at
+        ``dt × K`` and at ``dt`` (:func:`~rover_kinoplan.planning.io.peak_ratios`),
         ``worst_drift_m``: largest end-of-window distance between the two runs [m]),
-        ``'slip_peaks'``: largest slip velocities of the ``dt × K`` windows [m/s]}
+        ``'slip_peaks'``: largest slip velocities of the ``dt × K`` windows [m/s],
+        ``'omega'``: their yaw rates, one per control tick [rad/s]}
     :raises KinoplanError: on a bad ``dt_scale`` or ``window_s``
     """
-    from rover_kinoplan.planning.io import replay_model, settled_start
+    from rover_kinoplan.planning.io import peak_ratios, replay_model, settled_start
     ref_model, tarr, ref = settled_start(scenario, 1.0)
     fine_model = replay_model(scenario, dt_scale)
     ticks = window_ticks(window_s, scenario.config.physics.control_dt)
@@ -60,30 +63,38 @@ def replay_windows(scenario, traj: np.ndarray, *, dt_scale: float, window_s: flo
     found: dict = {}
     ref_found: dict = {}
     violating = []
-    worst_ratio = 0.0
     worst_drift = 0.0
     peaks: dict = {}
+    ref_peaks: dict = {}
+    omega, ref_omega = [], []
     fine = physics.rebase(ref, fine_model)      # the answer when there is no torque row
     for k0 in range(0, len(torques), ticks):
         u = np.ascontiguousarray(torques[k0:k0 + ticks])
         t0 = ref.t
         fine = physics.rebase(ref, fine_model)
-        ro_ref = physics.rollout(ref_model, tarr, ref, u, check=True, record=False, stop=False)
-        ro = physics.rollout(fine_model, tarr, fine, u, check=True, record=False, stop=False)
+        ro_ref = physics.rollout(ref_model, tarr, ref, u, check=True, stop=False)
+        ro = physics.rollout(fine_model, tarr, fine, u, check=True, stop=False)
         for name, v in ro_ref.violations.items():
             ref_found.setdefault(name, v)
         if ro.violations:
             violating.append(round(t0, 6))
             for name, v in ro.violations.items():
                 found.setdefault(name, v)
-                if v.limit:
-                    worst_ratio = max(worst_ratio, abs(v.value / v.limit))
-        for key, val in ro.slip_peaks.items():
-            peaks[key] = max(peaks.get(key, 0.0), val)
+        for into, out in ((peaks, ro), (ref_peaks, ro_ref)):
+            for key, val in out.slip_peaks.items():
+                into[key] = max(into.get(key, 0.0), val)
+        # the log's last row is the window's end state, which the next window starts from
+        omega.append(ro.log[:-1, 8])
+        ref_omega.append(ro_ref.log[:-1, 8])
         a, b = ref.position, fine.position
         worst_drift = max(worst_drift, math.hypot(a[0] - b[0], a[1] - b[1]))
-    summary = {'window_s': ticks * scenario.config.physics.control_dt,
+    omega = np.concatenate(omega + [np.array([fine.omega])])
+    ref_omega = np.concatenate(ref_omega + [np.array([ref.omega])])
+    cfg = scenario.config
+    summary = {'window_s': ticks * cfg.physics.control_dt,
                'count': -(-len(torques) // ticks), 'violating': violating,
-               'worst_value_over_limit': worst_ratio, 'worst_drift_m': worst_drift}
+               'peak_over_limit': peak_ratios(cfg, peaks, omega),
+               'reference_peak_over_limit': peak_ratios(cfg, ref_peaks, ref_omega),
+               'worst_drift_m': worst_drift}
     return {'state': fine, 'violations': found, 'reference_violations': ref_found,
-            'windows': summary, 'slip_peaks': peaks}
+            'windows': summary, 'slip_peaks': peaks, 'omega': omega}

@@ -44,12 +44,19 @@ def test_replay_bench_row_on_tiny_scenario(tiny_scenario):
     row = rows[0]
     assert row['bench'] == 'replay' and row['plan_status'] == 'SUCCESS'
     assert row['goal_reached_dt_x1'] is True and row['final_error_m_dt_x1'] < 0.5
+    assert 0.0 < max(row['peak_over_limit_dt_x1'].values()) <= 1.0
     closed = row['closed_loop_dt_x0.5']
     assert closed['goal_reached'] is True and closed['final_error_m'] < 0.5
-    assert (closed['worst_value_over_limit'] > 1.0) == bool(closed['violations'])
+    peak = closed['peak_over_limit']
+    for name in ('slip_long', 'slip_lat'):
+        assert (peak[name] > 1.0) == (name in closed['violations'])
+    # the yaw rate is sampled once per tick, the bound is checked every step
+    assert peak['yaw_rate'] <= 1.0 or 'yaw_rate' in closed['violations']
     win = row['windows_dt_x0.5']
     assert win['window_s'] == 1.0 and win['count'] >= 1 and win['worst_drift_m'] > 0.0
     assert bool(win['violating']) == bool(win['violations'])
+    assert set(win['peak_over_limit']) == {'slip_long', 'slip_lat', 'yaw_rate'}
+    assert max(win['reference_peak_over_limit'].values()) <= 1.0   # the plan itself holds
     for key in ('t_1cm_dt_eighth_s', 't_1cm_perturbed_dt_x0.25_s',
                 't_1cm_perturbed_dt_x0.125_s'):
         assert row[key] is None or 0.0 <= row[key] <= row['trajectory_duration_s']

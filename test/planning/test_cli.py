@@ -68,14 +68,23 @@ def test_windowed_replay(planned, tiny_scenario, capsys):
     assert rc == 0 and rep['mode'] == 'windowed'
     assert rep['final_pose'] == plain['final_pose'] and rep['violations'] == []
     n = len(read_trajectory_csv(traj)) - 1
-    assert rep['windows'] == {'window_s': 1.0, 'count': -(-n // 100), 'violating': [],
-                              'worst_value_over_limit': 0.0, 'worst_drift_m': 0.0}
+    win = rep['windows']
+    assert win == {'window_s': 1.0, 'count': -(-n // 100), 'violating': [],
+                   'peak_over_limit': plain['peak_over_limit'],
+                   'reference_peak_over_limit': plain['peak_over_limit'],
+                   'worst_drift_m': 0.0}
+    assert rep['peak_over_limit'] == plain['peak_over_limit']
+    assert 0.0 < max(plain['peak_over_limit'].values()) <= 1.0
     rc = main(['replay', str(tiny_scenario), traj, '--window', '0.5', '--dt-scale', '0.5'])
     rep = json.loads(capsys.readouterr().out)
     win = rep['windows']
     assert win['count'] == -(-n // 50) and rep['dt'] == 0.0005
     # within half a second the two steps stay close, but not identical
     assert 1e-9 < win['worst_drift_m'] < 0.05
+    assert win['reference_peak_over_limit'] == plain['peak_over_limit']
+    for name in ('slip_long', 'slip_lat'):      # tick-mean peaks are what the bounds judge
+        over = win['peak_over_limit'][name] > 1.0
+        assert over == any(v['name'] == name for v in rep['violations'])
     assert rc == (0 if rep['goal_reached'] and not rep['violations'] else 1)
     for bad in (['--window', '0'], ['--window', 'nan'], ['--window', '1', '--closed-loop']):
         assert main(['replay', str(tiny_scenario), traj, *bad]) == 1
@@ -124,3 +133,18 @@ def test_no_plan_exits_2(tiny_scenario, tmp_path, capsys):
     assert rc == 2
     res = json.loads((tmp_path / 'o' / 'result.json').read_text())
     assert res['status'] in ('TIMEOUT', 'NO_VALID_PATH') and not res['goal_reached']
+
+
+def test_peak_ratios_are_largest_values_over_the_bounds():
+    from rover_kinoplan.config import KinoplanConfig
+    from rover_kinoplan.planning.io import peak_ratios
+    cfg = KinoplanConfig()
+    rv, ph = cfg.rover, cfg.physics
+    yaw_limit = rv.yaw_rate_max * (1.0 + ph.speed_tolerance / rv.v_max)
+    out = peak_ratios(cfg, {'tick_mean_long': 0.3 * ph.slip_long_max, 'tick_mean_lat':
+                            1.2 * ph.slip_lat_max, 'per_step_long': 9.0},
+                      np.array([0.0, -0.5 * yaw_limit, 0.25 * yaw_limit]))
+    assert out == pytest.approx({'slip_long': 0.3, 'slip_lat': 1.2, 'yaw_rate': 0.5},
+                                rel=1e-12)
+    assert peak_ratios(cfg, {}, np.zeros(0)) == {'slip_long': 0.0, 'slip_lat': 0.0,
+                                                 'yaw_rate': 0.0}
