@@ -170,19 +170,38 @@ def body_clearance(P, tp, sph, sphi, obs, obs_fine, xs, Rb, cap):
     for b in range(obs.shape[0]):
         if zlow >= obs[b, OB_TOP]:
             continue
+        # every fine disc lies inside the obstacle's bounding disc, so none is nearer than
+        # it: an obstacle whose bounding disc is not nearer than the best clearance yet is
+        # skipped, with exactly the same result (the margin keeps rounding from dropping a
+        # fine disc tangent to the bounding one).  Scanning every fine disc of every
+        # obstacle at every step doubled the cost of a step on fig7_obstacles.
+        if _disc_clearance(Rb, bx, by, hx, hy, obs[b, 0], obs[b, 1], obs[b, 2]) >= best + 1e-9:
+            continue
         first = int(obs[b, OB_FIRST])
         for m in range(first, first + int(obs[b, OB_COUNT])):
-            dx, dy = obs_fine[m, 0] - bx, obs_fine[m, 1] - by
-            # footprint of the box in its own horizontal axes (yaw only)
-            cyaw = math.hypot(Rb[0, 0], Rb[1, 0])
-            fx, fy = Rb[0, 0] / cyaw, Rb[1, 0] / cyaw
-            u = dx * fx + dy * fy
-            v = -dx * fy + dy * fx
-            ou = max(abs(u) - hx, 0.0)
-            ov = max(abs(v) - hy, 0.0)
-            c = math.hypot(ou, ov) - obs_fine[m, 2]
-            if ou == 0.0 and ov == 0.0:
-                c = -min(hx - abs(u), hy - abs(v)) - obs_fine[m, 2]
+            c = _disc_clearance(Rb, bx, by, hx, hy, obs_fine[m, 0], obs_fine[m, 1],
+                                obs_fine[m, 2])
             if c < best:
                 best = c
     return best
+
+
+@njit(cache=True)
+def _disc_clearance(Rb, bx, by, hx, hy, cx, cy, r):
+    """Signed horizontal distance [m] from the body box footprint (yaw only) to a disc.
+
+    :param Rb: body rotation matrix (3, 3); ``bx``, ``by`` box centre [m]; ``hx``, ``hy``
+        half extents [m]
+    :param cx: disc centre x [m]; ``cy`` y; ``r`` radius [m]
+    :return: distance, negative inside (minus the depth of the centre in the footprint)
+    """
+    dx, dy = cx - bx, cy - by
+    cyaw = math.hypot(Rb[0, 0], Rb[1, 0])
+    fx, fy = Rb[0, 0] / cyaw, Rb[1, 0] / cyaw
+    u = dx * fx + dy * fy
+    v = -dx * fy + dy * fx
+    ou = max(abs(u) - hx, 0.0)
+    ov = max(abs(v) - hy, 0.0)
+    if ou == 0.0 and ov == 0.0:
+        return -min(hx - abs(u), hy - abs(v)) - r
+    return math.hypot(ou, ov) - r
