@@ -200,7 +200,8 @@ class PhysicsLocalPlanner:
 
         Each motion starts from its parent's state (moved to the finer step by
         :func:`physics.rebase`) and replays its planned torques open-loop with every
-        constraint checked.  The first motion that violates one is cut.
+        constraint checked.  The first motion that violates one is cut.  The steps
+        simulated here count in :attr:`sim_steps` (at the finer step).
 
         :param leaf: the cell that reached the sub-goal
         :return: True when every motion on the path passes (always without a check model)
