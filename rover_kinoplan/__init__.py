@@ -7,3 +7,8 @@ upwards: :mod:`rover_kinoplan.config` / :mod:`rover_kinoplan.types` -> ``terrain
 """
 
 __version__ = '0.1.0'
+
+from rover_kinoplan.numba_cache import configure as _configure_numba_cache
+
+# before any subpackage defines a kernel (see rover_kinoplan.numba_cache)
+_configure_numba_cache()
