@@ -48,12 +48,13 @@ class KinoplanConfig:
         """
         scale = self.planner.check_dt_scale
         if scale > 0.0:
-            fine = self.physics.dt * scale
-            n = self.physics.control_dt / fine
-            if abs(n - round(n)) > 1e-6:
+            fine = dataclasses.replace(self.physics, dt=self.physics.dt * scale)
+            try:
+                fine.validate()
+            except ConfigError:
                 raise ConfigError(f'planner.check_dt_scale: physics.control_dt '
                                   f'{self.physics.control_dt:g} s is not a whole number of '
-                                  f'steps of {fine:g} s (physics.dt × {scale:g})')
+                                  f'steps of {fine.dt:g} s (physics.dt × {scale:g})') from None
 
     @classmethod
     def from_dict(cls, data: Mapping[str, Any] | None,

@@ -160,7 +160,7 @@ class PhysicsLocalPlanner:
         expansions = 0
         while heap and expansions < self.budget:
             _, _, cell = heapq.heappop(heap)
-            if cell.dropped():
+            if self.check_model is not None and cell.dropped():
                 continue
             expansions += 1
             self.cells_expanded += 1

@@ -35,3 +35,12 @@ def tiny_scenario(tmp_path_factory):
     p = d / 'tiny_flat.yaml'
     p.write_text(yaml.safe_dump(spec))
     return p
+
+
+@pytest.fixture(scope='session', autouse=True)
+def compiled_planner():
+    """Compile (or load) the planner kernels once, before any test with a time limit: a cold
+    numba cache (a fresh clone, or any edit of a compiled module) would otherwise spend the
+    first planning test's time limit on compiling."""
+    from rover_kinoplan.planning.warmup import warm_up
+    warm_up()
