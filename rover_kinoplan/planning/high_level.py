@@ -17,7 +17,8 @@ from __future__ import annotations
 
 import heapq
 import queue
-from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor
+from concurrent.futures import wait as futures_wait
 import math
 from dataclasses import dataclass, field
 from typing import Any, Callable, Protocol
@@ -369,12 +370,16 @@ class HighLevelSearch:
             finally:
                 idle.put(planner)
 
+        def running() -> int:
+            return sum(not f.done() for f in pending.values())
+
         def search_ahead() -> None:
-            # keep every worker busy with the best nodes still waiting on the open list
-            free = len(planners) - 1 - sum(not f.done() for f in pending.values())
+            # keep every worker busy with the best nodes on the open list that have no local
+            # search yet (one worker is taken by the popped node the main thread waits for)
+            free = len(planners) - 1 - running()
             if free <= 0:
                 return
-            for _, cid, nxt in heapq.nsmallest(len(planners), open_list):
+            for _, cid, nxt in heapq.nsmallest(len(pending) + free, open_list):
                 if free == 0:
                     break
                 if cid not in pending:
@@ -382,11 +387,16 @@ class HighLevelSearch:
                     free -= 1
 
         def wait(future):
+            # a search ahead that ends before the popped one hands its worker the next best
+            # node at once (otherwise it idles until the popped node's search is done)
             while True:
-                try:
-                    return future.result(timeout=0.02)
-                except TimeoutError:
-                    local_stop()
+                if stop_flag[0] is None:
+                    search_ahead()
+                busy = [future] + [f for f in pending.values() if not f.done()]
+                done, _ = futures_wait(busy, timeout=0.02, return_when=FIRST_COMPLETED)
+                if future in done:
+                    return future.result()
+                local_stop()
 
         try:
             iterations = 0
@@ -404,7 +414,6 @@ class HighLevelSearch:
                     node.result, work = _connect_counted(self.local, node, local_stop)
                 else:
                     future = pending.pop(cid, None) or pool.submit(connect, node)
-                    search_ahead()
                     node.result, work = wait(future)
                 outcome.work += work
                 node.processed = True

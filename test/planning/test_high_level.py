@@ -178,3 +178,37 @@ def test_searching_ahead_on_threads_processes_the_same_nodes_in_the_same_order()
     assert outs[0].unreached >= 1
     for o in outs[1:]:
         assert o.chain()[-1].g == pytest.approx(outs[0].chain()[-1].g)
+
+
+class GatedDouble(KinematicDouble):
+    """Blocks the search of sub-goal ``hold`` until ``need`` other searches have ended."""
+
+    def __init__(self, shared, hold, need):
+        super().__init__()
+        self.shared, self.hold, self.need = shared, np.asarray(hold, float), need
+
+    def connect(self, state, sg, should_stop):
+        sh = self.shared
+        if np.allclose(sg.q, self.hold):
+            sh['released'] = sh['gate'].wait(timeout=10.0)
+        out = super().connect(state, sg, should_stop)
+        with sh['lock']:
+            sh['done'] += 1
+            if sh['done'] >= self.need:
+                sh['gate'].set()
+        return out
+
+
+def test_a_worker_that_finishes_ahead_takes_the_next_node_at_once():
+    # the first popped sub-goal (straight ahead, (1, 0, 0)) takes long; meanwhile the other
+    # worker must go on down the open list instead of idling after one search ahead
+    import threading
+    shared = {'gate': threading.Event(), 'lock': threading.Lock(), 'done': 0,
+              'released': None}
+    main, ahead = (GatedDouble(shared, (1.0, 0.0, 0.0), 3) for _ in range(2))
+    out = make(main).search(None, (0, 0, 0), (5.0, 0, 0), should_stop=never,
+                            speculative=[ahead])
+    assert shared['released'] is True
+    ref = make(KinematicDouble()).search(None, (0, 0, 0), (5.0, 0, 0), should_stop=never)
+    assert ([tuple(np.round(n.subgoal.q, 9)) for n in out.processed]
+            == [tuple(np.round(n.subgoal.q, 9)) for n in ref.processed])
