@@ -110,7 +110,7 @@ def run(runs=None, cases=None, log=print):
         scen_name, region = CASES[name]
         sc = load_scenario(scen_name)
         model = build_model(sc.config.rover, sc.config.physics)
-        ta = pack_terrain(sc.terrain)
+        ta = pack_terrain(sc.terrain, model.rover.wheel_radius)
         pose = case_pose(sc, region)
         base = init(model, ta, pose)
         U = torque_profile(model, SIM_SECONDS)

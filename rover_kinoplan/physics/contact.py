@@ -37,7 +37,8 @@ from rover_kinoplan.physics.layout import (I_NACTIVE, I_OVERFLOW, I_PART, I_SLID
                                            P_K_CONTACT, P_K_STICKY, P_OFF_PART, P_OFF_SPIN,
                                            P_OFF_STICK, P_OFF_WOUT, P_V_REG, P_V_STICK,
                                            P_WHEEL_R, PT_SIZE, RB, RB_P, S_AXLE, SPH_MU_K,
-                                           SPH_MU_S, SPI_PART, SPI_STICKY, SPI_VALID, T_NX,
+                                           SPH_MU_S, SPH_OFFB, SPH_ZB, SPI_PART,
+                                           SPI_STICKY, SPI_VALID, T_BOUND_W, T_NX,
                                            T_NY, T_RES, T_SPHERE_R, T_X0, T_Y0, W_CONTACT, W_FT,
                                            W_MU_K, W_MU_S, W_N, W_PX, W_SIZE, W_SLIP_LAT,
                                            W_SLIP_LONG, W_TY)
@@ -87,7 +88,7 @@ def wheel_contact(P, tp, sph, sphi, part, scratch, xs, xi, w, R, F, T, pf, ptouc
     """Compute the contact of wheel ``w`` and accumulate its forces.
 
     :param P: model parameters
-    :param tp: terrain scalars; ``sph`` (n, 5), ``sphi`` (n, 3), ``part`` (p, 6) terrain arrays
+    :param tp: terrain scalars; ``sph`` (n, 7), ``sphi`` (n, 3), ``part`` (p, 6) terrain arrays
     :param scratch: (p,) particle → slot map, valid for this step
     :param xs: float state (wheel outputs and sticky elongation are written)
     :param xi: int state (slide flag; particle table on activation)
@@ -122,6 +123,27 @@ def wheel_contact(P, tp, sph, sphi, part, scratch, xs, xi, w, R, F, T, pf, ptouc
     j1 = min(nxg - 1, int(math.ceil((cx + ex - tp[T_X0]) / res)))
     i0 = max(0, int(math.floor((cy - ey - tp[T_Y0]) / res)))
     i1 = min(nyg - 1, int(math.ceil((cy + ey - tp[T_Y0]) / res)))
+    # Narrow the window with the terrain's neighbourhood bounds, exactly: a sphere can only
+    # be within R + r of the centre if its horizontal distance is below
+    # hr = sqrt((R + r)^2 - (c_z - z_max)^2), and its grid point lies at most off_max further.
+    # On gentle ground this leaves a few of the ~60-95 samples of the window.
+    bw = int(tp[T_BOUND_W])
+    if bw > 0:
+        jc = min(nxg - 1, max(0, int(math.floor((cx - tp[T_X0]) / res + 0.5))))
+        ic = min(nyg - 1, max(0, int(math.floor((cy - tp[T_Y0]) / res + 0.5))))
+        if j0 >= jc - bw and j1 <= jc + bw and i0 >= ic - bw and i1 <= ic + bw:
+            kb = ic * nxg + jc
+            gap = cz - sph[kb, SPH_ZB]
+            if gap > 0.0:
+                h2 = reach2 - gap * gap
+                if h2 <= 0.0:
+                    i1 = i0 - 1          # every sphere around is out of reach: no contact
+                else:
+                    hr = math.sqrt(h2) + sph[kb, SPH_OFFB] + 1e-9
+                    j0 = max(j0, int(math.floor((cx - hr - tp[T_X0]) / res)))
+                    j1 = min(j1, int(math.ceil((cx + hr - tp[T_X0]) / res)))
+                    i0 = max(i0, int(math.floor((cy - hr - tp[T_Y0]) / res)))
+                    i1 = min(i1, int(math.ceil((cy + hr - tp[T_Y0]) / res)))
     fsum = 0.0
     fnx = 0.0
     fny = 0.0

@@ -9,10 +9,10 @@ them directly; ``TerrainArrays.args`` is the terrain tuple in this order)::
                    xs, xi, U, check, stop, log, viol, peak)   -> int    (ticks simulated)
 
 - ``P`` model parameters (float64, :mod:`.layout` ``P_*``); ``xs``/``xi`` the float/int state
-- ``tp`` (T_SIZE,) terrain scalars; ``sph`` (n, 5) sphere centre + μ_s, μ_k; ``sphi`` (n, 3)
-  valid, sticky, particle index; ``part`` (p, 6); ``adj_ptr`` (p+1,), ``adj`` (2e, 2),
-  ``edges`` (e, 3) the particle network; ``obs`` (m, 8), ``obs_fine`` (f + v, 3) obstacle
-  discs and footprints;
+- ``tp`` (T_SIZE,) terrain scalars; ``sph`` (n, 7) sphere centre, μ_s, μ_k and two
+  neighbourhood bounds (see :mod:`.world`); ``sphi`` (n, 3) valid, sticky, particle index;
+  ``part`` (p, 6); ``adj_ptr`` (p+1,), ``adj`` (2e, 2), ``edges`` (e, 3) the particle network;
+  ``obs`` (m, 8), ``obs_fine`` (f + v, 3) obstacle discs and footprints;
   ``scratch`` (p,) int64 particle→slot map, all −1 between steps (single-threaded use)
 - ``u`` (2·n_a,) wheel torques [N·m] (FL, FR, ML, MR, ...); ``U`` (k, 2·n_a) per control tick
 - ``check``: evaluate the constraints after every step (slip: after every control tick, on

@@ -93,10 +93,14 @@ I_SLIDE = I_BRAKE + MAX_WHEELS
 I_PART = I_SLIDE + MAX_WHEELS
 
 # ---- terrain scalar vector tp -------------------------------------------------------------
-T_X0, T_Y0, T_RES, T_NX, T_NY, T_SPHERE_R, T_NPART, T_NOBS = range(8)
-T_SIZE = 8
-# sphere rows sph (n, 5): centre x, y, z, mu_s, mu_k; sphi (n, 3): valid, sticky, particle
-SPH_MU_S, SPH_MU_K = 3, 4
+T_X0, T_Y0, T_RES, T_NX, T_NY, T_SPHERE_R, T_NPART, T_NOBS, T_BOUND_W = range(9)
+T_SIZE = 9
+# sphere rows sph (n, 7): centre x, y, z, mu_s, mu_k, then two bounds over the (2W+1)^2
+# samples around this one (W = tp[T_BOUND_W]): the highest sphere centre z (+inf where a
+# particle may move) and the largest horizontal offset of a sphere centre from its sample;
+# sphi (n, 3): valid, sticky, particle
+SPH_MU_S, SPH_MU_K, SPH_ZB, SPH_OFFB = 3, 4, 5, 6
+SPH_SIZE = 7
 SPI_VALID, SPI_STICKY, SPI_PART = 0, 1, 2
 # particle rows part (p, 6): rest x, y, z, mass, anchor stiffness, anchor damping
 PA_M, PA_K, PA_C = 3, 4, 5

@@ -4,8 +4,12 @@
 docs/ARCHITECTURE.md layer 1) once and keeps only contiguous numpy arrays; the kernels never
 touch Python objects.  Layout (slot names in :mod:`.layout`):
 
-- ``tp`` (T_SIZE,): x0, y0, resolution, nx, ny, sphere radius, particles, obstacles
-- ``sph`` (ny·nx, 5): sphere centre (3) [m], μ_s, μ_k of its cell; ``sphi`` (ny·nx, 3) int64:
+- ``tp`` (T_SIZE,): x0, y0, resolution, nx, ny, sphere radius, particles, obstacles, bound
+  half-width W [samples]
+- ``sph`` (ny·nx, 7): sphere centre (3) [m], μ_s, μ_k of its cell, and over the
+  (2W+1) × (2W+1) samples around it: the highest valid sphere centre z [m] (+inf when a
+  particle lies there: particles move) and the largest horizontal offset of a valid sphere
+  centre from its grid point (max of |Δx|, |Δy|) [m]; ``sphi`` (ny·nx, 3) int64:
   valid, sticky, particle index (−1 = rigid); sphere k = i·nx + j as in the terrain
 - ``part`` (p, 6): rest (3) [m], mass [kg], anchor stiffness [N/m], anchor damping [N·s/m]
 - ``adj_ptr`` (p+1,), ``adj`` (2e, 2): CSR adjacency (neighbour, edge) of the particles;
@@ -18,10 +22,13 @@ touch Python objects.  Layout (slot names in :mod:`.layout`):
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.ndimage import maximum_filter
 
+from rover_kinoplan.config.rover import RoverConfig
 from rover_kinoplan.physics import layout as L
 
 
@@ -64,10 +71,41 @@ class TerrainArrays:
         return int(self.tp[L.T_NPART])
 
 
-def pack_terrain(terrain) -> TerrainArrays:
+def bound_half_width(resolution: float, sphere_radius: float, wheel_radius: float) -> int:
+    """Half-width W [samples] of the neighbourhood the sphere bounds cover: the candidate
+    window of a wheel (its disc's bounding box grown by r_s, at most R + r_s each side of its
+    centre) lies within W samples of the sample nearest the centre.
+
+    :param resolution: grid spacing [m]
+    :param sphere_radius: r_s [m]
+    :param wheel_radius: R [m]
+    """
+    return int(math.ceil((wheel_radius + sphere_radius) / resolution)) + 2
+
+
+def _sphere_bounds(centers, valid, is_particle, shape, resolution, origin, w):
+    """The two neighbourhood bounds of ``sph`` (columns SPH_ZB, SPH_OFFB), each (ny·nx,)."""
+    ny, nx = shape
+    c = np.asarray(centers, dtype=np.float64).reshape(ny, nx, 3)
+    ok = np.asarray(valid, dtype=bool).reshape(ny, nx)
+    z = np.where(ok, c[..., 2], -np.inf)
+    z[np.asarray(is_particle).reshape(ny, nx) & ok] = np.inf
+    gx = origin[0] + resolution * np.arange(nx)[None, :]
+    gy = origin[1] + resolution * np.arange(ny)[:, None]
+    off = np.where(ok, np.maximum(np.abs(c[..., 0] - gx), np.abs(c[..., 1] - gy)), 0.0)
+    size = 2 * w + 1
+    zb = maximum_filter(z, size=size, mode='constant', cval=-np.inf)
+    ob = maximum_filter(off, size=size, mode='constant', cval=0.0)
+    return zb.reshape(-1), ob.reshape(-1)
+
+
+def pack_terrain(terrain, wheel_radius: float | None = None) -> TerrainArrays:
     """Pack a terrain for the kernels.
 
     :param terrain: :class:`~rover_kinoplan.terrain.Terrain`
+    :param wheel_radius: wheel radius R [m] the sphere bounds are sized for (default: the
+        default rover's); a larger wheel is still simulated exactly, it just scans its whole
+        candidate window
     :return: the arrays (the terrain object is kept as ``.terrain`` for Python-side helpers)
     """
     grid, regions, spheres, parts = terrain.grid, terrain.regions, terrain.spheres, \
@@ -79,10 +117,17 @@ def pack_terrain(terrain) -> TerrainArrays:
     tp[L.T_RES] = grid.resolution
     tp[L.T_NX], tp[L.T_NY] = nx, ny
     tp[L.T_SPHERE_R] = spheres.radius
-    sph = np.zeros((n, 5))
+    sph = np.zeros((n, L.SPH_SIZE))
     sph[:, :3] = np.nan_to_num(np.asarray(spheres.centers, dtype=np.float64), nan=-1e9)
     sph[:, L.SPH_MU_S] = np.asarray(regions.mu_static, dtype=np.float64).reshape(-1)
     sph[:, L.SPH_MU_K] = np.asarray(regions.mu_kinetic, dtype=np.float64).reshape(-1)
+    if wheel_radius is None:
+        wheel_radius = RoverConfig().wheel_radius
+    w = bound_half_width(grid.resolution, spheres.radius, wheel_radius)
+    tp[L.T_BOUND_W] = w
+    sph[:, L.SPH_ZB], sph[:, L.SPH_OFFB] = _sphere_bounds(
+        sph[:, :3], spheres.valid, np.asarray(parts.particle_of_sphere) >= 0, (ny, nx),
+        grid.resolution, grid.origin, w)
     sphi = np.zeros((n, 3), dtype=np.int64)
     sphi[:, L.SPI_VALID] = np.asarray(spheres.valid, dtype=bool).reshape(-1)
     sphi[:, L.SPI_STICKY] = np.asarray(regions.sticky, dtype=bool).reshape(-1)

@@ -45,7 +45,7 @@ class Planner:
         self.model = physics.build_model(self.config.rover, self.config.physics)
         self.search_model = _search_model(self.config)
         self.check_model = _check_model(self.config)
-        self.tarr = physics.pack_terrain(terrain)
+        self.tarr = physics.pack_terrain(terrain, self.config.rover.wheel_radius)
         self.free = FreeSpace(terrain, self.config.rover)
 
     # -- validation ---------------------------------------------------------------------------
