@@ -31,7 +31,7 @@ from rover_kinoplan.physics.layout import (P_AXLE_X, P_AXLE_Z, P_C_PITCH, P_C_PI
                                            S_BODY)
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def _limit(angle, lim, k):
     """Extra restoring torque of a joint-limit spring [N*m] (zero inside ±lim)."""
     if angle > lim:
@@ -41,7 +41,7 @@ def _limit(angle, lim, k):
     return 0.0
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def chassis_forces(P, xs, a, Rb, Ra, Fb, Tb, Fa, Ta):
     """Accumulate the pivot and joint forces between the body and axle ``a``.
 

@@ -36,7 +36,7 @@ from rover_kinoplan.physics.obstacles import body_clearance
 from rover_kinoplan.physics.rigid import quat_to_rot
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def known_at(tp, sphi, x, y):
     """True when (x, y) [m] lies on the grid with all four surrounding samples known."""
     fx = (x - tp[T_X0]) / tp[T_RES]
@@ -54,7 +54,7 @@ def known_at(tp, sphi, x, y):
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def _record(viol, code, t, value, limit, first):
     if viol[code, 0] < 0.0:
         viol[code, 0] = t
@@ -63,7 +63,7 @@ def _record(viol, code, t, value, limit, first):
     return code if first < 0 else first
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def eval_constraints(P, tp, sph, sphi, obs, obs_fine, xs, xi, u, rot, viol):
     """Evaluate every per-step constraint on the current state; update the grace counters.
 

@@ -47,7 +47,7 @@ from rover_kinoplan.physics.rigid import add_force_at, point_velocity
 MAX_PATCH = 64     # particle contacts remembered per wheel for the friction reaction
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def activate_particle(P, part, scratch, xs, xi, p):
     """Give particle ``p`` (at rest) a slot in the state's particle table.
 
@@ -68,7 +68,7 @@ def activate_particle(P, part, scratch, xs, xi, p):
     return n
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def wheel_centre(P, xs, w, R):
     """World position (x, y, z) [m] of the centre of wheel ``w`` (left wheels at +y of the axle).
 
@@ -83,7 +83,7 @@ def wheel_centre(P, xs, w, R):
             xs[oa + RB_P + 2] + R[2, 1] * ht)
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def wheel_contact(P, tp, sph, sphi, part, scratch, xs, xi, w, R, F, T, pf, ptouch, plist, dt):
     """Compute the contact of wheel ``w`` and accumulate its forces.
 

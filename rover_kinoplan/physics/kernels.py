@@ -25,6 +25,14 @@ them directly; ``TerrainArrays.args`` is the terrain tuple in this order)::
 One step (semi-implicit Euler at δt): gravity, chassis spring–dampers, wheel contacts and
 friction, obstacle push, wheel spin dynamics (I·θ̈ = u + T_y, or held at zero when braked),
 rigid-body integration of body and axles, soil particles, then the body outputs.
+
+The helpers a step calls (contact, obstacles, constraints, rigid-body and chassis code, and
+the per-tick controller helpers of :mod:`rover_kinoplan.planning.motion`) are compiled with
+``inline='always'``: a call between separately compiled numba functions passes every array
+as a struct and cost ~130 ns here, a quarter of a step in all.  ``step_core`` itself stays a
+call (inlining it into each caller doubled the first compile for nothing measurable).  The
+numba cache is keyed by the kernel sources (:mod:`rover_kinoplan.numba_cache`), so a cached
+caller never keeps an edited helper inlined.
 """
 
 from __future__ import annotations
@@ -61,7 +69,7 @@ def make_work(P):
     return rot, ft, pf, ptouch, plist
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def update_outputs(P, xs, Rb):
     """Refresh the body outputs v, ω, yaw, roll, pitch from the body state."""
     ob = int(P[P_OFF_BOUT])
@@ -138,7 +146,7 @@ def step_kernel(P, tp, sph, sphi, part, adj_ptr, adj, edges, obs, obs_fine, scra
               rot, ft, pf, ptouch, plist)
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def log_row(P, xs, u, row):
     """Write one ``TRAJECTORY_COLUMNS`` row (15,) of state ``xs`` with torques ``u``."""
     ob = int(P[P_OFF_BOUT])

@@ -27,7 +27,7 @@ from rover_kinoplan.physics.layout import (OB_COUNT, OB_FIRST, OB_NPOLY, OB_POLY
 from rover_kinoplan.physics.rigid import add_force_at, point_velocity
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def _segment_disc(cx, cy, fx, fy, half, dx, dy):
     """Closest point of the segment c ± half·f to (dx, dy) and its distance [m]."""
     t = (dx - cx) * fx + (dy - cy) * fy
@@ -37,7 +37,7 @@ def _segment_disc(cx, cy, fx, fy, half, dx, dy):
     return px, py, math.hypot(px - dx, py - dy)
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def _inside_depth(obs_fine, first, count, px, py):
     """Depth of (px, py) inside polygon ``obs_fine[first:first+count, :2]`` and the closest
     boundary point; depth ≤ 0 when outside (even–odd rule)."""
@@ -67,7 +67,7 @@ def _inside_depth(obs_fine, first, count, px, py):
     return math.sqrt(best), bx, by
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def wheel_obstacles(P, obs, obs_fine, xs, w, R, F, T):
     """Accumulate the horizontal push of obstacles on wheel ``w`` onto its axle.
 
@@ -117,7 +117,7 @@ def wheel_obstacles(P, obs, obs_fine, xs, w, R, F, T):
                 add_force_at(F, T, xs, oa, f * ex, f * ey, 0.0, px, py, cz)
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def body_clearance(P, tp, sph, sphi, obs, obs_fine, xs, Rb, cap):
     """Smallest signed distance between the body box and terrain spheres / obstacles [m].
 
@@ -186,7 +186,7 @@ def body_clearance(P, tp, sph, sphi, obs, obs_fine, xs, Rb, cap):
     return best
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def _disc_clearance(Rb, bx, by, hx, hy, cx, cy, r):
     """Signed horizontal distance [m] from the body box footprint (yaw only) to a disc.
 

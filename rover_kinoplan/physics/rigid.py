@@ -15,7 +15,7 @@ from numba import njit
 from rover_kinoplan.physics.layout import RB_P, RB_Q, RB_V, RB_W
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def quat_to_rot(xs, o, R):
     """Write the rotation matrix of the quaternion at ``xs[o + RB_Q : +4]`` into ``R`` (3, 3)."""
     w = xs[o + RB_Q]
@@ -33,7 +33,7 @@ def quat_to_rot(xs, o, R):
     R[2, 2] = 1.0 - 2.0 * (x * x + y * y)
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def euler_zyx(R):
     """Yaw θ, roll φ, pitch ψ (ZYX convention, REP 103) of a rotation matrix [rad].
 
@@ -63,7 +63,7 @@ def set_quat_from_euler(xs, o, yaw, roll, pitch):
     xs[o + RB_Q + 3] = cr * cp * sy - sr * sp * cy
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def integrate_body(xs, o, mass, ixx, iyy, izz, F, T, dt, R):
     """Advance one rigid body by semi-implicit (symplectic) Euler.
 
@@ -119,7 +119,7 @@ def integrate_body(xs, o, mass, ixx, iyy, izz, F, T, dt, R):
     xs[o + RB_Q + 3] = nz * n
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def point_velocity(xs, o, px, py, pz):
     """Velocity of the material point (px, py, pz) [m] of the body at offset ``o`` [m/s]."""
     rx = px - xs[o + RB_P]
@@ -131,7 +131,7 @@ def point_velocity(xs, o, px, py, pz):
             xs[o + RB_V + 2] + wx * ry - wy * rx)
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def add_force_at(F, T, xs, o, fx, fy, fz, px, py, pz):
     """Accumulate a force (fx, fy, fz) [N] applied at world point p [m] onto body ``o``."""
     rx = px - xs[o + RB_P]

@@ -25,7 +25,7 @@ from rover_kinoplan.physics.layout import (I_NACTIVE, I_PART, P_G, P_OFF_PART, P
                                            PT_SIZE)
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def soil_step(P, part, adj_ptr, adj, edges, scratch, xs, xi, pf, ptouch, dt):
     """Advance the active particles by one semi-implicit Euler step.
 

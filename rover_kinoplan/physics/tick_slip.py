@@ -22,7 +22,7 @@ from rover_kinoplan.physics.layout import (P_OFF_WOUT, V_SLIP_LAT, V_SLIP_LONG, 
                                            W_SIZE, W_SLIP_LAT, W_SLIP_LONG)
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def slip_accumulate(P, xs, acc, peak):
     """Add the current per-wheel slip to the tick sums.
 
@@ -41,7 +41,7 @@ def slip_accumulate(P, xs, acc, peak):
             peak[3] = max(peak[3], abs(xs[o + W_SLIP_LAT]))
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def slip_tick_excess(acc, long_max, lat_max, out):
     """Compare the tick-mean slips with their bounds; reset the sums.
 
@@ -68,7 +68,7 @@ def slip_tick_excess(acc, long_max, lat_max, out):
     return -1
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def tick_slip_check(acc, long_max, lat_max, t, mean, viol, peak):
     """End of a control tick: judge the tick means, record first violations and peaks.
 

@@ -24,7 +24,7 @@ import math
 from numba import njit
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def wheel_torques(vdot, wdot, v_ref, w_ref, radius, track, inertia, u_max, k_rate, beta,
                   u_common, u_diff, contact, t_y, rate, out, front_sign=1.0):
     """Saturated inverse-dynamics wheel torques for nominal accelerations.
@@ -76,7 +76,7 @@ def wheel_torques(vdot, wdot, v_ref, w_ref, radius, track, inertia, u_max, k_rat
     return saturated
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def body_feedback(v_ref, w_ref, v, omega, dt, gains, integ, i_max, leak):
     """PI tracking of the body speed and yaw rate, as wheel torques.
 
@@ -163,7 +163,7 @@ def accel_bounds(mass, yaw_inertia, radius, track, u_max, gravity, roll, pitch, 
     out[5] = min((lat + g_y) / mass, curv)
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def yaw_rate_limit(v, rho_min, yaw_rate_max, ay_lo, ay_hi):
     """Largest |ω| compatible with the curvature and lateral-acceleration bounds [rad/s].
 

@@ -102,12 +102,12 @@ def motion_params(config) -> np.ndarray:
     return mp
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def _wrap(a):
     return (a + math.pi) % (2.0 * math.pi) - math.pi
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def _polyline_distance(px, py, pts):
     best = math.inf
     n = pts.shape[0]
@@ -125,7 +125,7 @@ def _polyline_distance(px, py, pts):
     return best
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def closeness(x, y, yaw, g, rho):
     """Closeness of a sub-state to the sub-goal: CSC length, type and first-arc length.
 
@@ -153,7 +153,7 @@ def closeness(x, y, yaw, g, rho):
     return length - rho, kind, arc
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def _wheel_arrays(P, xs, contact, normal, mu, ty, rate, slat):
     nw = 2 * int(P[P_N_AXLES])
     ow = int(P[P_OFF_WOUT])
@@ -249,7 +249,7 @@ def nominal_accelerations_k(mp, P, xs, g, n):
     return out
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def _key(mp, x, y, yaw, v, om, key):
     # cells centred on integer multiples of their edge, so that rest (v = ω = 0) and
     # straight headings sit in cell centres rather than on cell borders
@@ -260,7 +260,7 @@ def _key(mp, x, y, yaw, v, om, key):
     key[4] = round(om / mp[M_CW])
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def _same(a, b):
     for i in range(a.shape[0]):
         if a[i] != b[i]:
@@ -268,7 +268,7 @@ def _same(a, b):
     return True
 
 
-@njit(cache=True)
+@njit(cache=True, inline='always')
 def _centre_distance(mp, x, y, yaw, v, om, key):
     dx = x / mp[M_CX] - key[0]
     dy = y / mp[M_CX] - key[1]
