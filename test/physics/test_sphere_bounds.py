@@ -1,7 +1,8 @@
-"""The wheel contact narrows its candidate window with the terrain's neighbourhood bounds
-(highest sphere centre, largest sphere offset around each sample).  The narrowing must skip
-only spheres that cannot touch the wheel: every test compares bit for bit with the same
-terrain with the bounds switched off (``tp[T_BOUND_W] = 0``: the whole window is scanned)."""
+"""The wheel contact narrows its candidate window, and the body clearance skips its sphere
+scan, with the terrain's neighbourhood bounds (highest sphere centre, largest sphere offset
+around each sample).  Both must skip only spheres that cannot matter: every test compares
+bit for bit with the same terrain with the bounds switched off (``tp[T_BOUND_W] = 0``: every
+window is scanned whole)."""
 
 import dataclasses
 import math
@@ -13,7 +14,8 @@ from rover_kinoplan.physics import init, pack_terrain, rollout
 from rover_kinoplan.physics import layout as L
 from rover_kinoplan.physics.contact import wheel_contact
 from rover_kinoplan.physics.kernels import make_work
-from rover_kinoplan.physics.rigid import quat_to_rot, set_quat_from_euler
+from rover_kinoplan.physics.obstacles import body_clearance
+from rover_kinoplan.physics.rigid import quat_to_rot, rotation_matrix, set_quat_from_euler
 from rover_kinoplan.physics.world import bound_half_width
 from rover_kinoplan.terrain import build_terrain
 from rover_kinoplan.types import Pose2D
@@ -161,3 +163,42 @@ def test_driving_over_slope_and_sand_is_bit_identical(terrain, model):
     assert np.array_equal(sa.xs, sb.xs) and np.array_equal(sa.xi, sb.xi)
     assert sa.xi[L.I_NACTIVE] > 0     # the wheels did move sand particles
     assert np.hypot(*(ra.log[-1, 1:3] - ra.log[0, 1:3])) > 1.0
+
+
+def _body_cases(model, ta, n, seed):
+    """Body states over the terrain at random heights (some touching) and attitudes."""
+    rng = np.random.default_rng(seed)
+    half_z = model.P[L.P_BOX_HZ]
+    grid = ta.terrain.grid
+    xs = np.zeros(model.sizes['xs'])
+    for _ in range(n):
+        x, y = rng.uniform([0.5, 0.5], [9.5, 5.5])
+        h = grid.height(x, y)
+        z = (float(h) if math.isfinite(h) else 2.0) + half_z + rng.uniform(-0.1, 0.4)
+        xs[L.S_BODY:L.S_BODY + 3] = (x, y, z)
+        set_quat_from_euler(xs, L.S_BODY, rng.uniform(-math.pi, math.pi),
+                            *rng.uniform(-0.3, 0.3, 2))
+        yield xs, rotation_matrix(xs[L.S_BODY + 3:L.S_BODY + 7])
+
+
+def _clearance(model, ta, xs, Rb, cap):
+    return body_clearance(model.P, ta.tp, ta.sph, ta.sphi, ta.obs, ta.obs_fine, xs, Rb, cap)
+
+
+def test_body_clearance_skips_only_windows_that_cannot_touch(terrain, model):
+    """The body test skips its sphere scan when the neighbourhood bounds put every sphere
+    top farther below the box than the best clearance: the result is the same bit for bit,
+    and a bound 30 cm too low changes it."""
+    ta, ref = terrain, _unbounded(terrain)
+    sph = ta.sph.copy()
+    sph[:, L.SPH_ZB] -= 0.3
+    bad = dataclasses.replace(ta, sph=sph)
+    negative = differ = 0
+    for xs, Rb in _body_cases(model, ta, 300, 21):
+        for cap in (0.0, 0.1):
+            a = _clearance(model, ta, xs, Rb, cap)
+            assert a == _clearance(model, ref, xs, Rb, cap)
+            differ += _clearance(model, bad, xs, Rb, cap) != a
+            negative += a < 0.0
+    assert negative > 20                           # collisions were among the cases
+    assert differ > 10
