@@ -63,7 +63,8 @@ def _record(viol, code, t, value, limit, first):
     return code if first < 0 else first
 
 
-@njit(cache=True, inline='always')
+# no reference counting: see the module docstring of physics.kernels
+@njit(cache=True, _nrt=False)
 def eval_constraints(P, tp, sph, sphi, obs, obs_fine, xs, xi, u, rot, viol):
     """Evaluate every per-step constraint on the current state; update the grace counters.
 

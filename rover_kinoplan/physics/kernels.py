@@ -26,13 +26,17 @@ One step (semi-implicit Euler at δt): gravity, chassis spring–dampers, wheel 
 friction, obstacle push, wheel spin dynamics (I·θ̈ = u + T_y, or held at zero when braked),
 rigid-body integration of body and axles, soil particles, then the body outputs.
 
-The helpers a step calls (contact, obstacles, constraints, rigid-body and chassis code, and
-the per-tick controller helpers of :mod:`rover_kinoplan.planning.motion`) are compiled with
-``inline='always'``: a call between separately compiled numba functions passes every array
-as a struct and cost ~130 ns here, a quarter of a step in all.  ``step_core`` itself stays a
-call (inlining it into each caller doubled the first compile for nothing measurable).  The
-numba cache is keyed by the kernel sources (:mod:`rover_kinoplan.numba_cache`), so a cached
-caller never keeps an edited helper inlined.
+The helpers a step calls (contact, obstacles, rigid-body and chassis code, and the per-tick
+controller helpers of :mod:`rover_kinoplan.planning.motion`) are compiled with
+``inline='always'``, and ``step_core``, ``eval_constraints`` and ``slip_accumulate`` (the
+per-step entry points) with ``_nrt=False``: they allocate nothing, and numba's reference
+counting otherwise wraps every array handed to a helper in a pair of atomic updates — a
+helper with eight array arguments cost 78 ns per call against 0.4 ns without (measured in
+a compiled loop), and a step makes dozens of such calls.  Without reference counting a
+step runs about twice as fast, with bit-identical results.  (``_nrt`` is a numba compile
+option without a public name; numba is pinned in requirements.txt.)  The numba cache is
+keyed by the kernel sources (:mod:`rover_kinoplan.numba_cache`), so a cached caller never
+keeps an edited helper inlined.
 """
 
 from __future__ import annotations
@@ -83,7 +87,8 @@ def update_outputs(P, xs, Rb):
     xs[ob + B_PITCH] = pitch
 
 
-@njit(cache=True)
+# no reference counting: see the module docstring of physics.kernels
+@njit(cache=True, _nrt=False)
 def step_core(P, tp, sph, sphi, part, adj_ptr, adj, edges, obs, obs_fine, scratch, xs, xi, u,
               rot, ft, pf, ptouch, plist):
     """One δt in place (see the module docstring); the last five arguments are scratch."""

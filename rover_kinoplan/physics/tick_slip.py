@@ -22,7 +22,8 @@ from rover_kinoplan.physics.layout import (P_OFF_WOUT, V_SLIP_LAT, V_SLIP_LONG, 
                                            W_SIZE, W_SLIP_LAT, W_SLIP_LONG)
 
 
-@njit(cache=True, inline='always')
+# no reference counting: see the module docstring of physics.kernels
+@njit(cache=True, _nrt=False)
 def slip_accumulate(P, xs, acc, peak):
     """Add the current per-wheel slip to the tick sums.
 
