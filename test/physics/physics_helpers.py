@@ -1,10 +1,13 @@
-"""Helpers of the physics tests: terrains built with ``build_terrain``, plot folder, statics."""
+"""Helpers of the physics tests: terrains built with ``build_terrain``, plot folder, statics,
+and the bit-for-bit comparisons of the exact shortcuts (pruning, sphere bounds)."""
 
 import math
 
 import numpy as np
 
-from rover_kinoplan.physics import pack_terrain
+from rover_kinoplan.physics import init, pack_terrain, rollout
+from rover_kinoplan.physics import layout as L
+from rover_kinoplan.physics.rigid import rotation_matrix, set_quat_from_euler
 from rover_kinoplan.terrain import build_terrain
 
 G = 9.81
@@ -49,3 +52,42 @@ def com_height(model):
     R = rv.wheel_radius
     zb = R - model.axle_z
     return (rv.body_mass * zb + rv.n_axles * rv.axle_mass * R) / rv.total_mass
+
+
+def drive_both(model, ta, ref, u, start):
+    """Drive torques ``u`` (ticks, n_w) from ``start`` on two packings of one terrain and
+    assert that logs, final states and violations are the same bit for bit.
+
+    :return: (final state, rollout) on ``ta``
+    """
+    runs = []
+    for arrays in (ta, ref):
+        s = init(model, arrays, start)
+        runs.append((s, rollout(model, arrays, s, u, stop=False)))
+    (sa, ra), (sb, rb) = runs
+    assert np.array_equal(ra.log, rb.log)
+    assert np.array_equal(sa.xs, sb.xs) and np.array_equal(sa.xi, sb.xi)
+    assert {k: v.as_dict() for k, v in ra.violations.items()} == \
+        {k: v.as_dict() for k, v in rb.violations.items()}
+    return sa, ra
+
+
+def random_body_states(model, ta, n, seed, lo, hi):
+    """Body states over ``ta`` for clearance tests: positions uniform in the box ``lo``..``hi``
+    (x, y) [m], heights from 0.1 m into the ground to 0.4 m above it, random yaw, roll and
+    pitch within ±0.3 rad.
+
+    :return: generator of (xs — the same array, overwritten each time —, body rotation (3, 3))
+    """
+    rng = np.random.default_rng(seed)
+    half_z = model.P[L.P_BOX_HZ]
+    grid = ta.terrain.grid
+    xs = np.zeros(model.sizes['xs'])
+    for _ in range(n):
+        x, y = rng.uniform(lo, hi)
+        h = grid.height(x, y)
+        z = (float(h) if math.isfinite(h) else 2.0) + half_z + rng.uniform(-0.1, 0.4)
+        xs[L.S_BODY:L.S_BODY + 3] = (x, y, z)
+        set_quat_from_euler(xs, L.S_BODY, rng.uniform(-math.pi, math.pi),
+                            *rng.uniform(-0.3, 0.3, 2))
+        yield xs, rotation_matrix(xs[L.S_BODY + 3:L.S_BODY + 7])

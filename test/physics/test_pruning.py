@@ -3,14 +3,12 @@ cannot change the result: every test here compares bit for bit with the same ter
 bounding discs cover the whole map (so nothing is skipped)."""
 
 import dataclasses
-import math
 
 import numpy as np
+from physics_helpers import drive_both, random_body_states
 
-from rover_kinoplan.physics import init, pack_terrain, rollout
-from rover_kinoplan.physics import layout as L
+from rover_kinoplan.physics import pack_terrain
 from rover_kinoplan.physics.obstacles import body_clearance
-from rover_kinoplan.physics.rigid import rotation_matrix, set_quat_from_euler
 from rover_kinoplan.terrain import build_terrain
 from rover_kinoplan.types import Pose2D
 
@@ -43,15 +41,7 @@ def test_driving_is_bit_identical_with_and_without_the_bounds(model):
     t = np.arange(400) * model.physics.control_dt
     u = np.repeat((0.6 * model.rover.u_max * np.cos(2.0 * np.pi * t / 8.0))[:, None], 6, 1)
     u[:, ::2] += 3.0          # left wheels harder: the rover turns as well
-    runs = []
-    for arrays in (ta, ref):
-        s = init(model, arrays, Pose2D(4.2, 3.0, 0.0))
-        runs.append((s, rollout(model, arrays, s, u, stop=False)))
-    (sa, ra), (sb, rb) = runs
-    assert np.array_equal(ra.log, rb.log)
-    assert np.array_equal(sa.xs, sb.xs) and np.array_equal(sa.xi, sb.xi)
-    assert {k: v.as_dict() for k, v in ra.violations.items()} == \
-        {k: v.as_dict() for k, v in rb.violations.items()}
+    _, ra = drive_both(model, ta, ref, u, Pose2D(4.2, 3.0, 0.0))
     assert 'collision' in ra.violations           # the post was reached: clearance evaluated
     assert ra.log[-1, 1] > 4.5                     # and the rover did drive
 
@@ -59,18 +49,8 @@ def test_driving_is_bit_identical_with_and_without_the_bounds(model):
 def test_body_clearance_is_exact_with_the_bounds(model):
     ta = _rough_terrain()
     ref = _unbounded(ta)
-    rng = np.random.default_rng(7)
-    half_z = model.P[L.P_BOX_HZ]
-    xs = np.zeros(model.sizes['xs'])
     negative = 0
-    for _ in range(300):
-        x, y = rng.uniform([4.0, 0.5], [9.0, 5.5])
-        z = float(ta.terrain.grid.height(x, y) if math.isfinite(ta.terrain.grid.height(x, y))
-                  else 2.0) + half_z + rng.uniform(-0.1, 0.4)
-        xs[L.S_BODY:L.S_BODY + 3] = (x, y, z)
-        set_quat_from_euler(xs, L.S_BODY, *rng.uniform(-math.pi, math.pi, 1),
-                            *rng.uniform(-0.3, 0.3, 2))
-        Rb = rotation_matrix(xs[L.S_BODY + 3:L.S_BODY + 7])
+    for xs, Rb in random_body_states(model, ta, 300, 7, [4.0, 0.5], [9.0, 5.5]):
         for cap in (0.0, 0.1):
             a = body_clearance(model.P, ta.tp, ta.sph, ta.sphi, ta.obs, ta.obs_fine, xs, Rb, cap)
             b = body_clearance(model.P, ref.tp, ref.sph, ref.sphi, ref.obs, ref.obs_fine, xs,

@@ -9,13 +9,14 @@ import math
 
 import numpy as np
 import pytest
+from physics_helpers import drive_both, random_body_states
 
-from rover_kinoplan.physics import init, pack_terrain, rollout
+from rover_kinoplan.physics import init, pack_terrain
 from rover_kinoplan.physics import layout as L
 from rover_kinoplan.physics.contact import wheel_contact
 from rover_kinoplan.physics.kernels import make_work
 from rover_kinoplan.physics.obstacles import body_clearance
-from rover_kinoplan.physics.rigid import quat_to_rot, rotation_matrix, set_quat_from_euler
+from rover_kinoplan.physics.rigid import quat_to_rot, set_quat_from_euler
 from rover_kinoplan.physics.world import bound_half_width
 from rover_kinoplan.terrain import build_terrain
 from rover_kinoplan.types import Pose2D
@@ -154,31 +155,9 @@ def test_driving_over_slope_and_sand_is_bit_identical(terrain, model):
     u = np.repeat((0.4 * model.rover.u_max * (1.0 + np.cos(2.0 * np.pi * t / 8.0)))[:, None],
                   6, 1)
     u[:, ::2] += 2.0                 # left wheels harder: the rover turns as well
-    runs = []
-    for arrays in (ta, ref):
-        s = init(model, arrays, Pose2D(6.0, 1.5, 0.6))
-        runs.append((s, rollout(model, arrays, s, u, stop=False)))
-    (sa, ra), (sb, rb) = runs
-    assert np.array_equal(ra.log, rb.log)
-    assert np.array_equal(sa.xs, sb.xs) and np.array_equal(sa.xi, sb.xi)
+    sa, ra = drive_both(model, ta, ref, u, Pose2D(6.0, 1.5, 0.6))
     assert sa.xi[L.I_NACTIVE] > 0     # the wheels did move sand particles
     assert np.hypot(*(ra.log[-1, 1:3] - ra.log[0, 1:3])) > 1.0
-
-
-def _body_cases(model, ta, n, seed):
-    """Body states over the terrain at random heights (some touching) and attitudes."""
-    rng = np.random.default_rng(seed)
-    half_z = model.P[L.P_BOX_HZ]
-    grid = ta.terrain.grid
-    xs = np.zeros(model.sizes['xs'])
-    for _ in range(n):
-        x, y = rng.uniform([0.5, 0.5], [9.5, 5.5])
-        h = grid.height(x, y)
-        z = (float(h) if math.isfinite(h) else 2.0) + half_z + rng.uniform(-0.1, 0.4)
-        xs[L.S_BODY:L.S_BODY + 3] = (x, y, z)
-        set_quat_from_euler(xs, L.S_BODY, rng.uniform(-math.pi, math.pi),
-                            *rng.uniform(-0.3, 0.3, 2))
-        yield xs, rotation_matrix(xs[L.S_BODY + 3:L.S_BODY + 7])
 
 
 def _clearance(model, ta, xs, Rb, cap):
@@ -194,7 +173,7 @@ def test_body_clearance_skips_only_windows_that_cannot_touch(terrain, model):
     sph[:, L.SPH_ZB] -= 0.3
     bad = dataclasses.replace(ta, sph=sph)
     negative = differ = 0
-    for xs, Rb in _body_cases(model, ta, 300, 21):
+    for xs, Rb in random_body_states(model, ta, 300, 21, [0.5, 0.5], [9.5, 5.5]):
         for cap in (0.0, 0.1):
             a = _clearance(model, ta, xs, Rb, cap)
             assert a == _clearance(model, ref, xs, Rb, cap)
