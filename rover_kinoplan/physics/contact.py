@@ -69,6 +69,35 @@ def activate_particle(P, part, scratch, xs, xi, p):
 
 
 @njit(cache=True, inline='always')
+def sphere_window_bounds(tp, sph, i0, i1, j0, j1):
+    """Upper bounds over the samples i0..i1 × j0..j1 of the sphere centre z [m] and of the
+    horizontal offset of a sphere centre from its grid point [m], from the neighbourhood
+    bounds of the few samples whose (2W+1)² neighbourhoods tile the window; (+inf, +inf)
+    when the terrain has no bounds (W = 0)."""
+    bw = int(tp[T_BOUND_W])
+    if bw <= 0:
+        return math.inf, math.inf
+    nx = int(tp[T_NX])
+    ny = int(tp[T_NY])
+    zmax = -math.inf
+    offmax = 0.0
+    ic = i0 + bw
+    while True:
+        jc = j0 + bw
+        while True:
+            k = min(ic, ny - 1) * nx + min(jc, nx - 1)
+            zmax = max(zmax, sph[k, SPH_ZB])
+            offmax = max(offmax, sph[k, SPH_OFFB])
+            if jc + bw >= j1:
+                break
+            jc += 2 * bw + 1
+        if ic + bw >= i1:
+            break
+        ic += 2 * bw + 1
+    return zmax, offmax
+
+
+@njit(cache=True, inline='always')
 def wheel_centre(P, xs, w, R):
     """World position (x, y, z) [m] of the centre of wheel ``w`` (left wheels at +y of the axle).
 
@@ -127,23 +156,18 @@ def wheel_contact(P, tp, sph, sphi, part, scratch, xs, xi, w, R, F, T, pf, ptouc
     # be within R + r of the centre if its horizontal distance is below
     # hr = sqrt((R + r)^2 - (c_z - z_max)^2), and its grid point lies at most off_max further.
     # On gentle ground this leaves a few of the ~60-95 samples of the window.
-    bw = int(tp[T_BOUND_W])
-    if bw > 0:
-        jc = min(nxg - 1, max(0, int(math.floor((cx - tp[T_X0]) / res + 0.5))))
-        ic = min(nyg - 1, max(0, int(math.floor((cy - tp[T_Y0]) / res + 0.5))))
-        if j0 >= jc - bw and j1 <= jc + bw and i0 >= ic - bw and i1 <= ic + bw:
-            kb = ic * nxg + jc
-            gap = cz - sph[kb, SPH_ZB]
-            if gap > 0.0:
-                h2 = reach2 - gap * gap
-                if h2 <= 0.0:
-                    i1 = i0 - 1          # every sphere around is out of reach: no contact
-                else:
-                    hr = math.sqrt(h2) + sph[kb, SPH_OFFB] + 1e-9
-                    j0 = max(j0, int(math.floor((cx - hr - tp[T_X0]) / res)))
-                    j1 = min(j1, int(math.ceil((cx + hr - tp[T_X0]) / res)))
-                    i0 = max(i0, int(math.floor((cy - hr - tp[T_Y0]) / res)))
-                    i1 = min(i1, int(math.ceil((cy + hr - tp[T_Y0]) / res)))
+    zmax, offmax = sphere_window_bounds(tp, sph, i0, i1, j0, j1)
+    gap = cz - zmax
+    if gap > 0.0:
+        h2 = reach2 - gap * gap
+        if h2 <= 0.0:
+            i1 = i0 - 1          # every sphere around is out of reach: no contact
+        else:
+            hr = math.sqrt(h2) + offmax + 1e-9
+            j0 = max(j0, int(math.floor((cx - hr - tp[T_X0]) / res)))
+            j1 = min(j1, int(math.ceil((cx + hr - tp[T_X0]) / res)))
+            i0 = max(i0, int(math.floor((cy - hr - tp[T_Y0]) / res)))
+            i1 = min(i1, int(math.ceil((cy + hr - tp[T_Y0]) / res)))
     fsum = 0.0
     fnx = 0.0
     fny = 0.0

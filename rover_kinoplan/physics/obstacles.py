@@ -22,8 +22,9 @@ from numba import njit
 
 from rover_kinoplan.physics.layout import (OB_COUNT, OB_FIRST, OB_NPOLY, OB_POLY, OB_TOP,
                                            P_BOX_HX, P_BOX_HY, P_BOX_HZ, P_C_CONTACT, P_HALF_TRACK, P_K_CONTACT,
-                                           P_WHEEL_R, RB, RB_P, S_AXLE, S_BODY, SPH_ZB, SPI_VALID,
-                                           T_BOUND_W, T_NX, T_NY, T_RES, T_SPHERE_R, T_X0, T_Y0)
+                                           P_WHEEL_R, RB, RB_P, S_AXLE, S_BODY, SPI_VALID,
+                                           T_NX, T_NY, T_RES, T_SPHERE_R, T_X0, T_Y0)
+from rover_kinoplan.physics.contact import sphere_window_bounds
 from rover_kinoplan.physics.rigid import add_force_at, point_velocity
 
 
@@ -145,7 +146,7 @@ def body_clearance(P, tp, sph, sphi, obs, obs_fine, xs, Rb, cap):
     i0 = max(0, int(math.floor((by - ey - rs - tp[T_Y0]) / res)))
     i1 = min(int(tp[T_NY]) - 1, int(math.ceil((by + ey + rs - tp[T_Y0]) / res)))
     nx = int(tp[T_NX])
-    if zlow - (_window_below(tp, sph, i0, i1, j0, j1) + rs) > best:
+    if zlow - (sphere_window_bounds(tp, sph, i0, i1, j0, j1)[0] + rs) > best:
         i1 = i0 - 1     # even the highest sphere top is farther below the box than ``best``
     for i in range(i0, i1 + 1):
         for j in range(j0, j1 + 1):
@@ -186,31 +187,6 @@ def body_clearance(P, tp, sph, sphi, obs, obs_fine, xs, Rb, cap):
             if c < best:
                 best = c
     return best
-
-
-@njit(cache=True, inline='always')
-def _window_below(tp, sph, i0, i1, j0, j1):
-    """An upper bound [m] of the sphere centre z over the samples i0..i1 × j0..j1, from the
-    neighbourhood bounds of a few samples that together cover the window (+inf without
-    bounds).  The body box spans more than one neighbourhood, hence the tiling."""
-    bw = int(tp[T_BOUND_W])
-    if bw <= 0:
-        return math.inf
-    nx = int(tp[T_NX])
-    ny = int(tp[T_NY])
-    zmax = -math.inf
-    ic = i0 + bw
-    while True:
-        jc = j0 + bw
-        while True:
-            zmax = max(zmax, sph[min(ic, ny - 1) * nx + min(jc, nx - 1), SPH_ZB])
-            if jc + bw >= j1:
-                break
-            jc += 2 * bw + 1
-        if ic + bw >= i1:
-            break
-        ic += 2 * bw + 1
-    return zmax
 
 
 @njit(cache=True, inline='always')

@@ -72,9 +72,9 @@ class TerrainArrays:
 
 
 def bound_half_width(resolution: float, sphere_radius: float, wheel_radius: float) -> int:
-    """Half-width W [samples] of the neighbourhood the sphere bounds cover: the candidate
-    window of a wheel (its disc's bounding box grown by r_s, at most R + r_s each side of its
-    centre) lies within W samples of the sample nearest the centre.
+    """Half-width W [samples] of the neighbourhood the sphere bounds cover, sized so that one
+    neighbourhood covers a wheel's candidate window (its disc's bounding box grown by r_s, at
+    most R + r_s each side of its centre); a larger window is covered by several.
 
     :param resolution: grid spacing [m]
     :param sphere_radius: r_s [m]
@@ -104,8 +104,7 @@ def pack_terrain(terrain, wheel_radius: float | None = None) -> TerrainArrays:
 
     :param terrain: :class:`~rover_kinoplan.terrain.Terrain`
     :param wheel_radius: wheel radius R [m] the sphere bounds are sized for (default: the
-        default rover's); a larger wheel is still simulated exactly, it just scans its whole
-        candidate window
+        default rover's); any other wheel is simulated exactly too, with looser bounds
     :return: the arrays (the terrain object is kept as ``.terrain`` for Python-side helpers)
     """
     grid, regions, spheres, parts = terrain.grid, terrain.regions, terrain.spheres, \

@@ -124,8 +124,8 @@ def test_wheel_contact_is_exact_with_the_bounds(terrain, model):
 
 def test_bounds_sized_for_a_smaller_wheel_stay_exact(model):
     """Bounds sized for a 5 cm wheel cover a smaller neighbourhood than the 20 cm wheel's
-    window may need: the kernel narrows where the window fits and scans it whole where not,
-    with the same result either way."""
+    window may need: the window is then bounded by several neighbourhoods, with the same
+    result."""
     ta = _terrain()
     small = pack_terrain(ta.terrain, wheel_radius=0.05)
     assert small.tp[L.T_BOUND_W] < ta.tp[L.T_BOUND_W]
