@@ -10,10 +10,10 @@ ROS_MODULES = {'rclpy', 'std_msgs', 'std_srvs', 'geometry_msgs', 'nav_msgs', 'se
                'trajectory_msgs', 'visualization_msgs', 'diagnostic_msgs', 'builtin_interfaces',
                'rosidl_runtime_py', 'ament_index_python', 'domain_coordinator'}
 #: layer of each sub-package; a module may import only its own layer or lower ones
-LAYERS = {'config': 0, 'types': 0, 'errors': 0, 'terrain': 1, 'scenario': 1, 'scenarios': 1,
-          'physics': 2, 'planning': 3, 'ros': 4}
+LAYERS = {'config': 0, 'types': 0, 'errors': 0, 'results': 0, 'terrain': 1, 'scenario': 1,
+          'scenarios': 1, 'physics': 2, 'planning': 3, 'replay': 4, 'ros': 4}
 #: front ends on top of the core that must not touch ROS either
-NO_ROS = {'cli', 'bench', 'plotting'}
+NO_ROS = {'cli', 'bench', 'plotting', 'replay'}
 
 
 def _imports(path):
@@ -50,6 +50,8 @@ def test_module_respects_layers(path):
             target = mod.split('.')[1]
             if target in LAYERS:
                 assert LAYERS[target] <= LAYERS[part], f'{path}: imports upward ({mod})'
+                assert not (part == 'ros' and target == 'replay'), \
+                    f'{path}: the node does not replay plans ({mod})'
         if mod.startswith('rover_kinoplan.ros') and part in NO_ROS:
             raise AssertionError(f'{path}: front end imports the ROS layer ({mod})')
 

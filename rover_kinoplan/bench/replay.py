@@ -17,7 +17,7 @@ How these change as the step shrinks: ``t_1cm_perturbed_dt_x0.25_s`` and
 ``t_1cm_perturbed_dt_x0.125_s`` are the 1 µm sensitivity at δt/4 and δt/8, and
 ``t_1cm_dt_eighth_s`` is δt/4 against δt/8 (if the discretisation caused the drift, these
 times grow as the step shrinks).  ``windows_dt_x0.5`` is ``replay --dt-scale 0.5 --window
-1`` (:mod:`rover_kinoplan.planning.windowed`): every 1 s window re-simulated at δt/2 from the
+1`` (:mod:`rover_kinoplan.replay.windowed`): every 1 s window re-simulated at δt/2 from the
 δt state at its start, with the start times of the windows that violate a constraint, the
 largest slip and yaw rate over their bounds at δt/2 and at δt, and the largest drift within
 one window.
@@ -26,9 +26,9 @@ Each gap is reported at the times in ``CHECKPOINTS_S`` that the trajectory reach
 end. ``t_1cm_*`` is the first time a gap reaches 1 cm (None if never). ``goal_reached`` /
 ``final_error_m`` are those of the replays at δt and δt/2 (``peak_over_limit_dt_x1``: how
 close the δt replay comes to the slip and yaw-rate bounds), and ``closed_loop_dt_x0.5`` those of
-``replay --dt-scale 0.5 --closed-loop`` (:mod:`rover_kinoplan.planning.tracking`) with the
+``replay --dt-scale 0.5 --closed-loop`` (:mod:`rover_kinoplan.replay.closed_loop`) with the
 violated constraints and the largest slip and yaw rate over their bounds
-(:func:`rover_kinoplan.planning.io.peak_ratios`). The runs are deterministic, so
+(:func:`rover_kinoplan.replay.metrics.peak_ratios`). The runs are deterministic, so
 ``--runs`` is ignored.
 """
 
@@ -61,7 +61,7 @@ def open_loop_log(scenario, traj: np.ndarray, dt_scale: float = 1.0,
     :return: rows (n, 15), one per control tick (state at its start), then the final state
     """
     from rover_kinoplan import physics
-    from rover_kinoplan.planning.io import settled_start
+    from rover_kinoplan.replay import settled_start
     model, tarr, state = settled_start(scenario, dt_scale)
     if shift_x:
         for b in range(1 + int(model.P[L.P_N_AXLES])):
@@ -128,7 +128,7 @@ def run(runs: int | None = None, cases=None, log=print):
     :return: generator of dicts
     """
     from rover_kinoplan.planning import Planner
-    from rover_kinoplan.planning.io import replay
+    from rover_kinoplan.replay import replay
     from rover_kinoplan.scenario import load_scenario
     for name in (cases or DEFAULT_CASES):
         sc = load_scenario(name)

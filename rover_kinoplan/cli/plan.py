@@ -36,7 +36,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Plan, write the three files, return the exit code."""
-    from rover_kinoplan.planning.io import write_result_json, write_trajectory_csv
+    from rover_kinoplan.results import write_result_json, write_trajectory_csv
     from rover_kinoplan.planning.planner import Planner
     from rover_kinoplan.scenario import load_scenario
 

@@ -9,11 +9,11 @@ Exit 0 iff no constraint was violated and the goal neighbourhood was reached.
 
 ``--closed-loop`` (an extension) drives the trajectory with the planner's control law tracking
 its poses and velocities instead of applying its torques
-(:mod:`rover_kinoplan.planning.tracking`).
+(:mod:`rover_kinoplan.replay.closed_loop`).
 
 ``--window S`` (an extension) replays at the planned step and re-simulates every S-second
 window at the ``--dt-scale`` step from the state the planned-step replay has at the window's
-start (:mod:`rover_kinoplan.planning.windowed`); the JSON then has ``windows`` (count, start
+start (:mod:`rover_kinoplan.replay.windowed`); the JSON then has ``windows`` (count, start
 times of the violating ones, worst value/limit, worst drift) and ``reference_violations``.
 Exit 0 iff no window and no step of the planned-step replay violates a constraint and the last
 window ends in V(q_goal).
@@ -48,7 +48,8 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Replay and print the JSON report; return 0 iff feasible and the goal is reached."""
-    from rover_kinoplan.planning.io import read_trajectory_csv, replay
+    from rover_kinoplan.replay import replay
+    from rover_kinoplan.results import read_trajectory_csv
     from rover_kinoplan.scenario import load_scenario
 
     sc = load_scenario(args.scenario)

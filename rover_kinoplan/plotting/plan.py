@@ -120,7 +120,7 @@ def baseline_figure(scenario, baseline: dict, planned=None) -> Figure:
     """Kinematic baseline vs planned trajectory on the terrain.
 
     :param scenario: the scenario
-    :param baseline: the dict of :func:`rover_kinoplan.planning.baseline.drive_baseline`
+    :param baseline: the dict of :func:`rover_kinoplan.replay.baseline.drive_baseline`
     :param planned: planned trajectory rows (n, 15), or None
     :return: the Figure
     """

@@ -2,7 +2,7 @@
 
 import numpy as np
 
-from rover_kinoplan.planning.baseline import _segments, drive_baseline
+from rover_kinoplan.replay.baseline import _segments, drive_baseline
 from rover_kinoplan.planning.ompl_adapter import reeds_shepp_path
 from rover_kinoplan.scenario import load_scenario
 

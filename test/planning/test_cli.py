@@ -8,7 +8,7 @@ import pytest
 import yaml
 
 from rover_kinoplan.cli import main
-from rover_kinoplan.planning.io import RESULT_KEYS, read_trajectory_csv
+from rover_kinoplan.results import RESULT_KEYS, read_trajectory_csv
 from rover_kinoplan.types import TRAJECTORY_COLUMNS
 from rover_kinoplan.errors import KinoplanError
 
@@ -137,7 +137,7 @@ def test_no_plan_exits_2(tiny_scenario, tmp_path, capsys):
 
 def test_peak_ratios_are_largest_values_over_the_bounds():
     from rover_kinoplan.config import KinoplanConfig
-    from rover_kinoplan.planning.io import peak_ratios
+    from rover_kinoplan.replay import peak_ratios
     cfg = KinoplanConfig()
     rv, ph = cfg.rover, cfg.physics
     yaw_limit = rv.yaw_rate_max * (1.0 + ph.speed_tolerance / rv.v_max)

@@ -1,4 +1,4 @@
-"""Closed-loop replay (:mod:`rover_kinoplan.planning.tracking`, ``replay --closed-loop``)."""
+"""Closed-loop replay (:mod:`rover_kinoplan.replay.closed_loop`, ``replay --closed-loop``)."""
 
 import dataclasses
 import json
@@ -7,8 +7,7 @@ import pytest
 
 from rover_kinoplan.cli import main
 from rover_kinoplan.planning import Planner
-from rover_kinoplan.planning.io import replay
-from rover_kinoplan.planning.tracking import track
+from rover_kinoplan.replay import replay, track
 from rover_kinoplan.scenario import load_scenario
 from rover_kinoplan.types import Pose2D
 
@@ -51,7 +50,7 @@ def test_closed_loop_steers_a_shifted_start_back_onto_the_plan(planned):
 
 
 def test_cli_closed_loop_flag(planned, tiny_scenario, tmp_path, capsys):
-    from rover_kinoplan.planning.io import write_trajectory_csv
+    from rover_kinoplan.results import write_trajectory_csv
     _, traj = planned
     path = tmp_path / 'trajectory.csv'
     write_trajectory_csv(path, traj)

@@ -26,6 +26,7 @@ import math
 import numpy as np
 from numba import njit
 
+from rover_kinoplan.physics.constraints import violations_from
 from rover_kinoplan.physics.constraints_kernel import eval_constraints
 from rover_kinoplan.physics.kernels import log_row, make_work, step_core
 from rover_kinoplan.physics.layout import (B_OMEGA, B_V, B_YAW, N_VIOLATIONS, P_N_AXLES,
@@ -36,6 +37,7 @@ from rover_kinoplan.physics.tick_slip import peaks_dict, slip_accumulate, tick_s
 from rover_kinoplan.planning.control import body_feedback
 from rover_kinoplan.planning.motion import (M_CDT, M_KV, M_KVI, M_KW, M_KWI, M_LEAK, M_SPT,
                                             M_UMAX, _wrap, motion_params)
+from rover_kinoplan.replay.start import settled_start
 
 
 #: tick-mean slip, as a fraction of the bound, above which a wheel's torque is eased [-]
@@ -139,8 +141,6 @@ def track(scenario, traj: np.ndarray, *, dt_scale: float = 1.0) -> tuple:
     :return: (final RoverState, tracked rows (n, 15), violations as ``physics`` reports them,
         slip peaks dict)
     """
-    from rover_kinoplan.physics.constraints import violations_from
-    from rover_kinoplan.planning.io import settled_start
     cfg = scenario.config
     model, tarr, state = settled_start(scenario, dt_scale)
     run_cfg = dataclasses.replace(

@@ -20,6 +20,8 @@ import numpy as np
 
 from rover_kinoplan import physics
 from rover_kinoplan.errors import KinoplanError
+from rover_kinoplan.replay.metrics import peak_ratios
+from rover_kinoplan.replay.start import replay_model, settled_start
 
 
 def window_ticks(window_s: float, control_dt: float) -> int:
@@ -49,13 +51,12 @@ def replay_windows(scenario, traj: np.ndarray, *, dt_scale: float, window_s: flo
         ``dt``, ``'windows'``: summary dict (``window_s``, ``count``, ``violating``: start
         times [s] of the windows with a violation, ``peak_over_limit`` and
         ``reference_peak_over_limit``: largest slip and yaw rate over their bounds at
-        ``dt × K`` and at ``dt`` (:func:`~rover_kinoplan.planning.io.peak_ratios`),
+        ``dt × K`` and at ``dt`` (:func:`~rover_kinoplan.replay.metrics.peak_ratios`),
         ``worst_drift_m``: largest end-of-window distance between the two runs [m]),
         ``'slip_peaks'``: largest slip velocities of the ``dt × K`` windows [m/s],
         ``'omega'``: their yaw rates, one per control tick [rad/s]}
     :raises KinoplanError: on a bad ``dt_scale`` or ``window_s``
     """
-    from rover_kinoplan.planning.io import peak_ratios, replay_model, settled_start
     ref_model, tarr, ref = settled_start(scenario, 1.0)
     fine_model = replay_model(scenario, dt_scale)
     ticks = window_ticks(window_s, scenario.config.physics.control_dt)
