@@ -1,11 +1,12 @@
 """Physics core (DESIGN §4): hybrid rover model on the sphere terrain, compiled.
 
 Static model separate from the per-step state: :func:`build_model` → :class:`RoverModel`,
-:func:`pack_terrain` → :class:`TerrainArrays`, :func:`init` → :class:`RoverState`, then
+:func:`pack_terrain` → :class:`PackedTerrain`, :func:`init` → :class:`RoverState`, then
 :func:`step` / :func:`rollout`.  One module per effect: :mod:`.rigid` (rigid bodies),
 :mod:`.chassis` (passive joints), :mod:`.contact` (wheel contact + Coulomb friction),
-:mod:`.soil` (deformable particles), :mod:`.obstacles`, :mod:`.constraints_kernel`; the
-compiled step/rollout kernels are in :mod:`.kernels` (signatures documented there).
+:mod:`.soil` (deformable particles), :mod:`.obstacle_contact` (wheels and body against
+obstacles), :mod:`.constraints`; the compiled step is :mod:`.step` (argument conventions
+documented there) and the control tick every simulation runs is :mod:`.tick`.
 """
 
 from rover_kinoplan.physics.api import (Rollout, init, place, rebase, rollout, step,
@@ -13,8 +14,9 @@ from rover_kinoplan.physics.api import (Rollout, init, place, rebase, rollout, s
 from rover_kinoplan.physics.constraints import Violation, check
 from rover_kinoplan.physics.model import RoverModel, build_model
 from rover_kinoplan.physics.state import RoverState
-from rover_kinoplan.physics.world import TerrainArrays, pack_terrain
+from rover_kinoplan.physics.world import KernelTerrain, PackedTerrain, pack_terrain
 
-__all__ = ['build_model', 'RoverModel', 'pack_terrain', 'TerrainArrays', 'init', 'place',
+__all__ = ['build_model', 'RoverModel', 'pack_terrain', 'PackedTerrain', 'KernelTerrain',
+           'init', 'place',
            'step', 'rollout', 'Rollout', 'RoverState', 'Violation', 'check',
            'zero_velocities', 'rebase']

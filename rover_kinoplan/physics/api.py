@@ -1,7 +1,7 @@
 """The small physics API of DESIGN §4: :func:`init`, :func:`step`, :func:`rollout`.
 
-All per-step work runs in the compiled kernels of :mod:`.kernels`; these functions only check
-inputs, place the rover and unpack results.
+All per-step work runs in the compiled kernels (:mod:`.step`, :mod:`.tick`); these functions
+only check inputs, place the rover and unpack results.
 """
 
 from __future__ import annotations
@@ -13,11 +13,12 @@ import numpy as np
 
 from rover_kinoplan.errors import ErrorCode, KinoplanError
 from rover_kinoplan.physics import layout as L
-from rover_kinoplan.physics.constraints import Violation, first_violation, violations_from
-from rover_kinoplan.physics.kernels import rollout_kernel, step_kernel
+from rover_kinoplan.physics.constraints import (Violation, first_violation, peaks_dict,
+                                               violations_from)
 from rover_kinoplan.physics.rigid import rotation_matrix, set_quat_from_euler
 from rover_kinoplan.physics.state import RoverState
-from rover_kinoplan.physics.tick_slip import peaks_dict
+from rover_kinoplan.physics.step import step_kernel
+from rover_kinoplan.physics.tick import rollout_kernel
 from rover_kinoplan.types import TRAJECTORY_COLUMNS
 
 
@@ -33,7 +34,7 @@ class Rollout:
     :param violations: first violation of every violated constraint, by name
     :param ticks: control ticks simulated
     :param slip_peaks: largest slip velocities seen [m/s] (with ``check``): ``tick_mean_long``,
-        ``tick_mean_lat`` (what the bounds judge, :mod:`.tick_slip`), ``per_step_long``,
+        ``tick_mean_lat`` (what the bounds judge, :mod:`.constraints`), ``per_step_long``,
         ``per_step_lat``
     """
 
@@ -66,24 +67,24 @@ def _torques(model, torques, ndim: int) -> np.ndarray:
     return u
 
 
-def step(model, terrain_arrays, state: RoverState, torques) -> None:
+def step(model, packed, state: RoverState, torques) -> None:
     """Advance ``state`` by one physics step δt in place.
 
     :param model: :class:`~.model.RoverModel`
-    :param terrain_arrays: :class:`~.world.TerrainArrays`
+    :param packed: :class:`~.world.PackedTerrain`
     :param state: the state (modified)
     :param torques: (2·n_a,) wheel torques [N·m], order FL, FR, ML, MR, RL, RR
     """
     u = _torques(model, torques, 1)
-    step_kernel(model.P, *terrain_arrays.args, state.xs, state.xi, u)
+    step_kernel(model.P, packed.arrays, state.xs, state.xi, u)
 
 
-def rollout(model, terrain_arrays, state: RoverState, torques, *, check: bool = True,
+def rollout(model, packed, state: RoverState, torques, *, check: bool = True,
             record: bool = True, stop: bool = True, brake=None) -> Rollout:
     """Simulate control ticks with torques held per tick (zero-order hold), in place.
 
     :param model: :class:`~.model.RoverModel`
-    :param terrain_arrays: :class:`~.world.TerrainArrays`
+    :param packed: :class:`~.world.PackedTerrain`
     :param state: the state (advanced in place)
     :param torques: (k, 2·n_a) torques per control tick [N·m]
     :param check: evaluate the constraints after every step (slip on its control-tick mean,
@@ -102,7 +103,7 @@ def rollout(model, terrain_arrays, state: RoverState, torques, *, check: bool = 
     log = np.zeros((k + 1 if record else 0, len(TRAJECTORY_COLUMNS)))
     viol = np.zeros((L.N_VIOLATIONS, 3))
     peak = np.zeros(4)
-    ticks = rollout_kernel(model.P, *terrain_arrays.args, state.xs, state.xi, U, bool(check),
+    ticks = rollout_kernel(model.P, packed.arrays, state.xs, state.xi, U, bool(check),
                            bool(stop), log, viol, peak)
     if record:
         log = log[:ticks + 1]
@@ -116,7 +117,7 @@ def _surface(terrain, x: float, y: float) -> tuple[float, np.ndarray]:
     return h, n
 
 
-def place(model, terrain_arrays, pose) -> RoverState:
+def place(model, packed, pose) -> RoverState:
     """Place the rover just above the terrain at ``pose`` (not settled, at rest).
 
     Each axle sits on the bilinear surface under its wheels (wheel centre R above it along
@@ -126,7 +127,7 @@ def place(model, terrain_arrays, pose) -> RoverState:
     :raises KinoplanError: (START_OUTSIDE_MAP) when a wheel is off the map or on unknown
         terrain
     """
-    terrain = terrain_arrays.terrain
+    terrain = packed.terrain
     rv = model.rover
     x, y, th = float(pose.x), float(pose.y), float(pose.theta)
     if not all(map(math.isfinite, (x, y, th))):
@@ -187,7 +188,7 @@ def zero_velocities(state: RoverState) -> None:
     xs[bo + L.B_OMEGA] = 0.0
 
 
-def init(model, terrain_arrays, pose, *, settle_time: float | None = None) -> RoverState:
+def init(model, packed, pose, *, settle_time: float | None = None) -> RoverState:
     """Settle the rover on the terrain at ``pose`` = (x, y, θ) into a full resting state.
 
     The rover is placed just above the surface (:func:`place`), simulated with all wheels
@@ -196,16 +197,16 @@ def init(model, terrain_arrays, pose, *, settle_time: float | None = None) -> Ro
     anchors, soil particles their sinkage.
 
     :param model: :class:`~.model.RoverModel`
-    :param terrain_arrays: :class:`~.world.TerrainArrays`
+    :param packed: :class:`~.world.PackedTerrain`
     :param pose: :class:`~rover_kinoplan.types.Pose2D` (or anything with x, y, theta)
     :param settle_time: simulated settling time [s]
     :return: the settled state
     """
-    state = place(model, terrain_arrays, pose)
+    state = place(model, packed, pose)
     T = model.physics.settle_time if settle_time is None else float(settle_time)
     ticks = int(round(T / model.physics.control_dt))
     if ticks > 0:
-        rollout(model, terrain_arrays, state, np.zeros((ticks, model.n_wheels)), check=False,
+        rollout(model, packed, state, np.zeros((ticks, model.n_wheels)), check=False,
                 record=False, brake=True)
     zero_velocities(state)
     state.xs[L.S_T] = 0.0

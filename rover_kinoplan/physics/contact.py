@@ -48,13 +48,14 @@ MAX_PATCH = 64     # particle contacts remembered per wheel for the friction rea
 
 
 @njit(cache=True, inline='always')
-def activate_particle(P, part, scratch, xs, xi, p):
+def activate_particle(P, ter, work, xs, xi, p):
     """Give particle ``p`` (at rest) a slot in the state's particle table.
 
     :return: the slot index, or −1 when the table is full (the particle then stays rigid and
         ``xi[I_OVERFLOW]`` counts the refusal)
     """
     n = xi[I_NACTIVE]
+    part, scratch = ter.part, work.scratch
     if n >= int(P[P_CAPACITY]):
         xi[I_OVERFLOW] += 1
         return -1
@@ -69,11 +70,12 @@ def activate_particle(P, part, scratch, xs, xi, p):
 
 
 @njit(cache=True, inline='always')
-def sphere_window_bounds(tp, sph, i0, i1, j0, j1):
+def sphere_window_bounds(ter, i0, i1, j0, j1):
     """Upper bounds over the samples i0..i1 × j0..j1 of the sphere centre z [m] and of the
     horizontal offset of a sphere centre from its grid point [m], from the neighbourhood
     bounds of the few samples whose (2W+1)² neighbourhoods tile the window; (+inf, +inf)
     when the terrain has no bounds (W = 0)."""
+    tp, sph = ter.tp, ter.sph
     bw = int(tp[T_BOUND_W])
     if bw <= 0:
         return math.inf, math.inf
@@ -113,24 +115,26 @@ def wheel_centre(P, xs, w, R):
 
 
 @njit(cache=True, inline='always')
-def wheel_contact(P, tp, sph, sphi, part, scratch, xs, xi, w, R, F, T, pf, ptouch, plist, dt):
+def wheel_contact(P, ter, work, xs, xi, w, R, F, T, dt):
     """Compute the contact of wheel ``w`` and accumulate its forces.
 
     :param P: model parameters
-    :param tp: terrain scalars; ``sph`` (n, 7), ``sphi`` (n, 3), ``part`` (p, 6) terrain arrays
-    :param scratch: (p,) particle → slot map, valid for this step
+    :param ter: the packed terrain (:class:`~.world.KernelTerrain`)
+    :param work: the step's scratch (:class:`~.step.Work`): ``scratch`` (p,) particle → slot
+        map, valid for this step; ``pf`` (capacity, 4) force accumulator of the particle slots
+        [N], column 3 is scratch (this wheel's normal load per slot), left at zero on return;
+        ``ptouch`` (capacity,) int, 1 where a slot was touched this step; ``plist``
+        (MAX_PATCH,) int scratch: slots touched by this wheel
     :param xs: float state (wheel outputs and sticky elongation are written)
     :param xi: int state (slide flag; particle table on activation)
     :param w: wheel index (2·axle + 0 left / 1 right)
     :param R: rotation matrix (3, 3) of the wheel's axle
     :param F: (3,) force accumulator of the axle [N]; ``T`` (3,) torque about its centre [N*m]
-    :param pf: (capacity, 4) force accumulator of the particle slots [N]; column 3 is scratch
-        (this wheel's normal load per slot), left at zero on return
-    :param ptouch: (capacity,) int, 1 where a slot was touched this step
-    :param plist: (MAX_PATCH,) int scratch: slots touched by this wheel
     :param dt: step [s]
     :return: terrain torque on the wheel about its axle T_y [N*m]
     """
+    tp, sph, sphi = ter.tp, ter.sph, ter.sphi
+    pf, ptouch, plist, scratch = work.pf, work.ptouch, work.plist, work.scratch
     oa = S_AXLE + RB * (w // 2)
     nx_, ny_, nz_ = R[0, 1], R[1, 1], R[2, 1]
     cx, cy, cz = wheel_centre(P, xs, w, R)
@@ -156,7 +160,7 @@ def wheel_contact(P, tp, sph, sphi, part, scratch, xs, xi, w, R, F, T, pf, ptouc
     # be within R + r of the centre if its horizontal distance is below
     # hr = sqrt((R + r)^2 - (c_z - z_max)^2), and its grid point lies at most off_max further.
     # On gentle ground this leaves a few of the ~60-95 samples of the window.
-    zmax, offmax = sphere_window_bounds(tp, sph, i0, i1, j0, j1)
+    zmax, offmax = sphere_window_bounds(ter, i0, i1, j0, j1)
     gap = cz - zmax
     if gap > 0.0:
         h2 = reach2 - gap * gap
@@ -225,7 +229,7 @@ def wheel_contact(P, tp, sph, sphi, part, scratch, xs, xi, w, R, F, T, pf, ptouc
                 continue
             if pidx >= 0 and slot < 0:
                 # first touch of a resting soil particle: it joins the active table
-                slot = activate_particle(P, part, scratch, xs, xi, pidx)
+                slot = activate_particle(P, ter, work, xs, xi, pidx)
             ex_ /= dist
             ey_ /= dist
             ez_ /= dist

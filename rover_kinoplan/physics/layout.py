@@ -36,22 +36,70 @@ MAX_WHEELS = 2 * MAX_AXLES
 RB = 13            # floats per rigid body
 
 # ---- model parameter vector P ------------------------------------------------------------
-_names = ['N_AXLES', 'N_WHEELS', 'DT', 'G',
-          'BODY_M', 'BODY_IXX', 'BODY_IYY', 'BODY_IZZ',
-          'AXLE_M', 'AXLE_IXX', 'AXLE_IYY', 'AXLE_IZZ', 'AXLE_Z', 'HALF_TRACK',
-          'WHEEL_R', 'WHEEL_I',
-          'K_CONTACT', 'C_CONTACT', 'K_STICKY', 'C_STICKY', 'V_STICK', 'V_REG',
-          'K_PIV_H', 'C_PIV_H', 'K_PIV_V', 'C_PIV_V', 'PRELOAD',
-          'K_ROLL', 'C_ROLL', 'K_PITCH', 'C_PITCH', 'K_YAW', 'C_YAW', 'K_STEER', 'C_STEER',
-          'LIM_ROLL', 'LIM_PITCH', 'PHI_MAX', 'K_LIMIT',
-          'BOX_HX', 'BOX_HY', 'BOX_HZ',
-          'ROLL_MAX', 'PITCH_MAX', 'V_MAX', 'V_TOL', 'YAW_RATE_MAX', 'SLIP_LONG_MAX',
-          'SLIP_LAT_MAX', 'U_MAX', 'GRACE_STEPS',
-          'CAPACITY', 'WAKE_FORCE', 'REST_DISP', 'REST_SPEED', 'STEPS_PER_TICK',
-          'OFF_SPIN', 'OFF_STICK', 'OFF_WOUT', 'OFF_BOUT', 'OFF_PART', 'XS_SIZE', 'XI_SIZE']
-for _i, _n in enumerate(_names):
-    globals()['P_' + _n] = _i
-P_AXLE_X = len(_names)              # body-frame x of axle a's pivot [m], a = 0 (front) ...
+P_N_AXLES = 0           # number of axles n_a
+P_N_WHEELS = 1          # number of wheels 2 n_a
+P_DT = 2                # physics step δt [s]
+P_G = 3                 # gravity [m/s²]
+P_BODY_M = 4            # body mass [kg]
+P_BODY_IXX = 5          # body inertia about x [kg·m²]
+P_BODY_IYY = 6          # body inertia about y [kg·m²]
+P_BODY_IZZ = 7          # body inertia about z [kg·m²]
+P_AXLE_M = 8            # axle mass with its wheels [kg]
+P_AXLE_IXX = 9          # axle inertia about x [kg·m²]
+P_AXLE_IYY = 10         # axle inertia about y [kg·m²]
+P_AXLE_IZZ = 11         # axle inertia about z [kg·m²]
+P_AXLE_Z = 12           # body-frame z of the axle centres [m]
+P_HALF_TRACK = 13       # half the track d/2 [m]
+P_WHEEL_R = 14          # wheel radius R [m]
+P_WHEEL_I = 15          # wheel spin inertia [kg·m²]
+P_K_CONTACT = 16        # contact stiffness [N/m]
+P_C_CONTACT = 17        # contact damping [N·s/m]
+P_K_STICKY = 18         # sticky tangential stiffness [N/m]
+P_C_STICKY = 19         # sticky tangential damping [N·s/m]
+P_V_STICK = 20          # a sliding sticky contact re-sticks below this slip [m/s]
+P_V_REG = 21            # friction regularisation speed [m/s]
+P_K_PIV_H = 22          # pivot stiffness, horizontal [N/m]
+P_C_PIV_H = 23          # pivot damping, horizontal [N·s/m]
+P_K_PIV_V = 24          # pivot stiffness, vertical (suspension) [N/m]
+P_C_PIV_V = 25          # pivot damping, vertical [N·s/m]
+P_PRELOAD = 26          # pivot preload m_b g / n_a [N]
+P_K_ROLL = 27           # axle roll stiffness [N·m/rad]
+P_C_ROLL = 28           # axle roll damping [N·m·s/rad]
+P_K_PITCH = 29          # axle pitch stiffness [N·m/rad]
+P_C_PITCH = 30          # axle pitch damping [N·m·s/rad]
+P_K_YAW = 31            # yaw stiffness of the middle/rear axles [N·m/rad]
+P_C_YAW = 32            # yaw damping of the middle/rear axles [N·m·s/rad]
+P_K_STEER = 33          # centring stiffness of the front axle yaw [N·m/rad]
+P_C_STEER = 34          # damping of the front axle yaw [N·m·s/rad]
+P_LIM_ROLL = 35         # axle roll travel relative to the body [rad]
+P_LIM_PITCH = 36        # axle pitch travel relative to the body [rad]
+P_PHI_MAX = 37          # front axle yaw (steering) bound φ_max [rad]
+P_K_LIMIT = 38          # stiffness of the joint-limit springs [N·m/rad]
+P_BOX_HX = 39           # body box half length [m]
+P_BOX_HY = 40           # body box half width [m]
+P_BOX_HZ = 41           # body box half height [m]
+P_ROLL_MAX = 42         # roll bound [rad]
+P_PITCH_MAX = 43        # pitch bound [rad]
+P_V_MAX = 44            # speed bound V_max [m/s]
+P_V_TOL = 45            # speed tolerance of the check [m/s]
+P_YAW_RATE_MAX = 46     # yaw-rate bound [rad/s]
+P_SLIP_LONG_MAX = 47    # tick-mean longitudinal slip bound [m/s]
+P_SLIP_LAT_MAX = 48     # tick-mean lateral slip bound [m/s]
+P_U_MAX = 49            # wheel torque bound [N·m]
+P_GRACE_STEPS = 50      # steps a side may lose contact [-]
+P_CAPACITY = 51         # particle slots of the state [-]
+P_WAKE_FORCE = 52       # edge force that wakes a resting particle [N]
+P_REST_DISP = 53        # a particle this close to its rest position may sleep [m]
+P_REST_SPEED = 54       # a particle slower than this may sleep [m/s]
+P_STEPS_PER_TICK = 55   # physics steps per control tick [-]
+P_OFF_SPIN = 56         # xs offset: wheel spin angle and rate
+P_OFF_STICK = 57        # xs offset: sticky spring elongations
+P_OFF_WOUT = 58         # xs offset: per-wheel outputs (W_*)
+P_OFF_BOUT = 59         # xs offset: body outputs (B_*)
+P_OFF_PART = 60         # xs offset: particle table
+P_XS_SIZE = 61          # length of xs
+P_XI_SIZE = 62          # length of xi
+P_AXLE_X = 63           # body-frame x of axle a's pivot [m] at P_AXLE_X + a, a = 0 (front) ...
 P_SIZE = P_AXLE_X + MAX_AXLES
 
 # ---- float state xs --------------------------------------------------------------------

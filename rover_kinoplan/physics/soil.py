@@ -26,21 +26,23 @@ from rover_kinoplan.physics.layout import (I_NACTIVE, I_PART, P_G, P_OFF_PART, P
 
 
 @njit(cache=True, inline='always')
-def soil_step(P, part, adj_ptr, adj, edges, scratch, xs, xi, pf, ptouch, dt):
+def soil_step(P, ter, work, xs, xi, dt):
     """Advance the active particles by one semi-implicit Euler step.
 
     :param P: model parameters
-    :param part: (p, 6) rest x, y, z [m], mass [kg], anchor stiffness [N/m], damping [N*s/m]
-    :param adj_ptr: (p + 1,) CSR row pointers into ``adj``
-    :param adj: (2e, 2) neighbour particle, edge index
-    :param edges: (e, 3) rest length [m], stiffness [N/m], damping [N*s/m]
-    :param scratch: (p,) particle → slot map (kept consistent with the table)
+    :param ter: the packed terrain; its particle network: ``part`` (p, 6) rest x, y, z [m],
+        mass [kg], anchor stiffness [N/m], damping [N*s/m]; ``adj_ptr`` (p + 1,) CSR row
+        pointers into ``adj`` (2e, 2) neighbour particle, edge index; ``edges`` (e, 3) rest
+        length [m], stiffness [N/m], damping [N*s/m]
+    :param work: the step's scratch: ``scratch`` (p,) particle → slot map (kept consistent
+        with the table); ``pf`` (capacity, 4) wheel reaction forces on the slots [N] in
+        columns 0..2 (column 3 is scratch), cleared on return; ``ptouch`` (capacity,) 1 where
+        a wheel touched the slot this step (cleared)
     :param xs: float state; ``xi`` int state
-    :param pf: (capacity, 4) wheel reaction forces on the slots [N] in columns 0..2 (column 3
-        is scratch); cleared on return
-    :param ptouch: (capacity,) 1 where a wheel touched the slot this step (cleared)
     :param dt: step [s]
     """
+    part, adj_ptr, adj, edges = ter.part, ter.adj_ptr, ter.adj, ter.edges
+    scratch, pf, ptouch = work.scratch, work.pf, work.ptouch
     g = P[P_G]
     op = int(P[P_OFF_PART])
     wake = P[P_WAKE_FORCE]
@@ -85,7 +87,7 @@ def soil_step(P, part, adj_ptr, adj, edges, scratch, xs, xi, pf, ptouch, dt):
             fz += f * dz
             dsum += edges[ei, 2]
             if sq < 0 and abs(f) > wake:
-                activate_particle(P, part, scratch, xs, xi, q)
+                activate_particle(P, ter, work, xs, xi, q)
         pf[i, 0] = fx
         pf[i, 1] = fy
         pf[i, 2] = fz

@@ -17,13 +17,13 @@ touch Python objects.  Layout (slot names in :mod:`.layout`):
 - ``obs`` (m, 8): per coarse disc of an obstacle: cx, cy, r [m], top z [m], first fine disc,
   fine disc count, first footprint vertex, vertex count; ``obs_fine`` (f + v, 3): the
   finest-level discs cx, cy, r [m], then the footprint polygon vertices x, y, 0 [m]
-- ``scratch`` (p,) int64 all −1: the per-step particle → slot map (restored after each step)
 """
 
 from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 from scipy.ndimage import maximum_filter
@@ -32,9 +32,12 @@ from rover_kinoplan.config.rover import RoverConfig
 from rover_kinoplan.physics import layout as L
 
 
-@dataclass
-class TerrainArrays:
-    """The packed terrain (see the module docstring for shapes and units)."""
+class KernelTerrain(NamedTuple):
+    """The packed terrain as the compiled kernels read it: one named tuple of arrays (the
+    ``ter`` argument of every kernel; shapes and units in the module docstring).
+
+    Read-only for the kernels, so one instance is shared by every thread.
+    """
 
     tp: np.ndarray
     sph: np.ndarray
@@ -45,30 +48,34 @@ class TerrainArrays:
     edges: np.ndarray
     obs: np.ndarray
     obs_fine: np.ndarray
-    scratch: np.ndarray
-    elevation: np.ndarray
-    terrain: object = None
 
-    @property
-    def args(self) -> tuple:
-        """The terrain arguments of the kernels, in signature order."""
-        return (self.tp, self.sph, self.sphi, self.part, self.adj_ptr, self.adj, self.edges,
-                self.obs, self.obs_fine, self.scratch)
+
+@dataclass(frozen=True)
+class PackedTerrain:
+    """A terrain packed for the physics: the kernels' arrays and the terrain they came from.
+
+    :param arrays: what compiled code reads (:class:`KernelTerrain`)
+    :param terrain: the :class:`~rover_kinoplan.terrain.Terrain` (for Python-side helpers
+        such as placing the rover on the bilinear surface)
+    """
+
+    arrays: KernelTerrain
+    terrain: object = None
 
     @property
     def resolution(self) -> float:
         """Grid resolution [m]."""
-        return float(self.tp[L.T_RES])
+        return float(self.arrays.tp[L.T_RES])
 
     @property
     def origin(self) -> tuple[float, float]:
         """World (x, y) of sample [0, 0] [m]."""
-        return float(self.tp[L.T_X0]), float(self.tp[L.T_Y0])
+        return float(self.arrays.tp[L.T_X0]), float(self.arrays.tp[L.T_Y0])
 
     @property
     def n_particles(self) -> int:
         """Number of deformable particles p."""
-        return int(self.tp[L.T_NPART])
+        return int(self.arrays.tp[L.T_NPART])
 
 
 def bound_half_width(resolution: float, sphere_radius: float, wheel_radius: float) -> int:
@@ -99,13 +106,13 @@ def _sphere_bounds(centers, valid, is_particle, shape, resolution, origin, w):
     return zb.reshape(-1), ob.reshape(-1)
 
 
-def pack_terrain(terrain, wheel_radius: float | None = None) -> TerrainArrays:
+def pack_terrain(terrain, wheel_radius: float | None = None) -> PackedTerrain:
     """Pack a terrain for the kernels.
 
     :param terrain: :class:`~rover_kinoplan.terrain.Terrain`
     :param wheel_radius: wheel radius R [m] the sphere bounds are sized for (default: the
         default rover's); any other wheel is simulated exactly too, with looser bounds
-    :return: the arrays (the terrain object is kept as ``.terrain`` for Python-side helpers)
+    :return: the packed terrain
     """
     grid, regions, spheres, parts = terrain.grid, terrain.regions, terrain.spheres, \
         terrain.particles
@@ -180,7 +187,5 @@ def pack_terrain(terrain, wheel_radius: float | None = None) -> TerrainArrays:
     obs[:, L.OB_POLY] += n_fine
     obs_fine = np.array(fine + polys, dtype=np.float64).reshape(-1, 3)
     tp[L.T_NOBS] = len(obs)
-    scratch = np.full(p, -1, dtype=np.int64)
-    elevation = np.ascontiguousarray(grid.elevation, dtype=np.float64)
-    return TerrainArrays(tp, sph, sphi, part, adj_ptr, adj, edges, obs, obs_fine, scratch,
-                         elevation, terrain)
+    return PackedTerrain(KernelTerrain(tp, sph, sphi, part, adj_ptr, adj, edges, obs, obs_fine),
+                         terrain)

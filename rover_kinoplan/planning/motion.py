@@ -11,7 +11,7 @@ and the physics kernels advance the rover, with the DESIGN §5 constraints check
 physics step.  No Python runs inside a motion.
 
 End conditions (paper §4.2.1): (1) a constraint is violated (slip velocities
-as control-tick means, see :mod:`rover_kinoplan.physics.tick_slip`); (2) n_fs physics steps;
+as control-tick means, see :mod:`rover_kinoplan.physics.constraints`); (2) n_fs physics steps;
 (3) the rover leaves the local domain (farther than ``domain_margin`` from the canonical path
 of the high level); (4) not converging: while driving in the sub-goal's direction the CSC
 length to the sub-goal grows by more than half a cell above its best value, or the rover is
@@ -29,13 +29,17 @@ import math
 import numpy as np
 from numba import njit
 
-from rover_kinoplan.physics.constraints_kernel import eval_constraints
-from rover_kinoplan.physics.kernels import log_row, make_work, step_core
-from rover_kinoplan.physics.layout import (B_OMEGA, B_PITCH, B_ROLL, B_V, B_YAW,
-                                           N_VIOLATIONS, P_N_AXLES, P_OFF_BOUT, P_OFF_SPIN,
-                                           P_OFF_WOUT, RB_P, S_BODY, W_CONTACT, W_MU_S,
-                                           W_N, W_SIZE, W_SLIP_LAT, W_SLIP_LONG, W_TY)
-from rover_kinoplan.physics.tick_slip import slip_accumulate, slip_tick_excess
+from typing import NamedTuple
+
+from rover_kinoplan.physics.layout import (B_OMEGA, B_PITCH, B_ROLL, B_V, B_YAW, P_DT, P_G,
+                                           P_HALF_TRACK, P_N_AXLES, P_OFF_BOUT, P_OFF_SPIN,
+                                           P_OFF_WOUT, P_SLIP_LAT_MAX, P_U_MAX, P_V_MAX,
+                                           P_WHEEL_I, P_WHEEL_R, P_YAW_RATE_MAX, RB_P, S_BODY,
+                                           W_CONTACT, W_MU_S, W_N, W_SIZE, W_SLIP_LAT,
+                                           W_SLIP_LONG, W_TY)
+from rover_kinoplan.physics.step import (LIM_SLIP_LAT, LIM_SLIP_LONG, LIM_TY_GAIN, log_row,
+                                         make_work, no_violations)
+from rover_kinoplan.physics.tick import control_tick
 from rover_kinoplan.planning.control import (accel_bounds, body_feedback, wheel_torques,
                                             yaw_rate_limit)
 from rover_kinoplan.planning.csc import FIRST_TURN, csc_first_arc, csc_shortest
@@ -48,18 +52,19 @@ WHY_NONE, WHY_VIOLATION, WHY_DOMAIN, WHY_BACKUP, WHY_DIVERGING, WHY_STRAYING, WH
 #: hysteresis of the new-cell end condition [cells]
 HYST = 0.15
 
-# slots of the motion parameter vector MP
-(M_RHO, M_R, M_TRACK, M_IY, M_UMAX, M_KRATE, M_MASS, M_IZ, M_G, M_YAWMAX, M_VMAX, M_REST_V,
- M_REST_W, M_DOMAIN, M_CONV, M_CX, M_CTH, M_CV, M_CW, M_SPT, M_ACC, M_WACC, M_VNOM,
- M_CDT, M_SLIP_LAT, M_TYTAU, M_DT, M_BETA, M_KV, M_KVI, M_KW, M_KWI, M_SLEW, M_LEAK,
- M_SLONG_CHK, M_SLAT_CHK) = range(36)
-M_SIZE = 36
+# slots of the motion parameter vector MP: the planner's parameters (the rover's and the
+# physics' own are read from the model's P)
+(M_RHO, M_KRATE, M_MASS, M_IZ, M_REST_V, M_REST_W, M_DOMAIN, M_CONV, M_CX, M_CTH, M_CV, M_CW,
+ M_ACC, M_WACC, M_VNOM, M_CDT, M_TYTAU, M_BETA, M_KV, M_KVI, M_KW, M_KWI, M_SLEW, M_LEAK,
+ M_SLONG_CHK, M_SLAT_CHK) = range(26)
+M_SIZE = 26
 # slots of the sub-goal vector G
 G_X, G_Y, G_TH, G_V, G_W, G_TOLXY, G_TOLTH, G_ISGOAL, G_DIR = range(9)
 
 
 def motion_params(config) -> np.ndarray:
-    """Pack the parameters the compiled motion code needs.
+    """Pack the planner parameters the compiled motion code needs (the rover's and the
+    physics' come from the model's ``P``).
 
     :param config: :class:`~rover_kinoplan.config.KinoplanConfig`
     :return: float64 array (M_SIZE,)
@@ -67,30 +72,20 @@ def motion_params(config) -> np.ndarray:
     rv, ph, pc = config.rover, config.physics, config.planner
     mp = np.zeros(M_SIZE)
     mp[M_RHO] = rv.rho_min
-    mp[M_R] = rv.wheel_radius
-    mp[M_TRACK] = rv.track
-    mp[M_IY] = rv.wheel_inertia
-    mp[M_UMAX] = rv.u_max
     mp[M_KRATE] = pc.wheel_rate_gain
     mp[M_MASS] = rv.total_mass
     # yaw inertia of the whole rover as a uniform plate of length L + 2R and width d
     mp[M_IZ] = rv.total_mass * ((rv.length + 2 * rv.wheel_radius) ** 2 + rv.track ** 2) / 12.0
-    mp[M_G] = ph.gravity
-    mp[M_YAWMAX] = rv.yaw_rate_max
-    mp[M_VMAX] = rv.v_max
     mp[M_REST_V] = pc.rest_speed
     mp[M_REST_W] = pc.rest_yaw_rate
     mp[M_DOMAIN] = pc.domain_margin
     mp[M_CONV] = pc.converge_tolerance
     mp[M_CX], mp[M_CTH], mp[M_CV], mp[M_CW] = pc.cell_xy, pc.cell_theta, pc.cell_v, pc.cell_omega
-    mp[M_SPT] = ph.steps_per_tick
     mp[M_ACC] = pc.accel_max
     mp[M_WACC] = pc.yaw_accel_max
     mp[M_VNOM] = min(pc.nominal_speed, rv.v_max)
     mp[M_CDT] = ph.control_dt
-    mp[M_SLIP_LAT] = ph.slip_lat_max
     mp[M_TYTAU] = pc.torque_filter_time
-    mp[M_DT] = ph.dt
     mp[M_BETA] = pc.terrain_torque_gain
     mp[M_KV], mp[M_KVI] = pc.speed_gain, pc.speed_gain_i
     mp[M_KW], mp[M_KWI] = pc.yaw_gain, pc.yaw_gain_i
@@ -169,10 +164,10 @@ def _wheel_arrays(P, xs, contact, normal, mu, ty, rate, slat):
 
 
 @njit(cache=True)
-def _desired_speed(mp, g, length):
+def _desired_speed(mp, P, g, length):
     """Speed profile toward the sub-goal: nominal, braking to its desired speed in time."""
     vg = abs(g[G_V])
-    vmax = min(mp[M_VNOM], mp[M_VMAX])
+    vmax = min(mp[M_VNOM], P[P_V_MAX])
     return g[G_DIR] * min(vmax, math.sqrt(vg * vg + 2.0 * 0.5 * mp[M_ACC] * max(length, 0.0)))
 
 
@@ -194,11 +189,11 @@ def nominal_accelerations_k(mp, P, xs, g, n):
     y = xs[S_BODY + RB_P + 1]
     yaw = xs[ob + B_YAW]
     b = np.zeros(6)
-    accel_bounds(mp[M_MASS], mp[M_IZ], mp[M_R], mp[M_TRACK], mp[M_UMAX], mp[M_G],
+    accel_bounds(mp[M_MASS], mp[M_IZ], P[P_WHEEL_R], 2.0 * P[P_HALF_TRACK], P[P_U_MAX], P[P_G],
                  xs[ob + B_ROLL], xs[ob + B_PITCH], v, mp[M_RHO], contact, normal, mu, b)
     d = g[G_DIR]
     length, kind, arc = closeness(x, y, yaw, g, mp[M_RHO])
-    v_des = _desired_speed(mp, g, length)
+    v_des = _desired_speed(mp, P, g, length)
     # yaw rate that turns the first arc's angle within about a second, at most |v|/ρ
     w_des = FIRST_TURN[kind] * min(max(abs(v), abs(v_des)) / mp[M_RHO], arc / mp[M_RHO])
     ns = 0
@@ -207,7 +202,7 @@ def nominal_accelerations_k(mp, P, xs, g, n):
         if contact[w] > 0.5:
             sl += slat[w]
             ns += 1
-    if ns > 0 and abs(sl / ns) > 0.3 * mp[M_SLIP_LAT]:
+    if ns > 0 and abs(sl / ns) > 0.3 * P[P_SLIP_LAT_MAX]:
         w_des *= 0.5          # sliding sideways: ask for less lateral acceleration
     pa = 0.0
     if v_des - v > 0.5 * mp[M_CV]:
@@ -288,20 +283,41 @@ def cell_key_k(mp, P, xs):
     return key
 
 
+class Motion(NamedTuple):
+    """What one simulated motion of CellExpansion is asked to do (steps 4–7).
+
+    :param vdot: nominal acceleration [m/s²]
+    :param wdot: nominal yaw acceleration [rad/s²]
+    :param goal: the sub-goal vector (G_* slots)
+    :param canon: (k, 2) the canonical path of the high level to the sub-goal [m]
+    :param aligned: the branch already drives in the sub-goal's direction
+    :param max_ticks: control ticks at most (n_fs / steps per tick)
+    """
+
+    vdot: float
+    wdot: float
+    goal: np.ndarray
+    canon: np.ndarray
+    aligned: bool
+    max_ticks: int
+
+
 @njit(cache=True, nogil=True)
-def simulate_motion_k(mp, P, tp, sph, sphi, part, adj_ptr, adj, edges, obs, obs_fine, scratch,
-                      xs, xi, ctrl, vdot, wdot, g, canon, aligned, max_ticks, rows):
+def simulate_motion_k(mp, P, ter, xs, xi, ctrl, motion, rows):
     """Steps 4–7 of CellExpansion for one nominal acceleration, in place on (xs, xi).
 
+    :param mp: motion parameters (:func:`motion_params`); ``P`` the search model's parameters
+    :param ter: the packed terrain
     :param ctrl: controller state carried along a branch like the rover state and updated
         in place: low-passed terrain torque per wheel [N·m] (n_w,), then the integrals of the
         speed and yaw-rate errors (2,), then the last torques (n_w,) for the slew limit
-    :return: (end code END_*, ticks simulated, aligned flag after the motion, reason WHY_*);
-        ``rows[k]``
-        holds the state at the start of tick k and the torques applied during it
+    :param motion: the :class:`Motion`
+    :param rows: (max_ticks, 15) written: ``rows[k]`` holds the state at the start of tick k
+        and the torques applied during it
+    :return: (end code END_*, ticks simulated, aligned flag after the motion, reason WHY_*)
     """
-    rot, ft, pf, ptouch, plist = make_work(P)
-    viol = np.zeros((N_VIOLATIONS, 3))
+    vdot, wdot, g, canon = motion.vdot, motion.wdot, motion.goal, motion.canon
+    aligned, max_ticks = motion.aligned, motion.max_ticks
     nw = 2 * int(P[P_N_AXLES])
     u = np.zeros(nw)
     contact = np.zeros(nw)
@@ -312,7 +328,6 @@ def simulate_motion_k(mp, P, tp, sph, sphi, part, adj_ptr, adj, edges, obs, obs_
     slat = np.zeros(nw)
     ob = int(P[P_OFF_BOUT])
     ow = int(P[P_OFF_WOUT])
-    spt = int(mp[M_SPT])
     cdt = mp[M_CDT]
     d = g[G_DIR]
     v_ref = xs[ob + B_V]
@@ -327,21 +342,21 @@ def simulate_motion_k(mp, P, tp, sph, sphi, part, adj_ptr, adj, edges, obs, obs_
     in_new = False
     best_c = math.inf
     slip_prev = math.inf
-    for c in range(viol.shape[0]):
-        viol[c, 0] = -1.0
     # the reference stays a margin below V_max: tracking overshoots by a few cm/s
-    vlim = min(0.9 * mp[M_VMAX], 1.1 * mp[M_VNOM])
+    vlim = min(0.9 * P[P_V_MAX], 1.1 * mp[M_VNOM])
     # low-passed terrain torque for the inverse dynamics (see control.py: the raw T_y of a
     # stiff contact oscillates faster than the control tick, feeding it back is unstable)
-    alpha = min(1.0, mp[M_DT] / mp[M_TYTAU])
+    # (filtered per physics step inside the control tick, into ctrl[:nw])
     tybar = ctrl[:nw]
     integ = ctrl[nw:nw + 2]
     u_prev = ctrl[nw + 2:2 * nw + 2]
+    work = make_work(P, ter, no_violations(), np.zeros(4), tybar)
+    work.limits[LIM_TY_GAIN] = min(1.0, P[P_DT] / mp[M_TYTAU])
+    # the search's tick-mean slip bounds carry the planner's constraint margin
+    work.limits[LIM_SLIP_LONG] = mp[M_SLONG_CHK]
+    work.limits[LIM_SLIP_LAT] = mp[M_SLAT_CHK]
     du = mp[M_SLEW] * cdt
     gains = np.array([mp[M_KV], mp[M_KVI], mp[M_KW], mp[M_KWI]])
-    sacc = np.zeros((3, nw))
-    smean = np.zeros(2)
-    speak = np.zeros(4)
     for tick in range(max_ticks):
         # reference profile: the nominal acceleration, clamped to the velocity bounds
         v_new = min(vlim, max(-vlim, v_ref + vdot * cdt))
@@ -349,14 +364,15 @@ def simulate_motion_k(mp, P, tp, sph, sphi, part, adj_ptr, adj, edges, obs, obs_
         v_ref = v_new
         # the yaw-rate bound comes from the curvature / lateral friction at the current state
         _wheel_arrays(P, xs, contact, normal, mu, ty, rate, slat)
-        wl = yaw_rate_limit(v_ref, mp[M_RHO], mp[M_YAWMAX], -1e9, 1e9)
+        wl = yaw_rate_limit(v_ref, mp[M_RHO], P[P_YAW_RATE_MAX], -1e9, 1e9)
         w_new = min(wl, max(-wl, w_ref + wdot * cdt))
         wd_eff = (w_new - w_ref) / cdt
         w_ref = w_new
         uc, ud = body_feedback(v_ref, w_ref, xs[ob + B_V], xs[ob + B_OMEGA], cdt, gains,
-                               integ, 0.5 * mp[M_UMAX], mp[M_LEAK])
-        wheel_torques(a_eff, wd_eff, v_ref, w_ref, mp[M_R], mp[M_TRACK], mp[M_IY],
-                      mp[M_UMAX], mp[M_KRATE], mp[M_BETA], uc, ud, contact, tybar, rate, u,
+                               integ, 0.5 * P[P_U_MAX], mp[M_LEAK])
+        wheel_torques(a_eff, wd_eff, v_ref, w_ref, P[P_WHEEL_R], 2.0 * P[P_HALF_TRACK],
+                      P[P_WHEEL_I], P[P_U_MAX], mp[M_KRATE], mp[M_BETA], uc, ud, contact,
+                      tybar, rate, u,
                       -1.0 if v_ref < 0.0 else 1.0)
         # slew-rate limit: abrupt torque steps trigger stick/slide switching of single
         # wheels, which makes the open-loop torques sensitive to the physics step
@@ -364,15 +380,8 @@ def simulate_motion_k(mp, P, tp, sph, sphi, part, adj_ptr, adj, edges, obs, obs_
             u[w] = min(u_prev[w] + du, max(u_prev[w] - du, u[w]))
             u_prev[w] = u[w]
         log_row(P, xs, u, rows[tick])
-        for s in range(spt):
-            step_core(P, tp, sph, sphi, part, adj_ptr, adj, edges, obs, obs_fine, scratch,
-                      xs, xi, u, rot, ft, pf, ptouch, plist)
-            for w in range(nw):
-                tybar[w] += alpha * (xs[ow + W_SIZE * w + W_TY] - tybar[w])
-            if eval_constraints(P, tp, sph, sphi, obs, obs_fine, xs, xi, u, rot, viol) >= 0:
-                return END_FAIL, tick + 1, aligned, WHY_VIOLATION
-            slip_accumulate(P, xs, sacc, speak)
-        if slip_tick_excess(sacc, mp[M_SLONG_CHK], mp[M_SLAT_CHK], smean) >= 0:
+        # (1) a constraint violated: any step of the tick, or the tick-mean slip
+        if control_tick(P, ter, work, xs, xi, u, True, True) >= 0:
             return END_FAIL, tick + 1, aligned, WHY_VIOLATION
         x = xs[S_BODY + RB_P]
         y = xs[S_BODY + RB_P + 1]
@@ -461,8 +470,8 @@ def initial_filter(model, state) -> np.ndarray:
     return out
 
 
-def simulate_motion(mp, model, tarr, state, ctrl, vdot, wdot, g, canon, aligned, max_ticks,
+def simulate_motion(mp, model, packed, state, ctrl, vdot, wdot, g, canon, aligned, max_ticks,
                     rows):
     """Python face of :func:`simulate_motion_k`; advances ``state`` and ``ctrl`` in place."""
-    return simulate_motion_k(mp, model.P, *tarr.args, state.xs, state.xi, ctrl, float(vdot),
-                             float(wdot), g, canon, bool(aligned), int(max_ticks), rows)
+    motion = Motion(float(vdot), float(wdot), g, canon, bool(aligned), int(max_ticks))
+    return simulate_motion_k(mp, model.P, packed.arrays, state.xs, state.xi, ctrl, motion, rows)

@@ -133,12 +133,10 @@ class Planner:
         local = PhysicsLocalPlanner(self.search_model, self.tarr, self.config, self.free,
                                     self.check_model)
         threads = pc.threads if pc.threads > 0 else min(2, os.cpu_count() or 1)
-        # more local planners to search ahead on worker threads, each with its own particle
-        # scratch map (the kernels write it during a step)
-        spec = [PhysicsLocalPlanner(self.search_model,
-                                    dataclasses.replace(
-                                        self.tarr, scratch=np.full_like(self.tarr.scratch, -1)),
-                                    self.config, self.free, self.check_model)
+        # more local planners to search ahead on worker threads (the packed terrain is
+        # read-only; every simulated motion makes its own scratch)
+        spec = [PhysicsLocalPlanner(self.search_model, self.tarr, self.config, self.free,
+                                    self.check_model)
                 for _ in range(threads - 1)]
         rs = curve_space(self.config.rover.rho_min)
         counters = {'processed': 0, 'unreached': 0, 'best': rs.length(

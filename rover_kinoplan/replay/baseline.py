@@ -18,7 +18,8 @@ import numpy as np
 
 from rover_kinoplan import physics
 from rover_kinoplan.physics import layout as L
-from rover_kinoplan.physics.kernels import rollout_kernel
+from rover_kinoplan.physics.step import make_work, no_violations
+from rover_kinoplan.physics.tick import control_tick
 from rover_kinoplan.planning import motion
 from rover_kinoplan.planning.control import body_feedback, wheel_torques
 from rover_kinoplan.planning.low_level import state_row
@@ -57,11 +58,11 @@ def drive_baseline(scenario, *, max_time: float | None = None) -> dict:
     path = reeds_shepp_path(q0, q1, rv.rho_min, SAMPLE)
     length = float(np.hypot(*np.diff(path[:, :2], axis=0).T).sum())
     model = physics.build_model(rv, ph)
-    viol = np.zeros((L.N_VIOLATIONS, 3))
-    peak = np.zeros(4)
-    no_log = np.zeros((0, 15))
-    tarr = physics.pack_terrain(scenario.terrain, rv.wheel_radius)
-    state = physics.init(model, tarr, scenario.start)
+    packed = physics.pack_terrain(scenario.terrain, rv.wheel_radius)
+    state = physics.init(model, packed, scenario.start)
+    # one simulation loop: the physics' control tick, every constraint checked
+    work = make_work(model.P, packed.arrays, no_violations(), np.zeros(4), np.zeros(0))
+    viol = work.viol
     mp = motion.motion_params(cfg)
     nw = model.n_wheels
     ctrl = motion.initial_filter(model, state)
@@ -111,8 +112,7 @@ def drive_baseline(scenario, *, max_time: float | None = None) -> dict:
             row[9:9 + nw] = u
             rows.append(row)
             # one tick, every constraint checked (slip on its tick mean), never stopping
-            rollout_kernel(model.P, *tarr.args, state.xs, state.xi, u[None, :], True, False,
-                           no_log, viol, peak)
+            control_tick(model.P, packed.arrays, work, state.xs, state.xi, u, True, False)
             for c in range(L.N_VIOLATIONS):
                 if viol[c, 0] >= 0.0:
                     viols.setdefault(L.VIOLATION_NAMES[c], {

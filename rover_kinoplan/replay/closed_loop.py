@@ -26,17 +26,16 @@ import math
 import numpy as np
 from numba import njit
 
-from rover_kinoplan.physics.constraints import violations_from
-from rover_kinoplan.physics.constraints_kernel import eval_constraints
-from rover_kinoplan.physics.kernels import log_row, make_work, step_core
+from rover_kinoplan.physics.constraints import peaks_dict, violations_from
 from rover_kinoplan.physics.layout import (B_OMEGA, B_V, B_YAW, N_VIOLATIONS, P_N_AXLES,
-                                           P_OFF_BOUT, P_OFF_WOUT, P_SLIP_LAT_MAX,
-                                           P_SLIP_LONG_MAX, RB_P, S_BODY, S_T, W_CONTACT,
-                                           W_MU_K, W_N, W_SIZE, W_SLIP_LONG)
-from rover_kinoplan.physics.tick_slip import peaks_dict, slip_accumulate, tick_slip_check
+                                           P_OFF_BOUT, P_OFF_WOUT, P_SLIP_LONG_MAX, P_U_MAX,
+                                           RB_P, S_BODY, W_CONTACT, W_MU_K, W_N, W_SIZE,
+                                           W_SLIP_LONG)
+from rover_kinoplan.physics.step import log_row, make_work
+from rover_kinoplan.physics.tick import control_tick
 from rover_kinoplan.planning.control import body_feedback
-from rover_kinoplan.planning.motion import (M_CDT, M_KV, M_KVI, M_KW, M_KWI, M_LEAK, M_SPT,
-                                            M_UMAX, _wrap, motion_params)
+from rover_kinoplan.planning.motion import (M_CDT, M_KV, M_KVI, M_KW, M_KWI, M_LEAK, _wrap,
+                                            motion_params)
 from rover_kinoplan.replay.start import settled_start
 
 
@@ -47,37 +46,35 @@ ANTI_SPIN_GAIN = 100.0
 
 
 @njit(cache=True, nogil=True)
-def track_kernel(mp, gains, P, tp, sph, sphi, part, adj_ptr, adj, edges, obs, obs_fine,
-                 scratch, xs, xi, ref, integ, log, viol, peak):
+def track_kernel(mp, gains, P, ter, xs, xi, ref, log, viol, peak):
     """Track the rows ``ref`` for ``ref.shape[0] − 1`` control ticks, in place.
 
-    :param mp: motion parameters (:func:`.motion.motion_params`)
+    :param mp: motion parameters (:func:`rover_kinoplan.planning.motion.motion_params`)
     :param gains: (k_x [1/s], k_y [1/m²], k_θ [1/s])
+    :param P: model parameters; ``ter`` the packed terrain; ``xs``/``xi`` the state
     :param ref: trajectory rows (n, 15) of Γ: row k is the state at the start of tick k and
         the torques planned for it
-    :param integ: integrals of the speed and yaw-rate errors (2,), updated in place
     :param log: (n, 15) written with the driven rows (state at the start of each tick and the
         torques applied during it; the final state with zero torques)
     :param viol: (N_VIOLATIONS, 3) first (t, value, limit) per constraint (t < 0: none)
-    :param peak: (4,) slip peaks as in :func:`rover_kinoplan.physics.kernels.rollout_kernel`
+    :param peak: (4,) slip peaks as in :func:`rover_kinoplan.physics.tick.rollout_kernel`
     :return: number of ticks simulated
     """
-    rot, ft, pf, ptouch, plist = make_work(P)
-    nw = 2 * int(P[P_N_AXLES])
-    u = np.zeros(nw)
-    cap = np.zeros(nw)
-    slong = np.zeros(nw)
-    acc = np.zeros((3, nw))
-    mean = np.zeros(2)
     for c in range(viol.shape[0]):
         viol[c, 0] = -1.0
     for c in range(peak.shape[0]):
         peak[c] = 0.0
+    work = make_work(P, ter, viol, peak, np.zeros(0))
+    # each wheel's tick-mean longitudinal slip of the last tick (0 before the first)
+    slong = work.tick_slip_long
+    nw = 2 * int(P[P_N_AXLES])
+    u = np.zeros(nw)
+    cap = np.zeros(nw)
+    integ = np.zeros(2)          # integrals of the speed and yaw-rate errors
     ob = int(P[P_OFF_BOUT])
     ow = int(P[P_OFF_WOUT])
-    spt = int(mp[M_SPT])
     cdt = mp[M_CDT]
-    umax = mp[M_UMAX]
+    umax = P[P_U_MAX]
     fb = np.array([mp[M_KV], mp[M_KVI], mp[M_KW], mp[M_KWI]])
     k = ref.shape[0] - 1
     for tick in range(k):
@@ -120,14 +117,7 @@ def track_kernel(mp, gains, P, tp, sph, sphi, part, adj_ptr, adj, edges, obs, ob
                 uw += ANTI_SPIN_GAIN * slong[w]
             u[w] = min(umax, max(-umax, uw))
         log_row(P, xs, u, log[tick])
-        for _ in range(spt):
-            step_core(P, tp, sph, sphi, part, adj_ptr, adj, edges, obs, obs_fine, scratch,
-                      xs, xi, u, rot, ft, pf, ptouch, plist)
-            eval_constraints(P, tp, sph, sphi, obs, obs_fine, xs, xi, u, rot, viol)
-            slip_accumulate(P, xs, acc, peak)
-        for w in range(nw):
-            slong[w] = acc[0, w] / acc[2, w] if acc[2, w] > 0.0 else 0.0
-        tick_slip_check(acc, P[P_SLIP_LONG_MAX], P[P_SLIP_LAT_MAX], xs[S_T], mean, viol, peak)
+        control_tick(P, ter, work, xs, xi, u, True, False)
     log_row(P, xs, u * 0.0, log[k])
     return k
 
@@ -142,16 +132,15 @@ def track(scenario, traj: np.ndarray, *, dt_scale: float = 1.0) -> tuple:
         slip peaks dict)
     """
     cfg = scenario.config
-    model, tarr, state = settled_start(scenario, dt_scale)
+    model, packed, state = settled_start(scenario, dt_scale)
     run_cfg = dataclasses.replace(
         cfg, physics=dataclasses.replace(cfg.physics, dt=cfg.physics.dt * dt_scale))
     pc = cfg.planner
     gains = np.array([pc.track_gain_x, pc.track_gain_y, pc.track_gain_theta])
     ref = np.ascontiguousarray(traj, dtype=np.float64)
-    integ = np.zeros(2)
     log = np.zeros_like(ref)
     viol = np.zeros((N_VIOLATIONS, 3))
     peak = np.zeros(4)
-    track_kernel(motion_params(run_cfg), gains, model.P, *tarr.args, state.xs, state.xi, ref,
-                 integ, log, viol, peak)
+    track_kernel(motion_params(run_cfg), gains, model.P, packed.arrays, state.xs, state.xi, ref,
+                 log, viol, peak)
     return state, log, violations_from(viol), peaks_dict(peak)

@@ -39,7 +39,7 @@ def settled_start(scenario, dt_scale: float = 1.0) -> tuple:
 
     :param scenario: the scenario the trajectory was planned in
     :param dt_scale: physics step multiplier K (see :func:`replay_model`)
-    :return: (``RoverModel``, ``TerrainArrays``, ``RoverState``)
+    :return: (``RoverModel``, ``PackedTerrain``, ``RoverState``)
     :raises KinoplanError: on a bad ``dt_scale``
     """
     model = replay_model(scenario, dt_scale)

@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 
 from rover_kinoplan.config import KinoplanConfig
 from rover_kinoplan.errors import ErrorCode, KinoplanError
-from rover_kinoplan.ros.conversions import (CloudLimits, OccupancyMask, TerrainArrays,
+from rover_kinoplan.ros.conversions import (CloudLimits, OccupancyMask, CloudGrid,
                                             cloud_to_arrays, occupancy_to_mask)
 
 
@@ -38,7 +38,7 @@ class TerrainSnapshot:
     source: str
     stamp: str
     received: float
-    arrays: TerrainArrays | None = None
+    arrays: CloudGrid | None = None
     scenario_config: KinoplanConfig | None = None
     start: object = None
     goal: object = None
@@ -171,7 +171,7 @@ class TerrainSource:
                            mu_kinetic=c.terrain.mu_kinetic,
                            max_classes=c.node.max_region_classes)
 
-    def _build(self, arrays: TerrainArrays, mask: OccupancyMask | None):
+    def _build(self, arrays: CloudGrid, mask: OccupancyMask | None):
         from rover_kinoplan.terrain import build_terrain
         trav = None
         if mask is not None:

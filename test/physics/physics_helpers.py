@@ -1,6 +1,7 @@
 """Helpers of the physics tests: terrains built with ``build_terrain``, plot folder, statics,
 and the bit-for-bit comparisons of the exact shortcuts (pruning, sphere bounds)."""
 
+import dataclasses
 import math
 
 import numpy as np
@@ -11,6 +12,15 @@ from rover_kinoplan.physics.rigid import rotation_matrix, set_quat_from_euler
 from rover_kinoplan.terrain import build_terrain
 
 G = 9.81
+
+
+def with_arrays(packed, **arrays):
+    """The packed terrain with some kernel arrays replaced (e.g. ``tp=...``).
+
+    :param packed: :class:`~rover_kinoplan.physics.PackedTerrain`
+    :return: a new packed terrain on the same terrain
+    """
+    return dataclasses.replace(packed, arrays=packed.arrays._replace(**arrays))
 
 
 def incline(angle_deg, *, cross=False, size=(8.0, 8.0), res=0.05, mu_s=0.8, mu_k=None,

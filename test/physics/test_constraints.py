@@ -9,7 +9,7 @@ import pytest
 from physics_helpers import incline
 from rover_kinoplan.physics import init, pack_terrain, rollout
 from rover_kinoplan.physics import layout as L
-from rover_kinoplan.physics.obstacles import body_clearance
+from rover_kinoplan.physics.obstacle_contact import body_clearance
 from rover_kinoplan.physics.rigid import rotation_matrix, set_quat_from_euler
 from rover_kinoplan.terrain import build_terrain
 from rover_kinoplan.types import Pose2D
@@ -32,8 +32,7 @@ def test_body_clearance_agrees_with_fcl(model):
         xs[L.S_BODY:L.S_BODY + 3] = (x, y, z)
         set_quat_from_euler(xs, L.S_BODY, yaw, roll, pitch)
         Rb = rotation_matrix(xs[L.S_BODY + 3:L.S_BODY + 7])
-        mine = body_clearance(model.P, ta.tp, ta.sph, ta.sphi, ta.obs, ta.obs_fine, xs, Rb,
-                              0.1)
+        mine = body_clearance(model.P, ta.arrays, xs, Rb, 0.1)
         ref = ter.collision.box_distance(xs[L.S_BODY:L.S_BODY + 3], Rb, half, obstacles=False)
         if abs(ref) > 2e-3:
             assert (mine < 0) == (ref < 0), (mine, ref)

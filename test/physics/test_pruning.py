@@ -2,13 +2,12 @@
 cannot change the result: every test here compares bit for bit with the same terrain whose
 bounding discs cover the whole map (so nothing is skipped)."""
 
-import dataclasses
 
 import numpy as np
-from physics_helpers import drive_both, random_body_states
+from physics_helpers import drive_both, random_body_states, with_arrays
 
 from rover_kinoplan.physics import pack_terrain
-from rover_kinoplan.physics.obstacles import body_clearance
+from rover_kinoplan.physics.obstacle_contact import body_clearance
 from rover_kinoplan.terrain import build_terrain
 from rover_kinoplan.types import Pose2D
 
@@ -28,9 +27,9 @@ def _rough_terrain():
 
 def _unbounded(ta):
     """The same terrain with every bounding disc covering the map: nothing is skipped."""
-    obs = ta.obs.copy()
+    obs = ta.arrays.obs.copy()
     obs[:, 2] = 1e9
-    return dataclasses.replace(ta, obs=obs)
+    return with_arrays(ta, obs=obs)
 
 
 def test_driving_is_bit_identical_with_and_without_the_bounds(model):
@@ -52,9 +51,8 @@ def test_body_clearance_is_exact_with_the_bounds(model):
     negative = 0
     for xs, Rb in random_body_states(model, ta, 300, 7, [4.0, 0.5], [9.0, 5.5]):
         for cap in (0.0, 0.1):
-            a = body_clearance(model.P, ta.tp, ta.sph, ta.sphi, ta.obs, ta.obs_fine, xs, Rb, cap)
-            b = body_clearance(model.P, ref.tp, ref.sph, ref.sphi, ref.obs, ref.obs_fine, xs,
-                               Rb, cap)
+            a = body_clearance(model.P, ta.arrays, xs, Rb, cap)
+            b = body_clearance(model.P, ref.arrays, xs, Rb, cap)
             assert a == b
             negative += a < 0.0
     assert negative > 20                           # collisions were among the cases

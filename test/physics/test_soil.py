@@ -9,7 +9,7 @@ from scipy.optimize import brentq
 from physics_helpers import plot_dir
 from rover_kinoplan.config import PhysicsConfig
 from rover_kinoplan.physics import build_model, init, pack_terrain, place, rollout
-from rover_kinoplan.physics.energy import total_energy
+from energy import total_energy
 from rover_kinoplan.terrain import build_terrain
 from rover_kinoplan.types import Pose2D
 
@@ -46,9 +46,9 @@ def _static_wheel(ta, model, cx, cy, W):
 
     :return: (wheel centre height z_c [m], largest particle sinkage [m])
     """
-    R, kc, rs = model.rover.wheel_radius, model.physics.contact_stiffness, ta.tp[5]
-    rest = ta.part[:, :3]
-    ka = ta.part[:, 4]
+    R, kc, rs = model.rover.wheel_radius, model.physics.contact_stiffness, ta.arrays.tp[5]
+    rest = ta.arrays.part[:, :3]
+    ka = ta.arrays.part[:, 4]
     near = np.flatnonzero((np.abs(rest[:, 0] - cx) < R + rs) & (np.abs(rest[:, 1] - cy) < rs))
 
     def particle(k, zc):
@@ -86,7 +86,7 @@ def test_e_static_sinkage_matches_network_stiffness():
     s = init(model, ta, Pose2D(3.0, 2.0, 0.0), settle_time=2.5)
     assert s.particle_overflow == 0
     idx, pos, _ = s.active_particles()
-    sink_p = ta.part[idx, 2] - pos[:, 2]
+    sink_p = ta.arrays.part[idx, 2] - pos[:, 2]
     R = model.rover.wheel_radius
     N = s.normal_force
     sim_w, pred_w, sim_p, pred_p = [], [], [], []
@@ -97,8 +97,8 @@ def test_e_static_sinkage_matches_network_stiffness():
         zc, up = _static_wheel(ta, model, ax[0], cy, N[w])
         sim_w.append(R - ax[2])
         pred_w.append(R - zc)
-        under = np.abs(ta.part[idx, 1] - cy) < 0.03
-        under &= np.abs(ta.part[idx, 0] - ax[0]) < R
+        under = np.abs(ta.arrays.part[idx, 1] - cy) < 0.03
+        under &= np.abs(ta.arrays.part[idx, 0] - ax[0]) < R
         sim_p.append(sink_p[under].max())
         pred_p.append(up)
     sim_w, pred_w, sim_p, pred_p = map(np.array, (sim_w, pred_w, sim_p, pred_p))
@@ -121,8 +121,7 @@ def _undamped_run(dt):
     s = place(model, ta, Pose2D(3.0, 2.0, 0.0))
     E, t = [], []
     for _ in range(1000):
-        E.append(total_energy(model.P, ta.tp, ta.sph, ta.sphi, ta.part, ta.adj_ptr, ta.adj,
-                              ta.edges, s.xs, s.xi))
+        E.append(total_energy(model.P, ta.arrays, s.xs, s.xi))
         t.append(s.t)
         rollout(model, ta, s, np.zeros((1, 6)), check=False, record=False)
     return np.array(t), np.array(E), s

@@ -4,18 +4,17 @@ around each sample).  Both must skip only spheres that cannot matter: every test
 bit for bit with the same terrain with the bounds switched off (``tp[T_BOUND_W] = 0``: every
 window is scanned whole)."""
 
-import dataclasses
 import math
 
 import numpy as np
 import pytest
-from physics_helpers import drive_both, random_body_states
+from physics_helpers import drive_both, random_body_states, with_arrays
 
 from rover_kinoplan.physics import init, pack_terrain
 from rover_kinoplan.physics import layout as L
 from rover_kinoplan.physics.contact import wheel_contact
-from rover_kinoplan.physics.kernels import make_work
-from rover_kinoplan.physics.obstacles import body_clearance
+from rover_kinoplan.physics.step import make_work, no_violations
+from rover_kinoplan.physics.obstacle_contact import body_clearance
 from rover_kinoplan.physics.rigid import quat_to_rot, set_quat_from_euler
 from rover_kinoplan.physics.world import bound_half_width
 from rover_kinoplan.terrain import build_terrain
@@ -40,9 +39,9 @@ def _terrain():
 
 
 def _unbounded(ta):
-    tp = ta.tp.copy()
+    tp = ta.arrays.tp.copy()
     tp[L.T_BOUND_W] = 0
-    return dataclasses.replace(ta, tp=tp, scratch=ta.scratch.copy())
+    return with_arrays(ta, tp=tp)
 
 
 @pytest.fixture(scope='module')
@@ -52,36 +51,35 @@ def terrain():
 
 def test_the_bounds_are_the_neighbourhood_maxima(terrain, model):
     ta = terrain
-    w = int(ta.tp[L.T_BOUND_W])
+    w = int(ta.arrays.tp[L.T_BOUND_W])
     assert w == bound_half_width(0.1, 0.25, 0.2) == 7
-    ny, nx = int(ta.tp[L.T_NY]), int(ta.tp[L.T_NX])
-    valid = ta.sphi[:, L.SPI_VALID].reshape(ny, nx) == 1
-    part = ta.sphi[:, L.SPI_PART].reshape(ny, nx) >= 0
-    z = ta.sph[:, 2].reshape(ny, nx)
+    ny, nx = int(ta.arrays.tp[L.T_NY]), int(ta.arrays.tp[L.T_NX])
+    valid = ta.arrays.sphi[:, L.SPI_VALID].reshape(ny, nx) == 1
+    part = ta.arrays.sphi[:, L.SPI_PART].reshape(ny, nx) >= 0
+    z = ta.arrays.sph[:, 2].reshape(ny, nx)
     gx = np.arange(nx) * 0.1
     gy = np.arange(ny) * 0.1
-    off = np.maximum(np.abs(ta.sph[:, 0].reshape(ny, nx) - gx[None, :]),
-                     np.abs(ta.sph[:, 1].reshape(ny, nx) - gy[:, None]))
+    off = np.maximum(np.abs(ta.arrays.sph[:, 0].reshape(ny, nx) - gx[None, :]),
+                     np.abs(ta.arrays.sph[:, 1].reshape(ny, nx) - gy[:, None]))
     rng = np.random.default_rng(3)
     for i, j in zip(rng.integers(0, ny, 200), rng.integers(0, nx, 200)):
         sl = (slice(max(0, i - w), i + w + 1), slice(max(0, j - w), j + w + 1))
         v = valid[sl]
         zb = np.inf if (part[sl] & v).any() else (z[sl][v].max() if v.any() else -np.inf)
-        assert ta.sph[i * nx + j, L.SPH_ZB] == zb
-        assert ta.sph[i * nx + j, L.SPH_OFFB] == (off[sl][v].max() if v.any() else 0.0)
+        assert ta.arrays.sph[i * nx + j, L.SPH_ZB] == zb
+        assert ta.arrays.sph[i * nx + j, L.SPH_OFFB] == (off[sl][v].max() if v.any() else 0.0)
     # the slope offsets sphere centres from their samples (what the offset bound is for)
-    assert 0.02 < ta.sph[:, L.SPH_OFFB].max() < 0.25
+    assert 0.02 < ta.arrays.sph[:, L.SPH_OFFB].max() < 0.25
 
 
 def _contact(model, ta, xs, xi, w):
     """wheel_contact on copies: (terrain torque, axle force (3,), torque (3,), state)."""
     xs, xi = xs.copy(), xi.copy()
-    rot, ft, pf, ptouch, plist = make_work(model.P)
+    work = make_work(model.P, ta.arrays, no_violations(), np.zeros(4), np.zeros(0))
     R = np.zeros((3, 3))
     quat_to_rot(xs, L.S_AXLE + L.RB * (w // 2), R)
     F, T = np.zeros(3), np.zeros(3)
-    ty = wheel_contact(model.P, ta.tp, ta.sph, ta.sphi, ta.part, ta.scratch, xs, xi, w, R, F,
-                       T, pf, ptouch, plist, model.physics.dt)
+    ty = wheel_contact(model.P, ta.arrays, work, xs, xi, w, R, F, T, model.physics.dt)
     return ty, F, T, xs, xi
 
 
@@ -128,7 +126,7 @@ def test_bounds_sized_for_a_smaller_wheel_stay_exact(model):
     result."""
     ta = _terrain()
     small = pack_terrain(ta.terrain, wheel_radius=0.05)
-    assert small.tp[L.T_BOUND_W] < ta.tp[L.T_BOUND_W]
+    assert small.arrays.tp[L.T_BOUND_W] < ta.arrays.tp[L.T_BOUND_W]
     ref = _unbounded(ta)
     for xs, xi, w in _random_wheel_cases(model, ta, 100, 13):
         a = _contact(model, small, xs, xi, w)
@@ -139,9 +137,9 @@ def test_bounds_sized_for_a_smaller_wheel_stay_exact(model):
 def test_a_bound_that_is_too_low_is_caught(terrain, model):
     """The comparison above can fail: a z bound 5 cm too low drops spheres that touch."""
     ta, ref = terrain, _unbounded(terrain)
-    sph = ta.sph.copy()
+    sph = ta.arrays.sph.copy()
     sph[:, L.SPH_ZB] -= 0.05
-    bad = dataclasses.replace(ta, sph=sph)
+    bad = with_arrays(ta, sph=sph)
     differ = 0
     for xs, xi, w in _random_wheel_cases(model, ta, 400, 11):
         differ += not np.array_equal(_contact(model, bad, xs, xi, w)[1],
@@ -155,13 +153,14 @@ def test_driving_over_slope_and_sand_is_bit_identical(terrain, model):
     u = np.repeat((0.4 * model.rover.u_max * (1.0 + np.cos(2.0 * np.pi * t / 8.0)))[:, None],
                   6, 1)
     u[:, ::2] += 2.0                 # left wheels harder: the rover turns as well
-    sa, ra = drive_both(model, ta, ref, u, Pose2D(6.0, 1.5, 0.6))
-    assert sa.xi[L.I_NACTIVE] > 0     # the wheels did move sand particles
+    start = Pose2D(6.0, 1.5, 0.6)
+    assert init(model, ta, start).xi[L.I_NACTIVE] > 0     # it starts in the sand, sunk in
+    sa, ra = drive_both(model, ta, ref, u, start)
     assert np.hypot(*(ra.log[-1, 1:3] - ra.log[0, 1:3])) > 1.0
 
 
 def _clearance(model, ta, xs, Rb, cap):
-    return body_clearance(model.P, ta.tp, ta.sph, ta.sphi, ta.obs, ta.obs_fine, xs, Rb, cap)
+    return body_clearance(model.P, ta.arrays, xs, Rb, cap)
 
 
 def test_body_clearance_skips_only_windows_that_cannot_touch(terrain, model):
@@ -169,9 +168,9 @@ def test_body_clearance_skips_only_windows_that_cannot_touch(terrain, model):
     top farther below the box than the best clearance: the result is the same bit for bit,
     and a bound 30 cm too low changes it."""
     ta, ref = terrain, _unbounded(terrain)
-    sph = ta.sph.copy()
+    sph = ta.arrays.sph.copy()
     sph[:, L.SPH_ZB] -= 0.3
-    bad = dataclasses.replace(ta, sph=sph)
+    bad = with_arrays(ta, sph=sph)
     negative = differ = 0
     for xs, Rb in random_body_states(model, ta, 300, 21, [0.5, 0.5], [9.5, 5.5]):
         for cap in (0.0, 0.1):

@@ -1,11 +1,11 @@
-"""Slip bound on the control-tick mean (physics.tick_slip), alone and inside a rollout."""
+"""Slip bound on the control-tick mean (physics.constraints), alone and inside a rollout."""
 
 import math
 
 import numpy as np
 
 from rover_kinoplan.physics.layout import N_VIOLATIONS, V_SLIP_LAT, V_SLIP_LONG
-from rover_kinoplan.physics.tick_slip import slip_tick_excess, tick_slip_check
+from rover_kinoplan.physics.constraints import slip_tick_excess, tick_slip_check
 
 
 def _sums(long_steps, lat_steps):

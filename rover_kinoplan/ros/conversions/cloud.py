@@ -22,7 +22,7 @@ OPTIONAL_FIELDS = ('mu_static', 'mu_kinetic', 'stiffness', 'damping', 'region')
 
 
 @dataclass
-class TerrainArrays:
+class CloudGrid:
     """A decoded terrain message, ready for :func:`rover_kinoplan.terrain.build_terrain`.
 
     :param elevation: (ny, nx) float64 heights [m], NaN = unknown
@@ -145,7 +145,7 @@ def _orient(x: np.ndarray, y: np.ndarray, arrays: dict[str, np.ndarray]):
     return x, y, arrays
 
 
-def _organised(msg: PointCloud2, fields: dict, limits: CloudLimits) -> TerrainArrays:
+def _organised(msg: PointCloud2, fields: dict, limits: CloudLimits) -> CloudGrid:
     x = _column(msg, fields['x']).astype(np.float64)
     y = _column(msg, fields['y']).astype(np.float64)
     if not (np.isfinite(x).all() and np.isfinite(y).all()):
@@ -173,7 +173,7 @@ def _organised(msg: PointCloud2, fields: dict, limits: CloudLimits) -> TerrainAr
     return _finish(z, float(r), (x0, y0), props, msg, limits, organised=True)
 
 
-def _unorganised(msg: PointCloud2, fields: dict, limits: CloudLimits) -> TerrainArrays:
+def _unorganised(msg: PointCloud2, fields: dict, limits: CloudLimits) -> CloudGrid:
     x = _column(msg, fields['x']).astype(np.float64).ravel()
     y = _column(msg, fields['y']).astype(np.float64).ravel()
     if not (np.isfinite(x).all() and np.isfinite(y).all()):
@@ -248,19 +248,19 @@ def _regions(props: dict[str, np.ndarray], known: np.ndarray, limits: CloudLimit
     return labels, classes
 
 
-def _finish(z, r, origin, props, msg, limits, *, organised) -> TerrainArrays:
+def _finish(z, r, origin, props, msg, limits, *, organised) -> CloudGrid:
     if np.isinf(z).any():
         raise TerrainError('terrain cloud: z contains +-inf (use NaN for unknown cells)')
     known = np.isfinite(z)
     if not known.any():
         raise TerrainError('terrain cloud: every z is NaN (no known cell)')
     labels, classes = _regions(props, known, limits)
-    return TerrainArrays(np.ascontiguousarray(z), r, (float(origin[0]), float(origin[1])),
+    return CloudGrid(np.ascontiguousarray(z), r, (float(origin[0]), float(origin[1])),
                          labels, classes, (int(msg.header.stamp.sec),
                                            int(msg.header.stamp.nanosec)), organised)
 
 
-def cloud_to_arrays(msg: PointCloud2, limits: CloudLimits) -> TerrainArrays:
+def cloud_to_arrays(msg: PointCloud2, limits: CloudLimits) -> CloudGrid:
     """Decode and validate a terrain cloud.
 
     Organised clouds (height > 1 and width > 1) must be a regular lattice in x, y; any

@@ -69,7 +69,7 @@ def _inside_depth(obs_fine, first, count, px, py):
 
 
 @njit(cache=True, inline='always')
-def wheel_obstacles(P, obs, obs_fine, xs, w, R, F, T):
+def wheel_obstacles(P, ter, xs, w, R, F, T):
     """Accumulate the horizontal push of obstacles on wheel ``w`` onto its axle.
 
     Seen from above the wheel is the segment c ± R·f along its rolling direction f; five
@@ -79,6 +79,7 @@ def wheel_obstacles(P, obs, obs_fine, xs, w, R, F, T):
     (the union of fine discs has valleys between discs along which a thin wheel could slip,
     so the exact footprint is used here; the body test uses the disc cover).
     """
+    obs, obs_fine = ter.obs, ter.obs_fine
     if obs.shape[0] == 0:
         return
     a = w // 2
@@ -119,7 +120,7 @@ def wheel_obstacles(P, obs, obs_fine, xs, w, R, F, T):
 
 
 @njit(cache=True, inline='always')
-def body_clearance(P, tp, sph, sphi, obs, obs_fine, xs, Rb, cap):
+def body_clearance(P, ter, xs, Rb, cap):
     """Smallest signed distance between the body box and terrain spheres / obstacles [m].
 
     The box (half extents ``P_BOX_H*``) is centred at the body reference point.  Spheres are
@@ -131,6 +132,7 @@ def body_clearance(P, tp, sph, sphi, obs, obs_fine, xs, Rb, cap):
         passes 0 and pays only for spheres reaching above the box bottom)
     :return: clearance [m], exact up to ``cap``; negative when penetrating
     """
+    tp, sph, sphi, obs, obs_fine = ter.tp, ter.sph, ter.sphi, ter.obs, ter.obs_fine
     hx, hy, hz = P[P_BOX_HX], P[P_BOX_HY], P[P_BOX_HZ]
     bx, by, bz = xs[S_BODY + RB_P], xs[S_BODY + RB_P + 1], xs[S_BODY + RB_P + 2]
     # horizontal and vertical reach of the box
@@ -146,7 +148,7 @@ def body_clearance(P, tp, sph, sphi, obs, obs_fine, xs, Rb, cap):
     i0 = max(0, int(math.floor((by - ey - rs - tp[T_Y0]) / res)))
     i1 = min(int(tp[T_NY]) - 1, int(math.ceil((by + ey + rs - tp[T_Y0]) / res)))
     nx = int(tp[T_NX])
-    if zlow - (sphere_window_bounds(tp, sph, i0, i1, j0, j1)[0] + rs) > best:
+    if zlow - (sphere_window_bounds(ter, i0, i1, j0, j1)[0] + rs) > best:
         i1 = i0 - 1     # even the highest sphere top is farther below the box than ``best``
     for i in range(i0, i1 + 1):
         for j in range(j0, j1 + 1):

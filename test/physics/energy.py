@@ -52,11 +52,15 @@ def _lim(a, lim):
 
 
 @njit(cache=True)
-def total_energy(P, tp, sph, sphi, part, adj_ptr, adj, edges, xs, xi):
+def total_energy(P, ter, xs, xi):
     """Total mechanical energy of the state [J] (see the module docstring).
+
+    :param P: model parameters; ``ter`` the packed terrain; ``xs``/``xi`` the state
 
     :return: (total, kinetic, gravity, chassis, contact, soil) [J]
     """
+    tp, sph, sphi, part, adj, edges = ter.tp, ter.sph, ter.sphi, ter.part, ter.adj, ter.edges
+    adj_ptr = ter.adj_ptr
     na = int(P[P_N_AXLES])
     g = P[P_G]
     Rb = np.zeros((3, 3))
