@@ -36,10 +36,10 @@ import numpy as np
 from rover_kinoplan.physics import build_model, pack_terrain, init, rollout
 from rover_kinoplan.terrain import build_terrain
 from rover_kinoplan.types import Pose2D
-ta = pack_terrain(build_terrain(np.zeros((41, 41)), 0.1))
+packed = pack_terrain(build_terrain(np.zeros((41, 41)), 0.1))
 m = build_model()
-s = init(m, ta, Pose2D(2.0, 2.0, 0.0), settle_time=0.01)
-rollout(m, ta, s, np.zeros((1, 6)))
+s = init(m, packed, Pose2D(2.0, 2.0, 0.0), settle_time=0.01)
+rollout(m, packed, s, np.zeros((1, 6)))
 print(time.perf_counter() - t0)
 '''
 
@@ -110,17 +110,17 @@ def run(runs=None, cases=None, log=print):
         scen_name, region = CASES[name]
         sc = load_scenario(scen_name)
         model = build_model(sc.config.rover, sc.config.physics)
-        ta = pack_terrain(sc.terrain, model.rover.wheel_radius)
+        packed = pack_terrain(sc.terrain, model.rover.wheel_radius)
         pose = case_pose(sc, region)
-        base = init(model, ta, pose)
+        base = init(model, packed, pose)
         U = torque_profile(model, SIM_SECONDS)
         nsteps = U.shape[0] * model.steps_per_tick
-        rollout(model, ta, base.copy(), U[:10])          # compile outside the timing
+        rollout(model, packed, base.copy(), U[:10])          # compile outside the timing
         rates, active = [], 0
         for k in range(runs):
             s = base.copy()
             t0 = time.perf_counter()
-            rollout(model, ta, s, U, check=True, stop=False, record=True)
+            rollout(model, packed, s, U, check=True, stop=False, record=True)
             dt = time.perf_counter() - t0
             rates.append(nsteps / dt)
             active = max(active, s.n_active_particles)

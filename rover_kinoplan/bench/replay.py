@@ -62,12 +62,12 @@ def open_loop_log(scenario, traj: np.ndarray, dt_scale: float = 1.0,
     """
     from rover_kinoplan import physics
     from rover_kinoplan.replay import settled_start
-    model, tarr, state = settled_start(scenario, dt_scale)
+    model, packed, state = settled_start(scenario, dt_scale)
     if shift_x:
         for b in range(1 + int(model.P[L.P_N_AXLES])):
             state.xs[L.S_BODY + L.RB * b + L.RB_P] += shift_x
     torques = np.ascontiguousarray(traj[:-1, 9:9 + model.n_wheels])
-    return physics.rollout(model, tarr, state, torques, check=False).log
+    return physics.rollout(model, packed, state, torques, check=False).log
 
 
 def xy_gap(a: np.ndarray, b: np.ndarray) -> np.ndarray:

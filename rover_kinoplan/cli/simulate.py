@@ -102,9 +102,9 @@ def run(args: argparse.Namespace) -> int:
         if len(v) != 3:
             raise KinoplanError('--start: expected x,y,theta')
         start = Pose2D(*v)
-    ta = pack_terrain(sc.terrain, model.rover.wheel_radius)
-    state = init(model, ta, start)
-    r = rollout(model, ta, state, U, check=True, stop=False)
+    packed = pack_terrain(sc.terrain, model.rover.wheel_radius)
+    state = init(model, packed, start)
+    r = rollout(model, packed, state, U, check=True, stop=False)
     args.out.mkdir(parents=True, exist_ok=True)
     with open(args.out / 'trajectory.csv', 'w', newline='') as f:
         w = csv.writer(f)

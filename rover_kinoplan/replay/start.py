@@ -43,5 +43,5 @@ def settled_start(scenario, dt_scale: float = 1.0) -> tuple:
     :raises KinoplanError: on a bad ``dt_scale``
     """
     model = replay_model(scenario, dt_scale)
-    tarr = physics.pack_terrain(scenario.terrain, model.rover.wheel_radius)
-    return model, tarr, physics.init(model, tarr, scenario.start)
+    packed = physics.pack_terrain(scenario.terrain, model.rover.wheel_radius)
+    return model, packed, physics.init(model, packed, scenario.start)

@@ -57,7 +57,7 @@ def replay_windows(scenario, traj: np.ndarray, *, dt_scale: float, window_s: flo
         ``'omega'``: their yaw rates, one per control tick [rad/s]}
     :raises KinoplanError: on a bad ``dt_scale`` or ``window_s``
     """
-    ref_model, tarr, ref = settled_start(scenario, 1.0)
+    ref_model, packed, ref = settled_start(scenario, 1.0)
     fine_model = replay_model(scenario, dt_scale)
     ticks = window_ticks(window_s, scenario.config.physics.control_dt)
     torques = np.ascontiguousarray(traj[:-1, 9:9 + ref_model.n_wheels])
@@ -73,8 +73,8 @@ def replay_windows(scenario, traj: np.ndarray, *, dt_scale: float, window_s: flo
         u = np.ascontiguousarray(torques[k0:k0 + ticks])
         t0 = ref.t
         fine = physics.rebase(ref, fine_model)
-        ro_ref = physics.rollout(ref_model, tarr, ref, u, check=True, stop=False)
-        ro = physics.rollout(fine_model, tarr, fine, u, check=True, stop=False)
+        ro_ref = physics.rollout(ref_model, packed, ref, u, check=True, stop=False)
+        ro = physics.rollout(fine_model, packed, fine, u, check=True, stop=False)
         for name, v in ro_ref.violations.items():
             ref_found.setdefault(name, v)
         if ro.violations:

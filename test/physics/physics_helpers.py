@@ -64,14 +64,14 @@ def com_height(model):
     return (rv.body_mass * zb + rv.n_axles * rv.axle_mass * R) / rv.total_mass
 
 
-def drive_both(model, ta, ref, u, start):
+def drive_both(model, packed, ref, u, start):
     """Drive torques ``u`` (ticks, n_w) from ``start`` on two packings of one terrain and
     assert that logs, final states and violations are the same bit for bit.
 
-    :return: (final state, rollout) on ``ta``
+    :return: (final state, rollout) on ``packed``
     """
     runs = []
-    for arrays in (ta, ref):
+    for arrays in (packed, ref):
         s = init(model, arrays, start)
         runs.append((s, rollout(model, arrays, s, u, stop=False)))
     (sa, ra), (sb, rb) = runs
@@ -82,8 +82,8 @@ def drive_both(model, ta, ref, u, start):
     return sa, ra
 
 
-def random_body_states(model, ta, n, seed, lo, hi):
-    """Body states over ``ta`` for clearance tests: positions uniform in the box ``lo``..``hi``
+def random_body_states(model, packed, n, seed, lo, hi):
+    """Body states over ``packed`` for clearance tests: positions uniform in the box ``lo``..``hi``
     (x, y) [m], heights from 0.1 m into the ground to 0.4 m above it, random yaw, roll and
     pitch within ±0.3 rad.
 
@@ -91,7 +91,7 @@ def random_body_states(model, ta, n, seed, lo, hi):
     """
     rng = np.random.default_rng(seed)
     half_z = model.P[L.P_BOX_HZ]
-    grid = ta.terrain.grid
+    grid = packed.terrain.grid
     xs = np.zeros(model.sizes['xs'])
     for _ in range(n):
         x, y = rng.uniform(lo, hi)

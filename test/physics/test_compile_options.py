@@ -23,8 +23,8 @@ def test_per_step_kernels_skip_reference_counting(kernel):
 
 
 def test_a_step_without_reference_counting_still_steps(model):
-    ta = pack_terrain(build_terrain(np.zeros((41, 41)), 0.1))
-    s = init(model, ta, Pose2D(2.0, 2.0, 0.0), settle_time=0.01)
+    packed = pack_terrain(build_terrain(np.zeros((41, 41)), 0.1))
+    s = init(model, packed, Pose2D(2.0, 2.0, 0.0), settle_time=0.01)
     t0 = s.t
-    step_kernel(model.P, ta.arrays, s.xs, s.xi, np.full(model.n_wheels, 5.0))
+    step_kernel(model.P, packed.arrays, s.xs, s.xi, np.full(model.n_wheels, 5.0))
     assert s.t == pytest.approx(t0 + model.physics.dt)

@@ -21,7 +21,7 @@ def test_body_clearance_agrees_with_fcl(model):
     ny, nx, res = 41, 41, 0.1
     X, Y = np.meshgrid(np.arange(nx) * res, np.arange(ny) * res)
     ter = build_terrain(0.15 * np.sin(1.7 * X) * np.cos(1.3 * Y), res)
-    ta = pack_terrain(ter)
+    packed = pack_terrain(ter)
     half = np.array([model.P[L.P_BOX_HX], model.P[L.P_BOX_HY], model.P[L.P_BOX_HZ]])
     xs = np.zeros(model.sizes['xs'])
     checked = 0
@@ -32,7 +32,7 @@ def test_body_clearance_agrees_with_fcl(model):
         xs[L.S_BODY:L.S_BODY + 3] = (x, y, z)
         set_quat_from_euler(xs, L.S_BODY, yaw, roll, pitch)
         Rb = rotation_matrix(xs[L.S_BODY + 3:L.S_BODY + 7])
-        mine = body_clearance(model.P, ta.arrays, xs, Rb, 0.1)
+        mine = body_clearance(model.P, packed.arrays, xs, Rb, 0.1)
         ref = ter.collision.box_distance(xs[L.S_BODY:L.S_BODY + 3], Rb, half, obstacles=False)
         if abs(ref) > 2e-3:
             assert (mine < 0) == (ref < 0), (mine, ref)
@@ -52,9 +52,9 @@ def _flat_with(obstacles):
 
 def test_obstacle_between_the_wheels_is_a_body_collision(model):
     """A post between the wheel tracks lets the wheels pass but hits the body box."""
-    ta = _flat_with([{'shape': 'cylinder', 'center': [5.0, 3.0], 'radius': 0.2, 'height': 1.0}])
-    s = init(model, ta, Pose2D(3.5, 3.0, 0.0))
-    r = rollout(model, ta, s, np.full((400, 6), 2.0), stop=False)
+    packed = _flat_with([{'shape': 'cylinder', 'center': [5.0, 3.0], 'radius': 0.2, 'height': 1.0}])
+    s = init(model, packed, Pose2D(3.5, 3.0, 0.0))
+    r = rollout(model, packed, s, np.full((400, 6), 2.0), stop=False)
     v = r.violations.get('collision')
     print(f'obstacle between wheels: {v}')
     assert v is not None and v.value < 0.0
@@ -69,13 +69,13 @@ def test_obstacle_in_a_wheel_track_blocks_the_wheel(model):
     the body) stops the left wheels; no wheel footprint point ever gets more than 2 cm into it.
     """
     wall = (5.4, 5.6, 3.3, 3.9)                      # x0, x1, y0, y1 [m]
-    ta = _flat_with([{'shape': 'box', 'center': [5.5, 3.6], 'size': [0.2, 0.6], 'yaw': 0.0,
+    packed = _flat_with([{'shape': 'box', 'center': [5.5, 3.6], 'size': [0.2, 0.6], 'yaw': 0.0,
                       'height': 1.0}])
-    s = init(model, ta, Pose2D(4.0, 3.0, 0.0))
+    s = init(model, packed, Pose2D(4.0, 3.0, 0.0))
     R, ht = model.rover.wheel_radius, model.rover.track / 2.0
     deepest = -1.0
     for _ in range(300):
-        rollout(model, ta, s, np.full((1, 6), 2.0), check=False, record=False)
+        rollout(model, packed, s, np.full((1, 6), 2.0), check=False, record=False)
         for a in range(model.n_axles):
             ax = s.axle(a)
             Ra = rotation_matrix(ax[3:7])
@@ -126,9 +126,9 @@ def test_speed_yaw_rate_and_torque_bounds(model, flat):
 
 
 def test_slip_reported_on_slippery_ground(model):
-    ta = incline(0.0, mu_s=0.0, mu_k=0.0, sticky=False, size=(4.0, 3.0))
-    s = init(model, ta, Pose2D(2.0, 1.5, 0.0))
-    r = rollout(model, ta, s, np.full((50, 6), 5.0))
+    packed = incline(0.0, mu_s=0.0, mu_k=0.0, sticky=False, size=(4.0, 3.0))
+    s = init(model, packed, Pose2D(2.0, 1.5, 0.0))
+    r = rollout(model, packed, s, np.full((50, 6), 5.0))
     print(f'slippery ground with torque: {r.violation}')
     assert r.violation.name == 'slip_long'
     assert abs(r.violation.value) > model.physics.slip_long_max

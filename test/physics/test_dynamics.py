@@ -41,9 +41,9 @@ def test_b_frictionless_incline_slides_at_g_sin_alpha(model):
     """
     results = {}
     for alpha in (5.0, 10.0):
-        ta = incline(alpha, mu_s=0.0, mu_k=0.0, sticky=False, size=(10.0, 3.0))
-        s = init(model, ta, Pose2D(8.5, 1.5, 0.0), settle_time=0.3)
-        r = rollout(model, ta, s, np.zeros((150, 6)), brake=True, check=False)
+        packed = incline(alpha, mu_s=0.0, mu_k=0.0, sticky=False, size=(10.0, 3.0))
+        s = init(model, packed, Pose2D(8.5, 1.5, 0.0), settle_time=0.3)
+        r = rollout(model, packed, s, np.zeros((150, 6)), brake=True, check=False)
         a = -_fit_acceleration(r.log[:, 0], r.log[:, 1])
         pred = G * math.sin(math.radians(alpha))
         results[alpha] = (r.log, a, pred)
@@ -75,11 +75,11 @@ def test_b_frictionless_flat_wheels_spin_without_translation(model):
     only the motor reaction rocks the chassis, and the rover settles within the sub-millimetre
     relief of the sphere envelope: the centre of mass must stay within 1 cm.
     """
-    ta = incline(0.0, mu_s=0.0, mu_k=0.0, sticky=False, size=(4.0, 3.0), res=0.025)
-    s = init(model, ta, Pose2D(2.0, 1.5, 0.0))
+    packed = incline(0.0, mu_s=0.0, mu_k=0.0, sticky=False, size=(4.0, 3.0), res=0.025)
+    s = init(model, packed, Pose2D(2.0, 1.5, 0.0))
     c0 = _system_com(model, s)
     u, T = 10.0, 1.0
-    rollout(model, ta, s, np.full((int(T / 0.01), 6), u), check=False, record=False)
+    rollout(model, packed, s, np.full((int(T / 0.01), 6), u), check=False, record=False)
     moved = float(np.linalg.norm((_system_com(model, s) - c0)[:2]))
     rate = u * T / model.rover.wheel_inertia
     print(f'(b) mu=0 flat, u={u} N*m for {T} s: centre of mass moved {moved * 1000:.3f} mm, '

@@ -25,33 +25,33 @@ def _rough_terrain():
                                       default=dict(name='g', mu_static=0.9, mu_kinetic=0.8)))
 
 
-def _unbounded(ta):
+def _unbounded(packed):
     """The same terrain with every bounding disc covering the map: nothing is skipped."""
-    obs = ta.arrays.obs.copy()
+    obs = packed.arrays.obs.copy()
     obs[:, 2] = 1e9
-    return with_arrays(ta, obs=obs)
+    return with_arrays(packed, obs=obs)
 
 
 def test_driving_is_bit_identical_with_and_without_the_bounds(model):
     """Contact, obstacle push and every constraint over 4 s of driving up a rough slope into
     a post (body collision) and back."""
-    ta = _rough_terrain()
-    ref = _unbounded(ta)
+    packed = _rough_terrain()
+    ref = _unbounded(packed)
     t = np.arange(400) * model.physics.control_dt
     u = np.repeat((0.6 * model.rover.u_max * np.cos(2.0 * np.pi * t / 8.0))[:, None], 6, 1)
     u[:, ::2] += 3.0          # left wheels harder: the rover turns as well
-    _, ra = drive_both(model, ta, ref, u, Pose2D(4.2, 3.0, 0.0))
+    _, ra = drive_both(model, packed, ref, u, Pose2D(4.2, 3.0, 0.0))
     assert 'collision' in ra.violations           # the post was reached: clearance evaluated
     assert ra.log[-1, 1] > 4.5                     # and the rover did drive
 
 
 def test_body_clearance_is_exact_with_the_bounds(model):
-    ta = _rough_terrain()
-    ref = _unbounded(ta)
+    packed = _rough_terrain()
+    ref = _unbounded(packed)
     negative = 0
-    for xs, Rb in random_body_states(model, ta, 300, 7, [4.0, 0.5], [9.0, 5.5]):
+    for xs, Rb in random_body_states(model, packed, 300, 7, [4.0, 0.5], [9.0, 5.5]):
         for cap in (0.0, 0.1):
-            a = body_clearance(model.P, ta.arrays, xs, Rb, cap)
+            a = body_clearance(model.P, packed.arrays, xs, Rb, cap)
             b = body_clearance(model.P, ref.arrays, xs, Rb, cap)
             assert a == b
             negative += a < 0.0

@@ -36,7 +36,7 @@ def _disc_distance(c, R, s):
     return math.sqrt(h * h + (rho - R) ** 2)
 
 
-def _static_wheel(ta, model, cx, cy, W):
+def _static_wheel(packed, model, cx, cy, W):
     """Predicted static equilibrium of one wheel of load W [N] on the particle network.
 
     Every particle near the wheel sinks by u_k until its anchor spring balances the vertical
@@ -46,9 +46,9 @@ def _static_wheel(ta, model, cx, cy, W):
 
     :return: (wheel centre height z_c [m], largest particle sinkage [m])
     """
-    R, kc, rs = model.rover.wheel_radius, model.physics.contact_stiffness, ta.arrays.tp[5]
-    rest = ta.arrays.part[:, :3]
-    ka = ta.arrays.part[:, 4]
+    R, kc, rs = model.rover.wheel_radius, model.physics.contact_stiffness, packed.arrays.tp[5]
+    rest = packed.arrays.part[:, :3]
+    ka = packed.arrays.part[:, 4]
     near = np.flatnonzero((np.abs(rest[:, 0] - cx) < R + rs) & (np.abs(rest[:, 1] - cy) < rs))
 
     def particle(k, zc):
@@ -82,11 +82,11 @@ def test_e_static_sinkage_matches_network_stiffness():
     sinkage) and the deepest particle displacement, per wheel.
     """
     model = build_model()
-    ta = _soil_terrain(0.05, SAND)
-    s = init(model, ta, Pose2D(3.0, 2.0, 0.0), settle_time=2.5)
+    packed = _soil_terrain(0.05, SAND)
+    s = init(model, packed, Pose2D(3.0, 2.0, 0.0), settle_time=2.5)
     assert s.particle_overflow == 0
     idx, pos, _ = s.active_particles()
-    sink_p = ta.arrays.part[idx, 2] - pos[:, 2]
+    sink_p = packed.arrays.part[idx, 2] - pos[:, 2]
     R = model.rover.wheel_radius
     N = s.normal_force
     sim_w, pred_w, sim_p, pred_p = [], [], [], []
@@ -94,11 +94,11 @@ def test_e_static_sinkage_matches_network_stiffness():
         a = w // 2
         ax = s.axle(a)
         cy = ax[1] + (1 if w % 2 == 0 else -1) * model.rover.track / 2.0
-        zc, up = _static_wheel(ta, model, ax[0], cy, N[w])
+        zc, up = _static_wheel(packed, model, ax[0], cy, N[w])
         sim_w.append(R - ax[2])
         pred_w.append(R - zc)
-        under = np.abs(ta.arrays.part[idx, 1] - cy) < 0.03
-        under &= np.abs(ta.arrays.part[idx, 0] - ax[0]) < R
+        under = np.abs(packed.arrays.part[idx, 1] - cy) < 0.03
+        under &= np.abs(packed.arrays.part[idx, 0] - ax[0]) < R
         sim_p.append(sink_p[under].max())
         pred_p.append(up)
     sim_w, pred_w, sim_p, pred_p = map(np.array, (sim_w, pred_w, sim_p, pred_p))
@@ -117,13 +117,13 @@ def _undamped_run(dt):
                 roll_damping=0.0, pitch_damping=0.0, yaw_damping=0.0, steer_damping=0.0,
                 particle_capacity=2048, particle_rest_disp=0.0, particle_rest_speed=0.0)
     model = build_model(physics=PhysicsConfig(**zero))
-    ta = _soil_terrain(0.1, dict(SAND, damping=0.0), mu=0.0, sticky=False)
-    s = place(model, ta, Pose2D(3.0, 2.0, 0.0))
+    packed = _soil_terrain(0.1, dict(SAND, damping=0.0), mu=0.0, sticky=False)
+    s = place(model, packed, Pose2D(3.0, 2.0, 0.0))
     E, t = [], []
     for _ in range(1000):
-        E.append(total_energy(model.P, ta.arrays, s.xs, s.xi))
+        E.append(total_energy(model.P, packed.arrays, s.xs, s.xi))
         t.append(s.t)
-        rollout(model, ta, s, np.zeros((1, 6)), check=False, record=False)
+        rollout(model, packed, s, np.zeros((1, 6)), check=False, record=False)
     return np.array(t), np.array(E), s
 
 

@@ -13,10 +13,10 @@ from rover_kinoplan.types import Pose2D
 
 def _slides(model, mu, deg, hold_s=2.0):
     """Park braked on an incline of ``deg``; True when C_A moves more than 5 cm in ``hold_s``."""
-    ta = incline(deg, mu_s=mu, mu_k=mu, size=(3.0, 2.2), res=0.025)
-    s = init(model, ta, Pose2D(1.5, 1.1, 0.0))
+    packed = incline(deg, mu_s=mu, mu_k=mu, size=(3.0, 2.2), res=0.025)
+    s = init(model, packed, Pose2D(1.5, 1.1, 0.0))
     p0 = s.position
-    rollout(model, ta, s, np.zeros((int(hold_s / 0.01), 6)), brake=True, check=False,
+    rollout(model, packed, s, np.zeros((int(hold_s / 0.01), 6)), brake=True, check=False,
             record=False)
     return float(np.linalg.norm(s.position - p0)) > 0.05
 
@@ -69,9 +69,9 @@ def test_d_incline_load_shift_matches_statics(model):
     height h_G; ground forces at height 0), hence B = −M·g·sin α·h_G / Σx_a².
     """
     alpha = 10.0
-    ta = incline(alpha, mu_s=1.0, mu_k=1.0, size=(6.0, 4.0))
-    s = init(model, ta, Pose2D(3.0, 2.0, 0.0))
-    rollout(model, ta, s, np.zeros((50, 6)), brake=True, check=False, record=False)
+    packed = incline(alpha, mu_s=1.0, mu_k=1.0, size=(6.0, 4.0))
+    s = init(model, packed, Pose2D(3.0, 2.0, 0.0))
+    rollout(model, packed, s, np.zeros((50, 6)), brake=True, check=False, record=False)
     N = s.normal_force
     axle_loads = N[0::2] + N[1::2]
     xa = model.axle_x
@@ -98,9 +98,9 @@ def test_g_roll_bound_on_cross_slopes():
     tip = math.degrees(math.atan(model.rover.track / 2.0 / com_height(model)))
 
     def park(beta):
-        ta = incline(beta, cross=True, mu_s=2.5, mu_k=2.5, size=(4.0, 6.0))
-        s = init(model, ta, Pose2D(2.0, 3.0, 0.0), settle_time=0.5)
-        return rollout(model, ta, s, np.zeros((200, 6)), brake=True, check=True, stop=False)
+        packed = incline(beta, cross=True, mu_s=2.5, mu_k=2.5, size=(4.0, 6.0))
+        s = init(model, packed, Pose2D(2.0, 3.0, 0.0), settle_time=0.5)
+        return rollout(model, packed, s, np.zeros((200, 6)), brake=True, check=True, stop=False)
     out = {}
     for beta in (tip - 8.0, tip + 5.0):
         r = out[beta] = park(beta)
