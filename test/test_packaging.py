@@ -12,8 +12,7 @@ import xml.etree.ElementTree as ET
 
 import pytest
 
-sys.path.insert(0, str(pathlib.Path(__file__).parent))
-from install_helpers import ROOT, VENV_BIN, copy_source, prefix_env  # noqa: E402
+from test.install_helpers import ROOT, VENV_BIN, copy_source, prefix_env
 
 
 def _check_layout(prefix: pathlib.Path):

@@ -1,15 +1,10 @@
-"""Physics test set-up: helper module on sys.path, shared model and flat terrain fixtures."""
-
-import pathlib
-import sys
+"""Physics test set-up: the shared model and flat terrain fixtures."""
 
 import pytest
 
-sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
-
-from physics_helpers import incline  # noqa: E402
-from rover_kinoplan.config import PhysicsConfig, RoverConfig  # noqa: E402
-from rover_kinoplan.physics import build_model  # noqa: E402
+from rover_kinoplan.config import PhysicsConfig, RoverConfig
+from rover_kinoplan.physics import build_model
+from test.physics.physics_helpers import incline
 
 
 @pytest.fixture(scope='session')

@@ -6,7 +6,7 @@ import math
 import numpy as np
 import pytest
 
-from physics_helpers import incline
+from test.physics.physics_helpers import incline
 from rover_kinoplan.physics import init, pack_terrain, rollout
 from rover_kinoplan.physics import layout as L
 from rover_kinoplan.physics.obstacle_contact import body_clearance

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from physics_helpers import G, incline, plot_dir
+from test.physics.physics_helpers import G, incline, plot_dir
 from rover_kinoplan.physics import init, rollout
 from rover_kinoplan.types import Pose2D
 

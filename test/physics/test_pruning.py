@@ -4,7 +4,7 @@ bounding discs cover the whole map (so nothing is skipped)."""
 
 
 import numpy as np
-from physics_helpers import drive_both, random_body_states, with_arrays
+from test.physics.physics_helpers import drive_both, random_body_states, with_arrays
 
 from rover_kinoplan.physics import pack_terrain
 from rover_kinoplan.physics.obstacle_contact import body_clearance

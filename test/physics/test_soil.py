@@ -6,10 +6,10 @@ import numpy as np
 import pytest
 from scipy.optimize import brentq
 
-from physics_helpers import plot_dir
+from test.physics.physics_helpers import plot_dir
 from rover_kinoplan.config import PhysicsConfig
 from rover_kinoplan.physics import build_model, init, pack_terrain, place, rollout
-from energy import total_energy
+from test.physics.energy import total_energy
 from rover_kinoplan.terrain import build_terrain
 from rover_kinoplan.types import Pose2D
 

@@ -8,7 +8,7 @@ import math
 
 import numpy as np
 import pytest
-from physics_helpers import drive_both, random_body_states, with_arrays
+from test.physics.physics_helpers import drive_both, random_body_states, with_arrays
 
 from rover_kinoplan.physics import init, pack_terrain
 from rover_kinoplan.physics import layout as L

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from physics_helpers import G, com_height, incline, plot_dir
+from test.physics.physics_helpers import G, com_height, incline, plot_dir
 from rover_kinoplan.config import RoverConfig
 from rover_kinoplan.physics import build_model, init, rollout
 from rover_kinoplan.types import Pose2D

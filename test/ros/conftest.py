@@ -1,14 +1,11 @@
 """ROS test set-up: LOCALHOST discovery and one unique ROS_DOMAIN_ID per test process."""
 
 import os
-import sys
-import pathlib
 
 import pytest
 
 os.environ['ROS_AUTOMATIC_DISCOVERY_RANGE'] = 'LOCALHOST'
 os.environ.pop('ROS_LOCALHOST_ONLY', None)     # deprecated; it disables the variable above
-sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
 
 
 @pytest.fixture(scope='session')

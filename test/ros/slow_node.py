@@ -6,9 +6,10 @@ Run as a script: ``python slow_node.py --ros-args ...``.
 import pathlib
 import sys
 
-sys.path.insert(0, str(pathlib.Path(__file__).resolve().parent))
+# run as a script: the repository root on the path, so that the test package imports
+sys.path.insert(0, str(pathlib.Path(__file__).resolve().parents[2]))
 
-from harness import SlowPlanner  # noqa: E402
+from test.ros.harness import SlowPlanner  # noqa: E402
 
 from rover_kinoplan.ros.node import main  # noqa: E402
 

@@ -16,7 +16,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from nav_msgs.srv import GetPlan
 from rclpy.executors import SingleThreadedExecutor
 
-from harness import pose, request
+from test.ros.harness import pose, request
 from rover_kinoplan.ros.conversions import status_values
 
 pytestmark = pytest.mark.timeout(300)

@@ -6,7 +6,7 @@ import time
 import numpy as np
 import pytest
 
-from harness import Harness, SlowPlanner, pose, request
+from test.ros.harness import Harness, SlowPlanner, pose, request
 from rover_kinoplan.ros import conversions as cv
 
 pytestmark = pytest.mark.timeout(120)

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 from nav_msgs.srv import GetPlan
 
-from harness import Harness, Spy, pose, request
+from test.ros.harness import Harness, Spy, pose, request
 from rover_kinoplan.ros import conversions as cv
 
 pytestmark = pytest.mark.timeout(240)

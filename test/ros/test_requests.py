@@ -11,7 +11,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from harness import Harness, pose, request
+from test.ros.harness import Harness, pose, request
 
 pytestmark = pytest.mark.timeout(120)
 GOOD = ((1.5, 3.0, 0.0), (3.5, 3.0, 0.0))

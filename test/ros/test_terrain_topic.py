@@ -8,9 +8,9 @@ import pytest
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import PointCloud2
 
-from harness import NS, Harness, rss_mb
+from test.ros.harness import NS, Harness, rss_mb
 from rover_kinoplan.ros import conversions as cv
-from test_conversions import BAD_CLOUDS, _ramp
+from test.ros.test_conversions import BAD_CLOUDS, _ramp
 
 pytestmark = pytest.mark.timeout(180)
 
@@ -114,7 +114,7 @@ def test_volatile_qos_receives_live_clouds(other_domain_id):
 
 
 def test_traversability_applies_to_the_default_scenario(other_domain_id):
-    from harness import pose, request
+    from test.ros.harness import pose, request
     with Harness(other_domain_id, overrides={'node.default_scenario': 'fig5_slippery'}) as h2:
         snap = h2.node.terrain.current()
         assert snap.source == 'scenario:fig5_slippery'
