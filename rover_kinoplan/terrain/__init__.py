@@ -4,7 +4,7 @@
 and an optional traversability mask into an immutable :class:`Terrain`: bilinear
 :class:`ElevationGrid`, :class:`RegionTable`, tangent-sphere :class:`SphereModel` with measured
 fidelity, :class:`ParticleNetwork` of deformable cells, :class:`Obstacle` s with hierarchical
-:class:`DiscCover` s, an occupancy grid and (lazily) the fcl collision world.
+:class:`DiscCover` s, an occupancy grid and (lazily) the fcl obstacle and collision worlds.
 """
 
 from rover_kinoplan.terrain.grid import (ElevationGrid, load_elevation, load_image,

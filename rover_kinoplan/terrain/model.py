@@ -35,10 +35,19 @@ class Terrain:
         self.config = config
 
     @cached_property
+    def obstacle_world(self):
+        """The obstacles alone as fcl shapes
+        (:class:`~rover_kinoplan.terrain.collision.ObstacleWorld`), built on first use — by
+        the planner's final body check, and only on terrains with obstacles."""
+        from rover_kinoplan.terrain.collision import ObstacleWorld
+        return ObstacleWorld(self.obstacles)
+
+    @cached_property
     def collision(self):
-        """The fcl :class:`~rover_kinoplan.terrain.collision.CollisionWorld` (built lazily)."""
+        """The fcl :class:`~rover_kinoplan.terrain.collision.CollisionWorld`, obstacles and
+        terrain spheres (built lazily; the tests' distance oracle, unused by planning)."""
         from rover_kinoplan.terrain.collision import CollisionWorld
-        return CollisionWorld(self.obstacles, self.spheres)
+        return CollisionWorld(self.obstacle_world, self.spheres)
 
     @property
     def blocked(self) -> np.ndarray:

@@ -152,3 +152,30 @@ def test_box_vs_obstacles_hand_computed(flat):
     assert d([2.5, 4.5, 0.3 + 0.5]) == pytest.approx(0.3, abs=1e-6)
     assert d([1.5, 5.0, 0.9]) == pytest.approx(0.1, abs=1e-6)                   # above L top 0.6
     assert world.n_obstacle_shapes >= 4                                         # L split in parts
+
+
+def test_obstacle_world_is_the_obstacles_alone():
+    ter = build_terrain(np.full((121, 151), 0.1), 0.1, obstacles=OBSTACLES)
+    world = ter.obstacle_world
+    assert 'collision' not in ter.__dict__                  # no terrain-sphere world built
+    assert world.n_shapes >= 4 and list(world.owner[:2]) == [0, 1]
+    assert set(world.owner[2:]) == {2}                      # the L's convex prisms
+    for n, ob in enumerate(ter.obstacles):                  # AABBs: the solids' extents
+        sel = world.owner == n
+        lo, hi = world.aabb_lo[sel].min(axis=0), world.aabb_hi[sel].max(axis=0)
+        if ob.shape == 'cylinder':
+            xy_lo, xy_hi = ob.params['center'] - 0.5, ob.params['center'] + 0.5
+        else:
+            xy_lo, xy_hi = ob.footprint.min(axis=0), ob.footprint.max(axis=0)
+        assert lo == pytest.approx([*xy_lo, ob.base_z]) and hi == pytest.approx([*xy_hi, ob.top_z])
+    assert ter.collision.n_obstacle_shapes == world.n_shapes
+    assert ter.collision._obstacle_world is world           # shared, not built twice
+    half = [0.2, 0.2, 0.2]
+    assert world.box_distance([6.0, 5.0, 0.5], EYE, half) == pytest.approx(0.3, abs=1e-6)
+    # a sequence of boxes driven into the cylinder's side: the first beyond 1 mm is found
+    xs = np.linspace(6.0, 5.6, 41)                          # 1 cm per box, 0.3 m clear -> 0.1 in
+    centers = np.column_stack([xs, np.full(41, 5.0), np.full(41, 0.5)])
+    hit = world.first_penetration(centers, np.repeat(EYE[None], 41, axis=0), half, 1e-3)
+    assert hit is not None and hit[:2] == (31, 0) and hit[2] == pytest.approx(0.01, abs=1e-4)
+    assert world.first_penetration(centers[:31], np.repeat(EYE[None], 31, axis=0), half,
+                                   1e-3) is None
