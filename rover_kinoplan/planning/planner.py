@@ -21,6 +21,7 @@ import numpy as np
 
 from rover_kinoplan import physics
 from rover_kinoplan.config import KinoplanConfig
+from rover_kinoplan.planning.body_check import check_trajectory
 from rover_kinoplan.planning.freespace import FreeSpace
 from rover_kinoplan.planning.high_level import HighLevelSearch
 from rover_kinoplan.planning import motion
@@ -199,6 +200,10 @@ class Planner:
         traj[:, 0] -= t_start
         tree = _tree(out)
         if out.goal_node is not None:
+            # the true obstacle shapes (fcl) vouch for the disc-cover search's body poses
+            hit = check_trajectory(self.terrain, self.model, traj)
+            if hit is not None:
+                return done(PlannerStatus.NO_VALID_PATH, hit.message, traj, tree)
             return done(PlannerStatus.SUCCESS, '', traj, tree)
         status = _STOP_STATUS[out.stop_reason or 'exhausted']
         msg = {'timeout': f'time limit of {limit:g} s reached before the goal',
