@@ -1,9 +1,9 @@
 """Where the node's terrain comes from: received maps, else the default built-in scenario.
 
 The node holds one :class:`TerrainSnapshot` reference at a time.  Maps are decoded and the
-terrain model (spheres, particles, disc covers, collision world) is built in the map callback
-thread, then the reference is swapped; a running plan keeps the snapshot it started with, so
-it never sees its terrain change.  Nothing here imports rclpy message packages except through
+terrain model (spheres, particles, disc covers) is built in the map callback thread, then the
+reference is swapped; a running plan keeps the snapshot it started with, so it never sees its
+terrain change.  Nothing here imports rclpy message packages except through
 :mod:`rover_kinoplan.ros.conversions`.
 """
 
@@ -179,7 +179,8 @@ class TerrainSource:
         terrain = build_terrain(arrays.elevation, arrays.resolution, arrays.origin,
                                 labels=arrays.labels, classes=arrays.classes or None,
                                 traversability=trav, config=self._get_config().terrain)
-        terrain.collision       # build the lazy fcl world here, not in the planning thread
+        # no fcl world here: a received map carries no obstacles (the traversability mask is
+        # occupancy, which the search handles), so the plan's body check never builds one
         return terrain
 
     def _guarded(self, what: str, fn) -> bool:
@@ -230,7 +231,11 @@ class TerrainSource:
                             default=reg.classes[DEFAULT_LABEL], obstacles=terrain.obstacles,
                             traversability=mask.on_grid(g.shape, g.resolution, g.origin),
                             config=terrain.config)
-        out.collision           # built here, not in the planning thread
+        # no fcl pre-build: the plan's final body check builds ``obstacle_world`` from the
+        # scenario's obstacles alone on first use, well under a millisecond per obstacle
+        # (0.2 ms for narrow_passage's three; the first ``import fcl`` of the process adds
+        # ~10 ms) against plans of seconds, so it may as well happen on the planning thread;
+        # the terrain-sphere world is never needed here
         return out
 
     def on_traversability(self, msg) -> bool:
