@@ -1,7 +1,7 @@
 """Final check of a plan's body poses against the obstacles' true shapes (python-fcl).
 
 The search keeps the body box off the obstacles through their disc covers
-(:func:`rover_kinoplan.physics.obstacles.body_clearance`, the ``collision`` constraint): a
+(:func:`rover_kinoplan.physics.obstacle_contact.body_clearance`, the ``collision`` constraint): a
 cover contains its footprint, but the test is an approximation all the same — it places the
 box footprint by yaw alone (a rolled or pitched box reaches up to ``hz·|sin(tilt)|`` farther
 out), it trusts the cover it is given, and a change of the cover code or of the compiled

@@ -41,7 +41,7 @@ def replay(scenario, traj: np.ndarray, *, dt_scale: float = 1.0,
         'ticks', 'dt', 'slip_peaks', 'peak_over_limit'}`` (:func:`peak_ratios`), in
         windowed mode also ``'windows'`` (summary) and
         ``'reference_violations'`` (those of the ``dt`` replay); slip violations are judged
-        on the control-tick mean (:mod:`rover_kinoplan.physics.tick_slip`), every other
+        on the control-tick mean (:mod:`rover_kinoplan.physics.constraints`), every other
         constraint per physics step
     :raises KinoplanError: on a bad ``dt_scale`` or ``window_s``, or both ``closed_loop`` and
         ``window_s``

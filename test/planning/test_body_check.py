@@ -116,7 +116,7 @@ U_SHAPE = [[4.0, 1.5], [7.0, 1.5], [7.0, 4.5], [4.0, 4.5],
 
 def _disc_clearance(traj, centers, radii):
     """Smallest signed distance of the rows' yaw-only body footprints to discs (the physics'
-    disc-cover test, physics.obstacles._disc_clearance)."""
+    disc-cover test, physics.obstacle_contact._disc_clearance)."""
     best = np.inf
     for row in traj:
         c, s = math.cos(row[4]), math.sin(row[4])
