@@ -98,7 +98,6 @@ rover_kinoplan:
       yaw_gain: 50.0  # proportional gain of the yaw-rate tracking torque (right wheels +, left wheels -) [N*m*s/rad] [0, 10000]
       yaw_gain_i: 100.0  # integral gain of the yaw-rate tracking torque [N*m/rad] [0, 10000]
       constraint_margin: 0.8  # the search checks slip velocities, roll and pitch against this fraction of their bounds [-] [0.1, 1]
-      check_dt_scale: 0.0  # a reached local path is accepted only if each of its motions, re-simulated open-loop from its start with the physics step times this factor (e.g. 0.5), keeps every constraint; costs 2-12x planning time on the built-ins (0 = no check; physics.control_dt must stay a whole number of the finer steps) [-] [0, 1]
       torque_slew_rate: 1000.0  # largest change rate of a planned wheel torque [N*m/s] [1, 1000000]
       subgoal_retries: 1  # times a neighbourhood whose sub-goal was not reached may be tried again from another parent [-] [0, 100]
       expand_from: 'subgoal'  # pose a reached node is expanded from: the nominal sub-goal (regular lattice) or the reached pose (paper) [-] {subgoal, reached}

@@ -40,22 +40,6 @@ class KinoplanConfig:
     planner: PlannerConfig = field(default_factory=PlannerConfig)
     node: NodeConfig = field(default_factory=NodeConfig)
 
-    def __post_init__(self) -> None:
-        """Checks across sections.
-
-        :raises ConfigError: when ``planner.check_dt_scale`` gives a physics step that does
-            not divide the control tick
-        """
-        scale = self.planner.check_dt_scale
-        if scale > 0.0:
-            fine = dataclasses.replace(self.physics, dt=self.physics.dt * scale)
-            try:
-                fine.validate()
-            except ConfigError:
-                raise ConfigError(f'planner.check_dt_scale: physics.control_dt '
-                                  f'{self.physics.control_dt:g} s is not a whole number of '
-                                  f'steps of {fine.dt:g} s (physics.dt × {scale:g})') from None
-
     @classmethod
     def from_dict(cls, data: Mapping[str, Any] | None,
                   base: 'KinoplanConfig | None' = None) -> 'KinoplanConfig':

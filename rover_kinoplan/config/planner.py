@@ -90,12 +90,6 @@ class PlannerConfig:
     constraint_margin: float = param(0.8, '-', 'the search checks slip velocities, roll and '
                                      'pitch against this fraction of their bounds',
                                      lo=0.1, hi=1.0)
-    check_dt_scale: float = param(0.0, '-', 'a reached local path is accepted only if each '
-                                  'of its motions, re-simulated open-loop from its start '
-                                  'with the physics step times this factor (e.g. 0.5), keeps '
-                                  'every constraint; costs 2-12x planning time on the '
-                                  'built-ins (0 = no check; physics.control_dt must stay a '
-                                  'whole number of the finer steps)', lo=0.0, hi=1.0)
     torque_slew_rate: float = param(1000.0, 'N*m/s', 'largest change rate of a planned wheel '
                                     'torque', lo=1.0, hi=1e6)
     subgoal_retries: int = param(1, '-', 'times a neighbourhood whose sub-goal was not reached '

@@ -10,13 +10,6 @@ extremes from the CSC type and the lateral slip, and for each simulates the rove
 physics kernels under inverse-dynamics torques until an end condition holds; a newly reached
 cell joins the tree.  The search ends when V(q_i) is reached with the desired velocity or
 the cell budget / the cells are exhausted.
-
-With a *check model* (the same rover at a finer physics step, ``planner.check_dt_scale``), a
-path that reaches V(q_i) is accepted only when each of its motions, re-simulated open-loop
-with its planned torques from its own start state at that step, also keeps every constraint.
-A motion that fails is cut from the tree with everything grown from it, and the search goes
-on.  Why: a motion whose feasibility depends on the integration step (a wheel that sticks
-at δt but breaks away at δt/2) is an artefact of the discretisation, not a safe manoeuvre.
 """
 
 from __future__ import annotations
@@ -26,7 +19,6 @@ import math
 
 import numpy as np
 
-from rover_kinoplan import physics
 from rover_kinoplan.planning import motion
 from rover_kinoplan.planning.high_level import LocalResult, SubGoal
 
@@ -64,22 +56,11 @@ class BranchState:
 class _Cell:
     """A reached cell of the local tree: its state, the segment that reached it, parent."""
 
-    __slots__ = ('state', 'tybar', 'rows', 'parent', 'aligned', 'key', 'checked', 'cut')
+    __slots__ = ('state', 'tybar', 'rows', 'parent', 'aligned', 'key')
 
     def __init__(self, state, tybar, rows, parent, aligned, key):
         self.state, self.tybar, self.rows, self.parent, self.aligned, self.key = \
             state, tybar, rows, parent, aligned, key
-        self.checked = False     # its motion passed the check at the finer step
-        self.cut = False         # its motion failed that check: this subtree is dropped
-
-    def dropped(self) -> bool:
-        """True when this cell or one of its ancestors was cut."""
-        c = self
-        while c is not None:
-            if c.cut:
-                return True
-            c = c.parent
-        return False
 
 
 class PhysicsLocalPlanner:
@@ -89,13 +70,10 @@ class PhysicsLocalPlanner:
     :param tarr: packed terrain arrays (``physics.pack_terrain``)
     :param config: all parameters
     :param free: the planar free space (for the local-domain test)
-    :param check_model: None, or the rover model at the finer physics step every motion of
-        a reached path must also be feasible at (true constraint bounds, no search margin)
     """
 
-    def __init__(self, model, tarr, config, free, check_model=None):
+    def __init__(self, model, tarr, config, free):
         self.model, self.tarr, self.config = model, tarr, config
-        self.check_model = check_model
         rv, ph, pc = config.rover, config.physics, config.planner
         self.rho = rv.rho_min
         self.cell = np.array([pc.cell_xy, pc.cell_xy, pc.cell_theta, pc.cell_v, pc.cell_omega])
@@ -108,9 +86,6 @@ class PhysicsLocalPlanner:
         self.params = motion.motion_params(config)
         self.cells_expanded = 0
         self.sim_steps = 0
-        #: motions checked at the finer step, and how many of them failed (diagnostics)
-        self.checked_motions = 0
-        self.cut_motions = 0
         #: how often each end condition stopped a motion (diagnostics; index = motion.WHY_*)
         self.why = np.zeros(7, dtype=np.int64)
         self._rows = np.zeros((self.max_ticks, 15))
@@ -160,8 +135,6 @@ class PhysicsLocalPlanner:
         expansions = 0
         while heap and expansions < self.budget:
             _, _, cell = heapq.heappop(heap)
-            if self.check_model is not None and cell.dropped():
-                continue
             expansions += 1
             self.cells_expanded += 1
             accs = motion.nominal_accelerations(self.params, self.model, cell.state, goal,
@@ -180,12 +153,7 @@ class PhysicsLocalPlanner:
                     continue
                 rows = self._rows[:ticks].copy()
                 if code == motion.END_REACHED:
-                    leaf = _Cell(s, tyb, rows, cell, aligned, None)
-                    if self._passes_check(leaf):
-                        return self._result(leaf)
-                    if cell.dropped():
-                        break         # the cell being expanded was cut: no more children
-                    continue
+                    return self._result(_Cell(s, tyb, rows, cell, aligned, None))
                 key = self._key(s)
                 if key in visited:
                     continue
@@ -194,40 +162,6 @@ class PhysicsLocalPlanner:
                                       _Cell(s, tyb, rows, cell, aligned, key)))
                 counter += 1
         return None
-
-    def _passes_check(self, leaf: _Cell) -> bool:
-        """Re-simulate the path's motions not checked yet at the check model's step.
-
-        Each motion starts from its parent's state (moved to the finer step by
-        :func:`physics.rebase`) and replays its planned torques open-loop with every
-        constraint checked.  The first motion that violates one is cut.  The steps
-        simulated here count in :attr:`sim_steps` (at the finer step).
-
-        :param leaf: the cell that reached the sub-goal
-        :return: True when every motion on the path passes (always without a check model)
-        """
-        if self.check_model is None:
-            return True
-        path = []
-        c = leaf
-        while c.parent is not None and not c.checked:
-            path.append(c)
-            c = c.parent
-        nw = self.model.n_wheels
-        # root side first: a failure near the root cuts the most and saves the rest
-        for c in reversed(path):
-            fine = physics.rebase(c.parent.state, self.check_model)
-            torques = np.ascontiguousarray(c.rows[:, 9:9 + nw])
-            ro = physics.rollout(self.check_model, self.tarr, fine, torques, check=True,
-                                 record=False, stop=True)
-            self.checked_motions += 1
-            self.sim_steps += ro.ticks * self.check_model.physics.steps_per_tick
-            if ro.violations:
-                self.cut_motions += 1
-                c.cut = True
-                return False
-            c.checked = True
-        return True
 
     def _result(self, leaf: _Cell) -> LocalResult:
         parts = []

@@ -44,7 +44,6 @@ class Planner:
         self.config = config or KinoplanConfig()
         self.model = physics.build_model(self.config.rover, self.config.physics)
         self.search_model = _search_model(self.config)
-        self.check_model = _check_model(self.config)
         self.tarr = physics.pack_terrain(terrain, self.config.rover.wheel_radius)
         self.free = FreeSpace(terrain, self.config.rover)
 
@@ -130,15 +129,14 @@ class Planner:
 
         deadline = t0 + limit
         last_progress = [t0]
-        local = PhysicsLocalPlanner(self.search_model, self.tarr, self.config, self.free,
-                                    self.check_model)
+        local = PhysicsLocalPlanner(self.search_model, self.tarr, self.config, self.free)
         threads = pc.threads if pc.threads > 0 else min(2, os.cpu_count() or 1)
         # more local planners to search ahead on worker threads, each with its own particle
         # scratch map (the kernels write it during a step)
         spec = [PhysicsLocalPlanner(self.search_model,
                                     dataclasses.replace(
                                         self.tarr, scratch=np.full_like(self.tarr.scratch, -1)),
-                                    self.config, self.free, self.check_model)
+                                    self.config, self.free)
                 for _ in range(threads - 1)]
         rs = curve_space(self.config.rover.rho_min)
         counters = {'processed': 0, 'unreached': 0, 'best': rs.length(
@@ -225,17 +223,6 @@ def _search_model(config: KinoplanConfig):
     rv = config.rover
     rover = dataclasses.replace(rv, roll_max=rv.roll_max * k, pitch_max=rv.pitch_max * k)
     return physics.build_model(rover, config.physics)
-
-
-def _check_model(config: KinoplanConfig):
-    """The model a reached local path is re-checked with: the true constraint bounds at the
-    physics step ``physics.dt × planner.check_dt_scale`` (a whole fraction of the control
-    tick, which the config guarantees), or None when the check is off."""
-    scale = config.planner.check_dt_scale
-    if scale <= 0.0:
-        return None
-    ph = dataclasses.replace(config.physics, dt=config.physics.dt * scale)
-    return physics.build_model(config.rover, ph)
 
 
 def _tree(out) -> dict:

@@ -1,15 +1,11 @@
 """Planner facade on small terrains: success, edge cases, limits, determinism."""
 
-import dataclasses
 import time
 
 import numpy as np
 import pytest
 
 from rover_kinoplan import physics
-from rover_kinoplan.errors import ConfigError
-from rover_kinoplan.planning.high_level import SubGoal
-from rover_kinoplan.planning.low_level import PhysicsLocalPlanner
 from rover_kinoplan.planning.planner import Planner
 from rover_kinoplan.types import PlannerStatus, Pose2D
 
@@ -124,40 +120,3 @@ def test_thread_count_does_not_change_the_plan(flat_terrain, config):
         # Table 1 counts and the work of the searches used, all equal
         assert r.stats.as_dict() == runs[0].stats.as_dict()
 
-
-def _local_search(terrain, config, check_model):
-    """One local search 1.2 m straight ahead from rest, with the given check model."""
-    pl = Planner(terrain, config)
-    lp = PhysicsLocalPlanner(pl.search_model, pl.tarr, config, pl.free, check_model)
-    start = Pose2D(2.0, 3.0, 0.0)
-    state = physics.init(pl.model, pl.tarr, start)
-    xs = np.linspace(0.0, 1.2, 13)
-    canon = np.column_stack([start.x + xs, np.full_like(xs, start.y), np.zeros_like(xs)])
-    v = config.planner.nominal_speed
-    sg = SubGoal(canon[-1].copy(), 1, 0, v, 0.0, canon, 0.3, 0.2)
-    return lp, lp.connect(state, sg, lambda: False)
-
-
-def test_finer_step_check_accepts_robust_motions_and_cuts_the_others(flat_terrain, config):
-    free_run, plain = _local_search(flat_terrain, config, None)
-    assert plain is not None and free_run.checked_motions == 0
-    # on flat rigid ground every motion also holds at half the step: the same path comes back
-    fine = Planner(flat_terrain, config.with_overrides(planner={'check_dt_scale': 0.5}))
-    assert fine.check_model.physics.dt == pytest.approx(config.physics.dt / 2)
-    lp, checked = _local_search(flat_terrain, config, fine.check_model)
-    assert checked is not None and np.array_equal(checked.segment, plain.segment)
-    assert lp.checked_motions >= 2 and lp.cut_motions == 0
-    # the check really rejects: at a slip bound no rolling wheel keeps, every path is cut
-    strict = physics.build_model(config.rover, dataclasses.replace(
-        config.physics, dt=config.physics.dt / 2, slip_long_max=1e-9, slip_lat_max=1e-9))
-    lp, none = _local_search(flat_terrain, config, strict)
-    assert none is None and lp.cut_motions >= 1
-    assert lp.cut_motions <= lp.checked_motions
-
-
-def test_finer_step_check_must_divide_the_control_tick(flat_terrain, config):
-    with pytest.raises(ConfigError, match='planner.check_dt_scale'):
-        config.with_overrides(planner={'check_dt_scale': 0.3})
-    ok = config.with_overrides(planner={'check_dt_scale': 0.25})
-    assert Planner(flat_terrain, ok).check_model.physics.steps_per_tick == 40
-    assert Planner(flat_terrain, config).check_model is None
