@@ -100,7 +100,6 @@ rover_kinoplan:
       constraint_margin: 0.8  # the search checks slip velocities, roll and pitch against this fraction of their bounds [-] [0.1, 1]
       torque_slew_rate: 1000.0  # largest change rate of a planned wheel torque [N*m/s] [1, 1000000]
       subgoal_retries: 1  # times a neighbourhood whose sub-goal was not reached may be tried again from another parent [-] [0, 100]
-      expand_from: 'subgoal'  # pose a reached node is expanded from: the nominal sub-goal (regular lattice) or the reached pose (paper) [-] {subgoal, reached}
       integral_leak_time: 1.0  # leak time constant of the body PI integrals (0 = no leak) [s] [0, 100]
       track_gain_x: 0.5  # closed-loop replay: speed correction per metre of along-track error [1/s] [0, 20]
       track_gain_y: 2.0  # closed-loop replay: yaw-rate correction per metre of cross-track error and m/s of speed [1/m^2] [0, 100]

@@ -94,9 +94,6 @@ class PlannerConfig:
                                     'torque', lo=1.0, hi=1e6)
     subgoal_retries: int = param(1, '-', 'times a neighbourhood whose sub-goal was not reached '
                                  'may be tried again from another parent', lo=0, hi=100)
-    expand_from: str = param('subgoal', '-', 'pose a reached node is expanded from: the '
-                             'nominal sub-goal (regular lattice) or the reached pose (paper)',
-                             choices=('subgoal', 'reached'))
     integral_leak_time: float = param(1.0, 's', 'leak time constant of the body PI integrals '
                                       '(0 = no leak)', lo=0.0, hi=100.0)
     track_gain_x: float = param(0.5, '1/s', 'closed-loop replay: speed correction per metre '

@@ -219,8 +219,6 @@ class HighLevelSearch:
     :param goal_reach_factor: goal becomes a sub-goal when within factor · motion_length
     :param retries: how often a neighbourhood whose sub-goal was not reached may be tried
         again from another parent (the failed sub-goal itself is never retried)
-    :param lattice: expand reached nodes from their nominal sub-goal pose instead of the
-        reached pose
     :param reversal_penalty: cost added to a motion that reverses the direction of travel [m]
     """
 
@@ -228,14 +226,13 @@ class HighLevelSearch:
                  heuristic: Callable, *, rho: float, motion_length: float, speed: float,
                  h_xy: float, h_theta: float, goal_tol_xy: float, goal_tol_theta: float,
                  heuristic_weight: float = 1.0, goal_reach_factor: float = 1.5,
-                 retries: int = 0, lattice: bool = False, reversal_penalty: float = 0.0):
+                 retries: int = 0, reversal_penalty: float = 0.0):
         self.local, self.is_free, self.heuristic = local, is_free, heuristic
         self.rho, self.s, self.speed = rho, motion_length, speed
         self.h_xy, self.h_theta = h_xy, h_theta
         self.goal_tol_xy, self.goal_tol_theta = goal_tol_xy, goal_tol_theta
         self.w, self.goal_reach = heuristic_weight, goal_reach_factor
         self.retries = retries
-        self.lattice = lattice
         self.reversal_penalty = reversal_penalty
 
     def _arc_free(self, path: np.ndarray) -> bool:
@@ -248,10 +245,11 @@ class HighLevelSearch:
         :param goal: goal pose (3,)
         :return: the sub-goals whose arcs are collision-free, goal first when in reach
         """
-        # Expand from the reached pose (the paper), or from the nominal sub-goal that was
-        # reached within V(q_i): the latter keeps the sub-goals on a regular lattice so small
-        # heading errors do not accumulate from motion to motion (narrow corridors).
-        q = node.subgoal.q if (self.lattice and node.parent is not None) else node.result.pose
+        # Expand from the nominal sub-goal that was reached within V(q_i), not from the
+        # reached pose (the paper): the sub-goals stay on a regular lattice, so small heading
+        # errors do not accumulate from motion to motion (narrow corridors).  The start has
+        # no nominal pose of its own: it expands from where the rover stands.
+        q = node.subgoal.q if node.parent is not None else node.result.pose
         prev_dir = node.subgoal.direction
         out = []
         step = 0.5 * self.h_xy

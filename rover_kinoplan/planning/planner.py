@@ -176,7 +176,7 @@ class Planner:
             goal_tol_theta=pc.goal_tolerance_theta * pc.goal_margin,
             heuristic_weight=pc.heuristic_weight,
             goal_reach_factor=pc.goal_reach_factor, retries=pc.subgoal_retries,
-            lattice=pc.expand_from == 'subgoal', reversal_penalty=pc.reversal_penalty)
+            reversal_penalty=pc.reversal_penalty)
         branch = BranchState(state, motion.initial_filter(self.model, state))
         out = search.search(branch, (start.x, start.y, start.theta), goal_q,
                             should_stop=should_stop, max_iterations=iters,
