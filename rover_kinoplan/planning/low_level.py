@@ -40,27 +40,30 @@ def state_row(state, t0: float = 0.0) -> np.ndarray:
 
 
 class BranchState:
-    """What the local planner hands up to the high level: the rover state and the
-    low-passed terrain torques of the controller (both continue in the next sub-goal).
+    """What the local planner hands up to the high level: the rover state and the state of
+    its controller (both continue in the next sub-goal's local search).
 
     :param rover: the :class:`~rover_kinoplan.physics.RoverState`
-    :param tybar: filtered terrain torque per wheel [N·m], array (n_w,)
+    :param controller: the controller state along the branch, array (2 n_w + 2,) in the
+        layout of :func:`~rover_kinoplan.planning.motion.initial_filter`: low-passed terrain
+        torque T_y per wheel [N·m] (n_w), the integrals of the speed [m] and yaw-rate [rad]
+        errors of the PI law (2), the last torque per wheel [N·m] (n_w, for the slew limit)
     """
 
-    __slots__ = ('rover', 'tybar')
+    __slots__ = ('rover', 'controller')
 
-    def __init__(self, rover, tybar):
-        self.rover, self.tybar = rover, tybar
+    def __init__(self, rover, controller):
+        self.rover, self.controller = rover, controller
 
 
 class _Cell:
     """A reached cell of the local tree: its state, the segment that reached it, parent."""
 
-    __slots__ = ('state', 'tybar', 'rows', 'parent', 'aligned', 'key')
+    __slots__ = ('state', 'controller', 'rows', 'parent', 'aligned', 'key')
 
-    def __init__(self, state, tybar, rows, parent, aligned, key):
-        self.state, self.tybar, self.rows, self.parent, self.aligned, self.key = \
-            state, tybar, rows, parent, aligned, key
+    def __init__(self, state, controller, rows, parent, aligned, key):
+        self.state, self.controller, self.rows, self.parent, self.aligned, self.key = \
+            state, controller, rows, parent, aligned, key
 
 
 class PhysicsLocalPlanner:
@@ -86,8 +89,6 @@ class PhysicsLocalPlanner:
         self.params = motion.motion_params(config)
         self.cells_expanded = 0
         self.sim_steps = 0
-        #: how often each end condition stopped a motion (diagnostics; index = motion.WHY_*)
-        self.why = np.zeros(7, dtype=np.int64)
         self._rows = np.zeros((self.max_ticks, 15))
 
     def work(self) -> tuple[int, int]:
@@ -113,11 +114,11 @@ class PhysicsLocalPlanner:
         :return: the reached result, or None (not reachable / stopped)
         """
         if isinstance(state, BranchState):
-            state, tybar0 = state.rover, state.tybar
+            state, controller0 = state.rover, state.controller
         else:
-            tybar0 = motion.initial_filter(self.model, state)
+            controller0 = motion.initial_filter(self.model, state)
         aligned0 = state.v * sg.direction > self.config.planner.rest_speed
-        root = _Cell(state, tybar0, None, None, aligned0, self._key(state))
+        root = _Cell(state, controller0, None, None, aligned0, self._key(state))
         visited = {root.key}
         counter = 1
         goal = np.array([sg.q[0], sg.q[1], sg.q[2], sg.v, sg.omega, sg.tol_xy, sg.tol_theta,
@@ -143,23 +144,24 @@ class PhysicsLocalPlanner:
                 if should_stop():
                     return None
                 s = cell.state.copy()
-                tyb = cell.tybar.copy()
-                code, ticks, aligned, why = motion.simulate_motion(
-                    self.params, self.model, self.tarr, s, tyb, accs[k, 0], accs[k, 1], goal, canon,
+                ctrl = cell.controller.copy()
+                # the 4th value says which end condition stopped a failed motion (WHY_*):
+                # nothing here needs it
+                code, ticks, aligned, _ = motion.simulate_motion(
+                    self.params, self.model, self.tarr, s, ctrl, accs[k, 0], accs[k, 1], goal, canon,
                     cell.aligned, self.max_ticks, self._rows)
                 self.sim_steps += ticks * self.spt
-                self.why[why] += 1
                 if code == motion.END_FAIL or ticks == 0:
                     continue
                 rows = self._rows[:ticks].copy()
                 if code == motion.END_REACHED:
-                    return self._result(_Cell(s, tyb, rows, cell, aligned, None))
+                    return self._result(_Cell(s, ctrl, rows, cell, aligned, None))
                 key = self._key(s)
                 if key in visited:
                     continue
                 visited.add(key)
                 heapq.heappush(heap, (self._priority(s, goal), counter,
-                                      _Cell(s, tyb, rows, cell, aligned, key)))
+                                      _Cell(s, ctrl, rows, cell, aligned, key)))
                 counter += 1
         return None
 
@@ -174,5 +176,5 @@ class PhysicsLocalPlanner:
         prev = np.array(c.state.pose()[:2])
         pts = np.vstack([prev[None, :], seg[:, 1:3]])
         length = float(np.hypot(*np.diff(pts, axis=0).T).sum())
-        return LocalResult(BranchState(leaf.state, leaf.tybar), np.array([x, y, yaw]), float(leaf.state.v),
+        return LocalResult(BranchState(leaf.state, leaf.controller), np.array([x, y, yaw]), float(leaf.state.v),
                            float(leaf.state.omega), seg, length)
