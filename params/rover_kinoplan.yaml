@@ -66,7 +66,6 @@ rover_kinoplan:
     planner:
       time_limit: 10.0  # wall-clock planning budget [s] (0, 3600]
       max_iterations: 100000  # bound on high-level expansions [-] [1, 10000000]
-      seed: 0  # seed of every random choice (planning is deterministic) [-] [0, 2147483647]
       h_xy: 0.5  # neighbourhood radius h_xy of a high-level node [m] [0.01, 10]
       h_theta: 0.35  # neighbourhood half-width h_theta in yaw [rad] [0.01, 3.2]
       delta_T: 3.0  # period Delta_T of one high-level extreme motion [s] [0.1, 60]

@@ -29,14 +29,16 @@ PAPER_TABLE1 = {'fig5_slippery': (72, 26, 17), 'fig6_large_slippery': (121, 23, 
                 'fig7_obstacles': (65, 44, 11)}
 
 _RUN_SCRIPT = r'''
-import json, resource, sys, time
+import dataclasses, json, resource, sys, time
 from rover_kinoplan.scenario import load_scenario
-from rover_kinoplan.planning.planner import Planner
+from rover_kinoplan.planning import Budget, Planner
 from rover_kinoplan import physics
 sc = load_scenario(sys.argv[1])
-tl = float(sys.argv[2]) if sys.argv[2] != 'none' else None
+budget = Budget.from_config(sc.config.planner)
+if sys.argv[2] != 'none':
+    budget = dataclasses.replace(budget, time_limit_s=float(sys.argv[2]))
 pl = Planner(sc.terrain, sc.config)
-res = pl.plan(sc.start, sc.goal, time_limit=tl)
+res = pl.plan(sc.start, sc.goal, budget)
 sim_s = 0.0
 if len(res.trajectory) > 1:
     s = physics.init(pl.model, pl.tarr, sc.start)

@@ -127,12 +127,13 @@ def run(runs: int | None = None, cases=None, log=print):
     :param log: progress sink
     :return: generator of dicts
     """
-    from rover_kinoplan.planning import Planner
+    from rover_kinoplan.planning import Budget, Planner
     from rover_kinoplan.planning.io import replay
     from rover_kinoplan.scenario import load_scenario
     for name in (cases or DEFAULT_CASES):
         sc = load_scenario(name)
-        res = Planner(sc.terrain, sc.config).plan(sc.start, sc.goal)
+        res = Planner(sc.terrain, sc.config).plan(sc.start, sc.goal,
+                                                  Budget.from_config(sc.config.planner))
         log(f'bench replay {name}: {res.status.name} in {res.stats.planning_time_s:.1f} s')
         row = {'bench': 'replay', 'scenario': name, 'plan_status': res.status.name}
         if res.status.name != 'SUCCESS':

@@ -1,13 +1,16 @@
-"""``rover-kinoplan plan SCENARIO --out DIR [--time-limit S] [--seed N]`` (DESIGN §6).
+"""``rover-kinoplan plan SCENARIO --out DIR [--time-limit S]`` (DESIGN §6).
 
 Writes ``DIR/result.json``, ``DIR/trajectory.csv`` and ``DIR/plan.png``.  Exit 0 on success,
 2 when no plan was found (no valid path, time limit, canceled), 1 on bad input (one line on
-stderr).  Progress lines (sub-goals processed, elapsed time) go to stderr.
+stderr).  Progress lines (sub-goals processed, elapsed time) go to stderr.  ``--seed N`` of
+the published command line is still accepted (hidden from ``--help``); planning is
+deterministic, so it has no effect and says so on stderr.
 """
 
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import pathlib
 import sys
 
@@ -29,20 +32,28 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument('--out', type=pathlib.Path, required=True, help='output directory')
     p.add_argument('--time-limit', type=float, default=None,
                    help='wall-clock planning budget [s] (default: planner.time_limit)')
-    p.add_argument('--seed', type=int, default=None, help='seed (planning is deterministic)')
+    # kept for the published command line; there is nothing to seed
+    p.add_argument('--seed', type=int, default=None, help=argparse.SUPPRESS)
     p.add_argument('--no-png', action='store_true', help='skip plan.png')
     p.set_defaults(func=run)
 
 
 def run(args: argparse.Namespace) -> int:
     """Plan, write the three files, return the exit code."""
+    from rover_kinoplan.planning.budget import Budget
     from rover_kinoplan.planning.io import write_result_json, write_trajectory_csv
     from rover_kinoplan.planning.planner import Planner
     from rover_kinoplan.scenario import load_scenario
 
     if args.time_limit is not None and not args.time_limit > 0:
         raise KinoplanError(f'--time-limit must be positive, got {args.time_limit:g}')
+    if args.seed is not None:
+        print('rover-kinoplan plan: --seed has no effect (planning is deterministic)',
+              file=sys.stderr)
     sc = load_scenario(args.scenario)
+    budget = Budget.from_config(sc.config.planner)
+    if args.time_limit is not None:
+        budget = dataclasses.replace(budget, time_limit_s=float(args.time_limit))
     out = pathlib.Path(args.out)
     try:
         out.mkdir(parents=True, exist_ok=True)
@@ -56,8 +67,7 @@ def run(args: argparse.Namespace) -> int:
               f'best cost-to-go {info["best_cost_to_go_m"]:.1f} m', file=sys.stderr, flush=True)
 
     planner = Planner(sc.terrain, sc.config)
-    res = planner.plan(sc.start, sc.goal, time_limit=args.time_limit, seed=args.seed,
-                       progress=progress)
+    res = planner.plan(sc.start, sc.goal, budget, progress=progress)
     pc = sc.config.planner
     obj = write_result_json(out / 'result.json', res, pc.goal_tolerance_xy,
                             pc.goal_tolerance_theta)

@@ -63,7 +63,7 @@ class KinoplanConfig:
         return cls(**parts)
 
     def with_overrides(self, **sections: Mapping[str, Any]) -> 'KinoplanConfig':
-        """Return a copy with the given sections overridden, e.g. ``planner={'seed': 3}``."""
+        """Return a copy with the given sections overridden, e.g. ``planner={'threads': 1}``."""
         return KinoplanConfig.from_dict(sections, base=self)
 
     def to_dict(self) -> dict[str, dict[str, Any]]:

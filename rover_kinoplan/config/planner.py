@@ -15,8 +15,6 @@ class PlannerConfig:
                               lo_open=True)
     max_iterations: int = param(100_000, '-', 'bound on high-level expansions', lo=1,
                                 hi=10_000_000)
-    seed: int = param(0, '-', 'seed of every random choice (planning is deterministic)', lo=0,
-                      hi=2**31 - 1)
     h_xy: float = param(0.5, 'm', 'neighbourhood radius h_xy of a high-level node', lo=0.01,
                         hi=10.0)
     h_theta: float = param(0.35, 'rad', 'neighbourhood half-width h_theta in yaw', lo=0.01,

@@ -7,6 +7,7 @@ CellExpansion, :mod:`.control` the controller math, :mod:`.csc` the CSC path len
 occupancy, :mod:`.io` the result files and replay, :mod:`.baseline` the kinematic baseline.
 """
 
+from rover_kinoplan.planning.budget import Budget
 from rover_kinoplan.planning.planner import Planner
 
-__all__ = ['Planner']
+__all__ = ['Budget', 'Planner']

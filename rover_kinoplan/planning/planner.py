@@ -1,12 +1,15 @@
 """The planner facade (ARCHITECTURE layer 3): validation, search, result assembly.
 
-``Planner(terrain, config).plan(start, goal, ...)`` validates the request first (non-finite →
-INVALID_REQUEST, off the map → START/GOAL_OUTSIDE_MAP, footprint occupied →
+``Planner(terrain, config).plan(start, goal, budget, ...)`` validates the request first
+(non-finite → INVALID_REQUEST, off the map → START/GOAL_OUTSIDE_MAP, footprint occupied →
 INVALID_START/INVALID_GOAL), answers start == goal with a settled one-row trajectory, answers
 a goal outside the start's free component (flood fill) with NO_VALID_PATH at once, and
 otherwise runs the two-level search: the high-level A* (:mod:`.high_level`) with the
 physics-based local planner (:mod:`.low_level`).  The time limit and the cancel callable are
 polled between sub-goals and between the simulated motions of every cell expansion.
+
+The budget (time limit, iteration bound) comes with each request (:class:`.budget.Budget`);
+the planner never reads it from its configuration, so one planner serves any budget.
 """
 
 from __future__ import annotations
@@ -21,6 +24,7 @@ import numpy as np
 
 from rover_kinoplan import physics
 from rover_kinoplan.config import KinoplanConfig
+from rover_kinoplan.planning.budget import Budget
 from rover_kinoplan.planning.freespace import FreeSpace
 from rover_kinoplan.planning.high_level import HighLevelSearch
 from rover_kinoplan.planning import motion
@@ -36,7 +40,8 @@ class Planner:
     """Two-level kinodynamic planner on one terrain.
 
     :param terrain: the terrain (immutable; swap the planner to change it)
-    :param config: all parameters (rover, physics, planner sections are used)
+    :param config: all parameters (rover, physics, planner sections are used; not the
+        budget fields of the planner section, see :func:`.budget.planner_key`)
     """
 
     def __init__(self, terrain, config: KinoplanConfig | None = None):
@@ -82,8 +87,7 @@ class Planner:
         return None
 
     # -- planning -----------------------------------------------------------------------------
-    def plan(self, start: Pose2D, goal: Pose2D, *, time_limit: float | None = None,
-             max_iterations: int | None = None, seed: int | None = None,
+    def plan(self, start: Pose2D, goal: Pose2D, budget: Budget, *,
              cancel: Callable[[], bool] | None = None,
              progress: Callable[[dict], None] | None = None,
              goal_tolerance_xy: float | None = None) -> PlanResult:
@@ -91,10 +95,8 @@ class Planner:
 
         :param start: start pose (z, roll, pitch follow from settling)
         :param goal: goal pose, to be reached at rest within the goal tolerances
-        :param time_limit: wall-clock budget [s] (default ``planner.time_limit``)
-        :param max_iterations: bound on sub-goals processed (default ``planner.max_iterations``)
-        :param seed: seed of random choices; the search makes none, so any seed gives the
-            same plan (accepted for the contract, recorded nowhere else)
+        :param budget: time limit and iteration bound of this search
+            (``Budget.from_config(config.planner)`` for the configured defaults)
         :param cancel: returns True to stop the search (polled often)
         :param progress: called ≥ 1 Hz with ``elapsed_s``, ``subgoals_processed``,
             ``subgoals_not_reached``, ``best_cost_to_go_m``
@@ -103,8 +105,8 @@ class Planner:
         """
         t0 = time.perf_counter()
         pc = self.config.planner
-        limit = pc.time_limit if time_limit is None else float(time_limit)
-        iters = pc.max_iterations if max_iterations is None else int(max_iterations)
+        limit = float(budget.time_limit_s)
+        iters = int(budget.max_iterations)
         tol_xy = pc.goal_tolerance_xy if goal_tolerance_xy is None else float(goal_tolerance_xy)
         stats = PlanStats()
 

@@ -30,6 +30,7 @@ def warm_up(config: KinoplanConfig | None = None, *, time_limit: float = 600.0) 
         interrupted and the plan itself is short
     :return: (wall time [s], the warm-up plan's result)
     """
+    from rover_kinoplan.planning.budget import Budget
     from rover_kinoplan.planning.planner import Planner
 
     cfg = config or KinoplanConfig()
@@ -38,5 +39,6 @@ def warm_up(config: KinoplanConfig | None = None, *, time_limit: float = 600.0) 
     terrain = build_terrain(np.zeros((n, n)), _RES, (0.0, 0.0), config=cfg.terrain)
     start = Pose2D(2.0, _SIDE / 2, 0.0)
     goal = Pose2D(3.5, _SIDE / 2, 0.0)
-    result = Planner(terrain, cfg).plan(start, goal, time_limit=time_limit)
+    budget = Budget(float(time_limit), cfg.planner.max_iterations)
+    result = Planner(terrain, cfg).plan(start, goal, budget)
     return time.perf_counter() - t0, result

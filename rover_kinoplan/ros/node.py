@@ -28,6 +28,7 @@ from rclpy.node import Node
 
 from rover_kinoplan.config import KinoplanConfig
 from rover_kinoplan.errors import ErrorCode, KinoplanError
+from rover_kinoplan.planning.budget import Budget, planner_key
 from rover_kinoplan.planning.warmup import warm_up
 from rover_kinoplan.ros import conversions as cv
 from rover_kinoplan.ros import interfaces, params
@@ -47,8 +48,8 @@ class PlannerNode(Node):
     """Plans on request; see the module docstring and ``msg_config/interfaces.yaml``.
 
     :param planner_factory: ``factory(terrain, config) -> planner`` with the facade's
-        ``plan(start, goal, *, time_limit, max_iterations, seed, cancel, progress,
-        goal_tolerance_xy)``; default :func:`default_planner_factory`
+        ``plan(start, goal, budget, *, cancel, progress, goal_tolerance_xy)`` (the node
+        passes ``budget`` by keyword); default :func:`default_planner_factory`
     :param kwargs: passed to :class:`rclpy.node.Node` (``context``, ``cli_args``,
         ``parameter_overrides``, ...)
     :raises ConfigError: on a bad parameter value (the message names the parameter)
@@ -196,11 +197,14 @@ class PlannerNode(Node):
         return response
 
     def _planner(self, snap, config):
-        """Reuse the planner while terrain and configuration are unchanged (saves set-up)."""
-        terrain, cfg, planner = self._planner_cache
-        if terrain is not snap.terrain or cfg != config:
+        """Reuse the planner while the terrain and what the planner depends on are unchanged
+        (saves set-up); a new time limit or iteration bound alone keeps it, since budgets
+        come with each ``plan`` call (:func:`~rover_kinoplan.planning.budget.planner_key`)."""
+        terrain, key, planner = self._planner_cache
+        new_key = planner_key(config)
+        if terrain is not snap.terrain or key != new_key:
             planner = self._factory(snap.terrain, config)
-            self._planner_cache = (snap.terrain, config, planner)
+            self._planner_cache = (snap.terrain, new_key, planner)
         return planner
 
     def _plan(self, rid: int, t0: float, req, response) -> None:
@@ -211,10 +215,9 @@ class PlannerNode(Node):
         self._progress_info = {}
         self._running = (rid, t0)
         tol = max(req.tolerance, config.planner.goal_tolerance_xy) if req.tolerance > 0 else None
-        result = planner.plan(req.start, req.goal, time_limit=config.planner.time_limit,
-                              max_iterations=config.planner.max_iterations,
-                              seed=config.planner.seed, cancel=self._cancel.is_set,
-                              progress=self._on_progress, goal_tolerance_xy=tol)
+        result = planner.plan(req.start, req.goal, budget=Budget.from_config(config.planner),
+                              cancel=self._cancel.is_set, progress=self._on_progress,
+                              goal_tolerance_xy=tol)
         # the planner's own clock; node_time_s (in plan_result) adds set-up and messaging
         planning_time = result.stats.planning_time_s or (time.monotonic() - t0)
         code, message = int(result.error_code), result.message

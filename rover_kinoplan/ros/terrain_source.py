@@ -47,16 +47,15 @@ class TerrainSnapshot:
         """The configuration a plan on this terrain uses.
 
         A built-in scenario brings its own rover/physics/terrain/planner sections (as
-        ``rover-kinoplan plan NAME`` uses them); the node's ``planner.time_limit``,
-        ``max_iterations``, ``seed`` and its whole ``node`` section still apply.  Received
-        maps use the node's parameters.
+        ``rover-kinoplan plan NAME`` uses them); the node's budget (``planner.time_limit``,
+        ``max_iterations``) and its whole ``node`` section still apply.  Received maps use
+        the node's parameters.
         """
         if self.scenario_config is None:
             return node_config
         p = node_config.planner
         cfg = self.scenario_config.with_overrides(
-            planner={'time_limit': p.time_limit, 'max_iterations': p.max_iterations,
-                     'seed': p.seed})
+            planner={'time_limit': p.time_limit, 'max_iterations': p.max_iterations})
         return dataclasses.replace(cfg, node=node_config.node)
 
 

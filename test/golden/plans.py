@@ -42,11 +42,12 @@ def plan_record(name: str) -> dict:
     :param name: built-in scenario name
     :return: ``{'status', 'stats', 'rows', 'trajectory_sha256'}``
     """
-    from rover_kinoplan.planning.planner import Planner
+    from rover_kinoplan.planning import Budget, Planner
     from rover_kinoplan.scenario import load_scenario
 
-    sc = load_scenario(name, overrides={'planner': {'time_limit': TIME_LIMIT_S}})
-    res = Planner(sc.terrain, sc.config).plan(sc.start, sc.goal)
+    sc = load_scenario(name)
+    budget = Budget(TIME_LIMIT_S, sc.config.planner.max_iterations)
+    res = Planner(sc.terrain, sc.config).plan(sc.start, sc.goal, budget)
     return {'status': res.status.value, 'stats': res.stats.as_dict(),
             'rows': int(len(res.trajectory)),
             'trajectory_sha256': trajectory_sha256(res.trajectory)}

@@ -20,7 +20,7 @@ def flat_terrain():
 
 @pytest.fixture(scope='session')
 def config():
-    return KinoplanConfig().with_overrides(planner={'time_limit': 30.0})
+    return KinoplanConfig()
 
 
 @pytest.fixture(scope='session')

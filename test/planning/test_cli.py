@@ -148,3 +148,19 @@ def test_peak_ratios_are_largest_values_over_the_bounds():
                                 rel=1e-12)
     assert peak_ratios(cfg, {}, np.zeros(0)) == {'slip_long': 0.0, 'slip_lat': 0.0,
                                                  'yaw_rate': 0.0}
+
+
+def test_seed_is_still_accepted_but_hidden_and_has_no_effect(planned, tiny_scenario, tmp_path,
+                                                             capsys):
+    _, out = planned
+    capsys.readouterr()
+    rc = main(['plan', str(tiny_scenario), '--out', str(tmp_path), '--time-limit', '30',
+               '--seed', '7', '--no-png'])
+    err = capsys.readouterr().err.splitlines()
+    assert rc == 0
+    assert [line for line in err if '--seed' in line] == [
+        'rover-kinoplan plan: --seed has no effect (planning is deterministic)']
+    assert (tmp_path / 'trajectory.csv').read_text() == (out / 'trajectory.csv').read_text()
+    with pytest.raises(SystemExit):
+        main(['plan', '--help'])
+    assert '--seed' not in capsys.readouterr().out

@@ -6,16 +6,22 @@ import numpy as np
 import pytest
 
 from rover_kinoplan import physics
-from rover_kinoplan.planning.planner import Planner
+from rover_kinoplan.config.planner import PlannerConfig
+from rover_kinoplan.planning import Budget, Planner
 from rover_kinoplan.types import PlannerStatus, Pose2D
 
 from .conftest import flat
 
 
+def budget(time_limit_s=30.0):
+    """A generous budget (the default iteration bound)."""
+    return Budget(time_limit_s, PlannerConfig().max_iterations)
+
+
 def test_straight_plan_is_feasible_and_replays_exactly(flat_terrain, config):
     pl = Planner(flat_terrain, config)
     start, goal = Pose2D(2.0, 3.0, 0.0), Pose2D(5.0, 3.0, 0.0)
-    res = pl.plan(start, goal, time_limit=30.0)
+    res = pl.plan(start, goal, budget())
     assert res.status is PlannerStatus.SUCCESS, res.message
     traj = res.trajectory
     assert traj.shape[1] == 15 and len(traj) > 100
@@ -38,16 +44,17 @@ def test_straight_plan_is_feasible_and_replays_exactly(flat_terrain, config):
 
 def test_deterministic(flat_terrain, config):
     a = Planner(flat_terrain, config).plan(Pose2D(2.0, 3.0, 0.0), Pose2D(4.5, 3.0, 0.0),
-                                           seed=1)
+                                           budget())
     b = Planner(flat_terrain, config).plan(Pose2D(2.0, 3.0, 0.0), Pose2D(4.5, 3.0, 0.0),
-                                           seed=1)
+                                           budget())
     assert a.status is b.status is PlannerStatus.SUCCESS
     assert np.array_equal(a.trajectory, b.trajectory)
     assert a.stats.as_dict() == b.stats.as_dict()
 
 
 def test_start_equals_goal_is_trivial_success(flat_terrain, config):
-    res = Planner(flat_terrain, config).plan(Pose2D(3.0, 3.0, 0.2), Pose2D(3.1, 3.0, 0.25))
+    res = Planner(flat_terrain, config).plan(Pose2D(3.0, 3.0, 0.2), Pose2D(3.1, 3.0, 0.25),
+                                             budget())
     assert res.status is PlannerStatus.SUCCESS
     assert res.trajectory.shape == (1, 15)
     assert res.trajectory[0, 0] == 0.0 and abs(res.trajectory[0, 7]) < 1e-3
@@ -64,7 +71,7 @@ def test_start_equals_goal_is_trivial_success(flat_terrain, config):
 def test_invalid_requests(config, start, goal, status):
     ter = flat(obstacles=[{'shape': 'cylinder', 'center': [4.5, 3.0], 'radius': 0.4,
                            'height': 1.0}])
-    res = Planner(ter, config).plan(start, goal)
+    res = Planner(ter, config).plan(start, goal, budget())
     assert res.status is status
     assert res.message and '\n' not in res.message
     assert res.error_code == status.error_code and len(res.trajectory) == 0
@@ -77,7 +84,7 @@ def test_enclosed_goal_fails_at_once(config):
     ter = flat(nx=110, obstacles=walls)
     t0 = time.perf_counter()
     res = Planner(ter, config).plan(Pose2D(2.0, 3.0, 0.0), Pose2D(6.5, 3.0, 0.0),
-                                    time_limit=20.0)
+                                    budget(20.0))
     assert res.status is PlannerStatus.NO_VALID_PATH
     assert time.perf_counter() - t0 < 20.0
 
@@ -87,7 +94,7 @@ def test_time_limit_honoured_within_10_percent(config):
     limit = 2.0
     t0 = time.perf_counter()
     res = Planner(ter, config).plan(Pose2D(2.0, 5.0, 0.0), Pose2D(18.0, 2.0, 3.1),
-                                    time_limit=limit)
+                                    budget(limit))
     took = time.perf_counter() - t0
     assert res.status is PlannerStatus.TIMEOUT
     assert res.stats.planning_time_s <= 1.1 * limit + 0.5      # init/settling included
@@ -100,7 +107,7 @@ def test_cancel_and_progress(config):
     seen = []
     t0 = time.perf_counter()
     res = Planner(ter, config).plan(Pose2D(2.0, 5.0, 0.0), Pose2D(18.0, 2.0, 3.1),
-                                    time_limit=30.0, progress=seen.append,
+                                    budget(30.0), progress=seen.append,
                                     cancel=lambda: time.perf_counter() - t0 > 1.5)
     assert res.status is PlannerStatus.CANCELED and not res.success
     assert time.perf_counter() - t0 < 3.0
@@ -113,7 +120,7 @@ def test_cancel_and_progress(config):
 def test_thread_count_does_not_change_the_plan(flat_terrain, config):
     start, goal = Pose2D(2.0, 3.0, 0.0), Pose2D(5.0, 2.6, 0.3)
     runs = [Planner(flat_terrain, config.with_overrides(planner={'threads': n})).plan(
-        start, goal) for n in (1, 2, 3)]
+        start, goal, budget()) for n in (1, 2, 3)]
     assert all(r.status is PlannerStatus.SUCCESS for r in runs)
     for r in runs[1:]:
         assert np.array_equal(r.trajectory, runs[0].trajectory)

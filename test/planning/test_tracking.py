@@ -6,7 +6,7 @@ import json
 import pytest
 
 from rover_kinoplan.cli import main
-from rover_kinoplan.planning import Planner
+from rover_kinoplan.planning import Budget, Planner
 from rover_kinoplan.planning.io import replay
 from rover_kinoplan.planning.tracking import track
 from rover_kinoplan.scenario import load_scenario
@@ -16,7 +16,8 @@ from rover_kinoplan.types import Pose2D
 @pytest.fixture(scope='module')
 def planned(tiny_scenario):
     sc = load_scenario(tiny_scenario)
-    res = Planner(sc.terrain, sc.config).plan(sc.start, sc.goal)
+    res = Planner(sc.terrain, sc.config).plan(sc.start, sc.goal,
+                                              Budget.from_config(sc.config.planner))
     assert res.status.name == 'SUCCESS'
     return sc, res.trajectory
 

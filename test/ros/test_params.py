@@ -188,3 +188,37 @@ def test_broken_interface_contract_rejected(tmp_path, edit, text):
     p.write_text(yaml.safe_dump(data))
     with pytest.raises(ConfigError, match=text):
         interfaces.load(KinoplanConfig(), p)
+
+
+def test_planner_cache_keys_on_the_model_not_on_the_budget(ctx):
+    from rover_kinoplan.ros.terrain_source import TerrainSnapshot
+    built = []
+
+    def factory(terrain, config):
+        built.append(config)
+        return object()
+
+    node = PlannerNode(context=ctx, planner_factory=factory,
+                       parameter_overrides=[Parameter(k, value=v) for k, v in NO_DEFAULT.items()])
+    try:
+        snap = TerrainSnapshot(object(), 'cloud', '1.000000000', 0.0)
+
+        def planner():
+            return node._planner(snap, snap.planning_config(node.config))
+
+        first = planner()
+        assert planner() is first and len(built) == 1
+        # a new budget comes with the next plan call: the cached planner serves it
+        assert all(r.successful for r in node.set_parameters(
+            [Parameter('planner.time_limit', value=3.0),
+             Parameter('planner.max_iterations', value=50)]))
+        assert planner() is first and len(built) == 1
+        # a rover parameter changes the model: a new planner
+        assert node.set_parameters([Parameter('rover.u_max', value=20.0)])[0].successful
+        second = planner()
+        assert second is not first and len(built) == 2 and built[-1].rover.u_max == 20.0
+        # and so does a new terrain
+        other = TerrainSnapshot(object(), 'cloud', '2.000000000', 0.0)
+        assert node._planner(other, node.config) is not second and len(built) == 3
+    finally:
+        node.destroy_node()

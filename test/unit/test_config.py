@@ -63,9 +63,9 @@ def test_bad_values_name_the_key(data, needle):
 
 def test_overrides_keep_other_values_and_coerce_types():
     base = KinoplanConfig()
-    cfg = base.with_overrides(rover={'u_max': 20}, planner={'seed': 7.0})
+    cfg = base.with_overrides(rover={'u_max': 20}, planner={'subgoal_retries': 7.0})
     assert cfg.rover.u_max == 20.0 and isinstance(cfg.rover.u_max, float)
-    assert cfg.planner.seed == 7 and isinstance(cfg.planner.seed, int)
+    assert cfg.planner.subgoal_retries == 7 and isinstance(cfg.planner.subgoal_retries, int)
     assert cfg.rover.wheel_radius == base.rover.wheel_radius
 
 

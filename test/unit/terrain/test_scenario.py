@@ -29,7 +29,7 @@ def base_doc():
                        'height': 0.8},
                       {'shape': 'polygon', 'points': [[4.0, 2.5], [4.5, 2.5], [4.5, 3.0]],
                        'height': 0.5}],
-        'rover': {'v_max': 0.4}, 'planner': {'seed': 3},
+        'rover': {'v_max': 0.4}, 'planner': {'subgoal_retries': 3},
         'start': {'x': 1.5, 'y': 2.5, 'theta': 0.0},
         'goal': {'x': 4.5, 'y': 4.5, 'theta': 1.57},
     }
@@ -64,7 +64,7 @@ def test_valid_file_loads_with_relative_paths(scen, tmp_path, monkeypatch):
     assert s.terrain.regions.mu_static[7, 7] == 0.0
     assert len(s.terrain.particles) == 25
     assert [o.shape for o in s.terrain.obstacles] == ['cylinder', 'box', 'polygon']
-    assert s.config.rover.v_max == 0.4 and s.config.planner.seed == 3
+    assert s.config.rover.v_max == 0.4 and s.config.planner.subgoal_retries == 3
     assert (s.start.x, s.start.y, s.start.theta) == (1.5, 2.5, 0.0)
     assert s.goal.theta == pytest.approx(1.57)
 
@@ -82,8 +82,8 @@ def test_optional_parts_and_extensions(scen):
     assert s.terrain.grid.origin == (0.0, 0.0) and s.terrain.obstacles == ()
     assert s.config.physics.slip_lat_max == 0.05 and s.terrain.spheres.radius == 0.3
     assert (s.terrain.regions.labels == 0).all()
-    s2 = load_scenario(scen(doc, 'plain.yaml'), overrides={'planner': {'seed': 9}})
-    assert s2.config.planner.seed == 9 and s2.config.physics.slip_lat_max == 0.05
+    s2 = load_scenario(scen(doc, 'plain.yaml'), overrides={'planner': {'subgoal_retries': 9}})
+    assert s2.config.planner.subgoal_retries == 9 and s2.config.physics.slip_lat_max == 0.05
 
 
 def test_traversability_extension(scen, tmp_path):
@@ -150,7 +150,7 @@ CASES = [
     ('unknown-obstacle', ('obstacles', 0, 'colour'), 'b', "obstacles\\[0\\]: unknown key 'colour'"),
     ('unknown-start', ('start', 'z'), 0.3, "start: unknown key 'z'"),
     ('unknown-rover', ('rover', 'wings'), 2, "rover: unknown key 'wings'"),
-    ('bad-planner-value', ('planner', 'seed'), -1, 'planner.seed'),
+    ('bad-planner-value', ('planner', 'subgoal_retries'), -1, 'planner.subgoal_retries'),
     ('unknown-physics', ('physics',), {'warp': 1}, "physics: unknown key 'warp'"),
     ('version-2', ('version',), 2, 'only version 1'),
     ('missing-version', ('version',), KeyError, 'missing version'),
