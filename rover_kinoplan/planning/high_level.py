@@ -16,15 +16,13 @@ a kinematic double on tiny maps; the product uses the physics-based one (``low_l
 from __future__ import annotations
 
 import heapq
-import queue
-from concurrent.futures import FIRST_COMPLETED, ThreadPoolExecutor
-from concurrent.futures import wait as futures_wait
 import math
 from dataclasses import dataclass, field
 from typing import Any, Callable, Protocol
 
 import numpy as np
 
+from rover_kinoplan.planning.lookahead import StopLatch, local_searches
 from rover_kinoplan.types import wrap_angle
 
 #: (direction, turn) of the six extreme motions: direction +1 forward / −1 backward,
@@ -93,15 +91,6 @@ class LocalPlanner(Protocol):
         """Steer from ``state`` into V(subgoal.q) with the desired velocity, or return None."""
 
 
-def _connect_counted(planner, node: 'Node', should_stop) -> tuple:
-    """``planner.connect`` for a node, with the work it took (zeros without ``work``)."""
-    work = getattr(planner, 'work', None)
-    before = np.asarray(work(), dtype=np.int64) if work else np.zeros(2, dtype=np.int64)
-    result = planner.connect(node.parent.result.state, node.subgoal, should_stop)
-    after = np.asarray(work(), dtype=np.int64) if work else np.zeros(2, dtype=np.int64)
-    return result, after - before
-
-
 @dataclass
 class Node:
     """One node of G (an N⁻ sub-goal, later an N⁺ reached or unreached one)."""
@@ -131,6 +120,16 @@ class SearchOutcome:
     unreached: int = 0
     #: work of the local searches whose results were used, summed (see ``LocalPlanner.work``)
     work: np.ndarray = field(default_factory=lambda: np.zeros(2, dtype=np.int64))
+
+    def record(self, node: Node, work: np.ndarray) -> None:
+        """Count a node the local planner has just processed (reached or not).
+
+        :param node: the node, its ``result`` set
+        :param work: the work of its local search, array (2,) (see ``LocalPlanner.work``)
+        """
+        node.processed = True
+        self.processed.append(node)
+        self.work += work
 
     def chain(self, node: Node | None = None) -> list[Node]:
         """Nodes from the start to ``node`` (default: the goal, else the best partial)."""
@@ -200,6 +199,61 @@ class _Neighbourhoods:
 
     def visited(self, q) -> bool:
         return self.count(q) > 0
+
+
+class _Frontier:
+    """The A* bookkeeping: the open list of N⁻ nodes, the visited and failed neighbourhoods.
+
+    Open-list entries are ``(f, key, node)`` with ``key`` a push counter: unique, so equal f
+    pop in push order and nodes are never compared (the look-ahead workers also key their
+    searches by it).
+
+    :param h_xy: neighbourhood radius [m]
+    :param h_theta: neighbourhood yaw half-width [rad]
+    :param retries: how often a neighbourhood whose sub-goal was not reached may be tried
+        again from another parent
+    """
+
+    def __init__(self, h_xy: float, h_theta: float, retries: int):
+        self.open: list = []
+        self.visited = _Neighbourhoods(h_xy, h_theta)
+        self.failed = _Neighbourhoods(h_xy, h_theta)
+        self.retries = retries
+        self._pushed = 0
+
+    def claim(self, sg: SubGoal) -> bool:
+        """Whether a new sub-goal may join; if so its neighbourhood counts as visited.
+
+        :param sg: the sub-goal
+        :return: True for the goal (always) and for a sub-goal in a neighbourhood neither
+            visited nor failed more than ``retries`` times
+        """
+        if sg.is_goal:
+            return True
+        if self.visited.visited(sg.q) or self.failed.count(sg.q) > self.retries:
+            return False
+        self.visited.add(sg.q)
+        return True
+
+    def push(self, f: float, node: 'Node') -> None:
+        """Put an N⁻ node on the open list with priority f [m]."""
+        self._pushed += 1
+        heapq.heappush(self.open, (f, self._pushed, node))
+
+    def pop(self) -> tuple[int, 'Node']:
+        """Take the node of least f off the open list.
+
+        :return: (its key, the node)
+        """
+        _, key, node = heapq.heappop(self.open)
+        return key, node
+
+    def refuted(self, sg: SubGoal) -> None:
+        """Record a sub-goal the local planner did not reach: it is never tried again, but
+        its neighbourhood may be, from another parent (at most ``retries`` times)."""
+        if not sg.is_goal:
+            self.visited.remove(sg.q)
+            self.failed.add(sg.q)
 
 
 class HighLevelSearch:
@@ -283,6 +337,22 @@ class HighLevelSearch:
                                self.h_theta, reversal=reversal))
         return out
 
+    def _priority(self, node: Node, sg: SubGoal, goal: np.ndarray) -> float:
+        """f of a child: g of the parent + nominal arc to the sub-goal + weighted cost-to-go."""
+        arc = self.heuristic(node.result.pose, sg.q) if sg.is_goal else self.s
+        if sg.reversal:
+            # a cusp stops the rover and costs a local search of its own: like the
+            # direction-change penalty of Hybrid A*, it is taken only when it pays
+            arc += self.reversal_penalty
+        return node.g + arc + self.w * self.heuristic(sg.q, goal)
+
+    def _expand(self, node: Node, goal: np.ndarray, front: _Frontier) -> None:
+        """Put the children of a reached node in new neighbourhoods on the open list."""
+        for sg in self.children(node, goal):
+            if front.claim(sg):
+                front.push(self._priority(node, sg, goal),
+                           Node(sg, node, node.g, depth=node.depth + 1))
+
     def search(self, start_state: Any, start_pose, goal, *, should_stop: Callable[[], str | None],
                max_iterations: int = 100_000,
                on_processed: Callable[[Node], None] | None = None,
@@ -291,16 +361,15 @@ class HighLevelSearch:
 
         With ``speculative`` local planners (independent instances), the local searches run on
         1 + len(speculative) worker threads: the popped sub-goal and the next best ones on the
-        open list are connected at the same time.  A local search depends only on its parent's
-        state and its sub-goal, so a result computed ahead is kept until its node is popped
-        and used then: the nodes are processed in the same order and get the same results as
-        one at a time — the plan does not change, only the wall time does.  (Results computed
-        ahead for nodes never popped are dropped.)
+        open list are connected at the same time (:mod:`.lookahead`).  The nodes are
+        processed in the same order and get the same results as one at a time — the plan
+        does not change, only the wall time does.
 
         :param start_state: full state at the start (passed to the local planner)
         :param start_pose: start (x, y, θ)
         :param goal: goal (x, y, θ)
         :param should_stop: returns 'timeout'/'canceled' when the search must end, else None
+            (polled from this thread only)
         :param max_iterations: bound on sub-goals processed
         :param on_processed: called after each local-planner call with the processed node
         :param speculative: extra local planners for searching ahead (None or empty: one
@@ -315,133 +384,40 @@ class HighLevelSearch:
                                                     np.zeros((0, 15)), 0.0), True)
         outcome = SearchOutcome(None, root, None)
         best_h = self.heuristic(start_pose, goal)
-        visited = _Neighbourhoods(self.h_xy, self.h_theta)
-        visited.add(start_pose)
-        failed = _Neighbourhoods(self.h_xy, self.h_theta)
-        open_list: list = []
-        counter = 0
-
-        def expand(node: Node) -> None:
-            nonlocal counter
-            for sg in self.children(node, goal):
-                if not sg.is_goal:
-                    if visited.visited(sg.q) or failed.count(sg.q) > self.retries:
-                        continue
-                    visited.add(sg.q)
-                # g of the parent + nominal arc to the sub-goal + weighted cost-to-go
-                arc = self.heuristic(node.result.pose, sg.q) if sg.is_goal else self.s
-                if sg.reversal:
-                    # a cusp stops the rover and costs a local search of its own: like the
-                    # direction-change penalty of Hybrid A*, it is taken only when it pays
-                    arc += self.reversal_penalty
-                f = node.g + arc + self.w * self.heuristic(sg.q, goal)
-                counter += 1
-                heapq.heappush(open_list, (f, counter, Node(sg, node, node.g,
-                                                            depth=node.depth + 1)))
-
-        expand(root)
-        stop_flag = [None]
-
-        def local_stop() -> bool:
-            if stop_flag[0] is None:
-                stop_flag[0] = should_stop()
-            return stop_flag[0] is not None
-
-        planners = [self.local] + list(speculative or [])
-        pool = (ThreadPoolExecutor(len(planners), 'kinoplan-local') if len(planners) > 1
-                else None)
-        idle: queue.SimpleQueue = queue.SimpleQueue()
-        for p in planners:
-            idle.put(p)
-        pending: dict = {}            # push counter of a node → Future of its local search
-        abandon = [False]
-
-        def worker_stop() -> bool:
-            # the main thread polls should_stop (also while it waits for a result) and sets
-            # stop_flag; the workers only read it, so progress is reported from one thread
-            return abandon[0] or stop_flag[0] is not None
-
-        def connect(node: Node):
-            planner = idle.get()
-            try:
-                return _connect_counted(planner, node, worker_stop)
-            finally:
-                idle.put(planner)
-
-        def running() -> int:
-            return sum(not f.done() for f in pending.values())
-
-        def search_ahead() -> None:
-            # keep every worker busy with the best nodes on the open list that have no local
-            # search yet (one worker is taken by the popped node the main thread waits for)
-            free = len(planners) - 1 - running()
-            if free <= 0:
-                return
-            for _, cid, nxt in heapq.nsmallest(len(pending) + free, open_list):
-                if free == 0:
-                    break
-                if cid not in pending:
-                    pending[cid] = pool.submit(connect, nxt)
-                    free -= 1
-
-        def wait(future):
-            # a search ahead that ends before the popped one hands its worker the next best
-            # node at once (otherwise it idles until the popped node's search is done)
-            while True:
-                if stop_flag[0] is None:
-                    search_ahead()
-                busy = [future] + [f for f in pending.values() if not f.done()]
-                done, _ = futures_wait(busy, timeout=0.02, return_when=FIRST_COMPLETED)
-                if future in done:
-                    return future.result()
-                local_stop()
-
-        try:
-            iterations = 0
-            while open_list:
-                reason = should_stop()
-                if reason is not None:
-                    outcome.stop_reason = reason
-                    return outcome
-                if iterations >= max_iterations:
+        front = _Frontier(self.h_xy, self.h_theta, self.retries)
+        front.visited.add(start_pose)
+        self._expand(root, goal, front)
+        stop = StopLatch(should_stop)
+        with local_searches(self.local, speculative, front.open, stop) as searches:
+            while front.open:
+                # between sub-goals: the caller's limits first, then the iteration bound
+                outcome.stop_reason = should_stop()
+                if outcome.stop_reason is None and len(outcome.processed) >= max_iterations:
                     outcome.stop_reason = 'iterations'
+                if outcome.stop_reason is not None:
                     return outcome
-                _, cid, node = heapq.heappop(open_list)
-                iterations += 1
-                if pool is None:
-                    node.result, work = _connect_counted(self.local, node, local_stop)
-                else:
-                    future = pending.pop(cid, None) or pool.submit(connect, node)
-                    node.result, work = wait(future)
-                outcome.work += work
-                node.processed = True
-                outcome.processed.append(node)
+                key, node = front.pop()
+                node.result, work = searches.connect(key, node)
+                outcome.record(node, work)
                 if on_processed is not None:
                     on_processed(node)
-                if stop_flag[0] is not None and node.result is None:
-                    outcome.stop_reason = stop_flag[0]
-                    return outcome
                 if node.result is None:
+                    if stop.reason is not None:
+                        # the local search was cut short, which says nothing about the
+                        # sub-goal: the search ends here
+                        outcome.stop_reason = stop.reason
+                        return outcome
                     outcome.unreached += 1
-                    if not node.subgoal.is_goal:
-                        # recorded as not reachable; its neighbourhood may be tried again from
-                        # another parent (at most ``retries`` times), never this sub-goal itself
-                        visited.remove(node.subgoal.q)
-                        failed.add(node.subgoal.q)
+                    front.refuted(node.subgoal)
                     continue
                 outcome.reached += 1
-                visited.add(node.result.pose)
+                front.visited.add(node.result.pose)
                 if node.subgoal.is_goal:
-                    outcome.goal_node = node
-                    outcome.best_node = node
+                    outcome.goal_node = outcome.best_node = node
                     return outcome
                 h = self.heuristic(node.result.pose, goal)
                 if h < best_h:
                     best_h, outcome.best_node = h, node
-                expand(node)
-            outcome.stop_reason = 'exhausted'
-            return outcome
-        finally:
-            abandon[0] = True
-            if pool is not None:
-                pool.shutdown(wait=True, cancel_futures=True)
+                self._expand(node, goal, front)
+        outcome.stop_reason = 'exhausted'
+        return outcome

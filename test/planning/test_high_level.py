@@ -212,3 +212,25 @@ def test_a_worker_that_finishes_ahead_takes_the_next_node_at_once():
     ref = make(KinematicDouble()).search(None, (0, 0, 0), (5.0, 0, 0), should_stop=never)
     assert ([tuple(np.round(n.subgoal.q, 9)) for n in out.processed]
             == [tuple(np.round(n.subgoal.q, 9)) for n in ref.processed])
+
+
+def test_frontier_claims_neighbourhoods_and_pops_ties_in_push_order():
+    from rover_kinoplan.planning.high_level import SubGoal, _Frontier
+
+    def sg(x, y=0.0, th=0.0, goal=False):
+        q = np.array([x, y, th])
+        return SubGoal(q, 1, 0, 0.4, 0.0, q[None, :], 0.4, 0.3, is_goal=goal)
+
+    front = _Frontier(0.4, 0.3, retries=1)
+    assert front.claim(sg(1.0)) and not front.claim(sg(1.2))       # same neighbourhood
+    assert front.claim(sg(1.2, th=1.0))                            # another heading
+    assert front.claim(sg(1.0, goal=True)) and front.claim(sg(1.0, goal=True))   # the goal
+    # a refuted sub-goal frees its neighbourhood for `retries` more tries
+    front.refuted(sg(1.0))
+    assert front.claim(sg(1.1))
+    front.refuted(sg(1.1))
+    assert not front.claim(sg(1.05))                               # failed twice > 1 retry
+    for name, f in (('a', 2.0), ('b', 1.0), ('c', 2.0), ('d', 1.0)):
+        front.push(f, name)
+    assert [front.pop()[1] for _ in range(4)] == ['b', 'd', 'a', 'c']
+    assert front.open == []
