@@ -176,5 +176,5 @@ class PhysicsLocalPlanner:
         prev = np.array(c.state.pose()[:2])
         pts = np.vstack([prev[None, :], seg[:, 1:3]])
         length = float(np.hypot(*np.diff(pts, axis=0).T).sum())
-        return LocalResult(BranchState(leaf.state, leaf.controller), np.array([x, y, yaw]), float(leaf.state.v),
-                           float(leaf.state.omega), seg, length)
+        return LocalResult(BranchState(leaf.state, leaf.controller), np.array([x, y, yaw]),
+                           float(leaf.state.v), float(leaf.state.omega), seg, length)

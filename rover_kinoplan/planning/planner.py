@@ -29,6 +29,7 @@ from rover_kinoplan.planning.freespace import FreeSpace
 from rover_kinoplan.planning.high_level import HighLevelSearch
 from rover_kinoplan.planning import motion
 from rover_kinoplan.planning.low_level import BranchState, PhysicsLocalPlanner, state_row
+from rover_kinoplan.planning.progress import PlanProgress
 from rover_kinoplan.planning.ompl_adapter import curve_space
 from rover_kinoplan.types import PlannerStatus, PlanResult, PlanStats, Pose2D
 
@@ -98,79 +99,72 @@ class Planner:
         :param budget: time limit and iteration bound of this search
             (``Budget.from_config(config.planner)`` for the configured defaults)
         :param cancel: returns True to stop the search (polled often)
-        :param progress: called ≥ 1 Hz with ``elapsed_s``, ``subgoals_processed``,
-            ``subgoals_not_reached``, ``best_cost_to_go_m``
+        :param progress: called ≥ 2 Hz while searching, and once at its end, with
+            ``elapsed_s``, ``subgoals_processed``, ``subgoals_not_reached``,
+            ``best_cost_to_go_m`` (:class:`.progress.PlanProgress`)
         :param goal_tolerance_xy: goal radius [m] (default ``planner.goal_tolerance_xy``)
         :return: the result; only SUCCESS carries a complete trajectory to the goal
         """
         t0 = time.perf_counter()
         pc = self.config.planner
         limit = float(budget.time_limit_s)
-        iters = int(budget.max_iterations)
         tol_xy = pc.goal_tolerance_xy if goal_tolerance_xy is None else float(goal_tolerance_xy)
-        stats = PlanStats()
-
-        def done(status, msg='', traj=None, tree=None) -> PlanResult:
-            stats.planning_time_s = time.perf_counter() - t0
-            return PlanResult(status, msg, traj if traj is not None else np.zeros((0, 15)),
-                              stats, goal, tree or {})
-
         if not (math.isfinite(limit) and limit > 0.0):
-            return done(PlannerStatus.INVALID_REQUEST, f'time limit must be > 0 s, got {limit}')
+            return _result(t0, goal, PlannerStatus.INVALID_REQUEST,
+                           f'time limit must be > 0 s, got {limit}')
         problem = self.validate(start, goal)
         if problem is not None:
-            return done(*problem)
+            return _result(t0, goal, *problem)
         state = physics.init(self.model, self.tarr, start)
         t_start = float(state.t)
-        first = state_row(state, t_start)
         if start.distance(goal) <= tol_xy and start.yaw_error(goal) <= pc.goal_tolerance_theta:
-            return done(PlannerStatus.SUCCESS, '', first[None, :])
+            return _result(t0, goal, PlannerStatus.SUCCESS, '', state_row(state, t_start)[None, :])
         if not self.free.connected((start.x, start.y), (goal.x, goal.y)):
-            return done(PlannerStatus.NO_VALID_PATH,
-                        'goal is not connected to the start in the free space')
+            return _result(t0, goal, PlannerStatus.NO_VALID_PATH,
+                           'goal is not connected to the start in the free space')
 
-        deadline = t0 + limit
-        last_progress = [t0]
-        local = PhysicsLocalPlanner(self.search_model, self.tarr, self.config, self.free)
-        threads = pc.threads if pc.threads > 0 else min(2, os.cpu_count() or 1)
-        # more local planners to search ahead on worker threads, each with its own particle
-        # scratch map (the kernels write it during a step)
-        spec = [PhysicsLocalPlanner(self.search_model,
-                                    dataclasses.replace(
-                                        self.tarr, scratch=np.full_like(self.tarr.scratch, -1)),
-                                    self.config, self.free)
-                for _ in range(threads - 1)]
         rs = curve_space(self.config.rover.rho_min)
-        counters = {'processed': 0, 'unreached': 0, 'best': rs.length(
-            (start.x, start.y, start.theta), (goal.x, goal.y, goal.theta))}
-
-        def report(now: float) -> None:
-            last_progress[0] = now
-            if progress is not None:
-                progress({'elapsed_s': now - t0, 'subgoals_processed': counters['processed'],
-                          'subgoals_not_reached': counters['unreached'],
-                          'best_cost_to_go_m': counters['best']})
-
-        def should_stop() -> str | None:
-            now = time.perf_counter()
-            if now - last_progress[0] >= 0.5:
-                report(now)
-            if cancel is not None and cancel():
-                return 'canceled'
-            if now >= deadline:
-                return 'timeout'
-            return None
-
         goal_q = np.array([goal.x, goal.y, goal.theta])
+        watch = PlanProgress(t0, limit, lambda pose: rs.length(pose, goal_q),
+                             rs.length((start.x, start.y, start.theta),
+                                       (goal.x, goal.y, goal.theta)),
+                             cancel=cancel, progress=progress)
+        local, *ahead = self._local_planners()
+        out = self._high_level(local, rs, tol_xy).search(
+            BranchState(state, motion.initial_filter(self.model, state)),
+            (start.x, start.y, start.theta), goal_q, should_stop=watch.should_stop,
+            max_iterations=int(budget.max_iterations), on_processed=watch.on_processed,
+            speculative=ahead)
+        watch.report()
+        return self._assemble(out, t0, t_start, goal, budget)
 
-        def on_processed(node) -> None:
-            counters['processed'] += 1
-            if node.result is None:
-                counters['unreached'] += 1
-            else:
-                counters['best'] = min(counters['best'], rs.length(node.result.pose, goal_q))
+    def _local_planners(self) -> list[PhysicsLocalPlanner]:
+        """One local planner per search thread (``planner.threads``; 0 = min(2, CPU cores)).
 
-        search = HighLevelSearch(
+        :return: the main one first (on the planner's packed terrain), then those that search
+            ahead on worker threads, each with its own particle scratch map (the kernels
+            write it during a step)
+        """
+        pc = self.config.planner
+        threads = pc.threads if pc.threads > 0 else min(2, os.cpu_count() or 1)
+        local = PhysicsLocalPlanner(self.search_model, self.tarr, self.config, self.free)
+        ahead = [PhysicsLocalPlanner(self.search_model,
+                                     dataclasses.replace(
+                                         self.tarr, scratch=np.full_like(self.tarr.scratch, -1)),
+                                     self.config, self.free)
+                 for _ in range(threads - 1)]
+        return [local, *ahead]
+
+    def _high_level(self, local: PhysicsLocalPlanner, rs, tol_xy: float) -> HighLevelSearch:
+        """The A* over sub-goals of one plan.
+
+        :param local: the main local planner
+        :param rs: the Reeds–Shepp curve space (its ``length`` is the heuristic)
+        :param tol_xy: goal radius of this request [m]; the search aims for
+            ``planner.goal_margin`` of it, and of the yaw tolerance
+        """
+        pc = self.config.planner
+        return HighLevelSearch(
             local, self.free.pose_free, rs.length,
             rho=self.config.rover.rho_min, motion_length=pc.nominal_speed * pc.delta_T,
             speed=pc.nominal_speed, h_xy=pc.h_xy, h_theta=pc.h_theta,
@@ -179,11 +173,19 @@ class Planner:
             heuristic_weight=pc.heuristic_weight,
             goal_reach_factor=pc.goal_reach_factor, retries=pc.subgoal_retries,
             reversal_penalty=pc.reversal_penalty)
-        branch = BranchState(state, motion.initial_filter(self.model, state))
-        out = search.search(branch, (start.x, start.y, start.theta), goal_q,
-                            should_stop=should_stop, max_iterations=iters,
-                            on_processed=on_processed, speculative=spec)
-        report(time.perf_counter())
+
+    def _assemble(self, out, t0: float, t_start: float, goal: Pose2D,
+                  budget: Budget) -> PlanResult:
+        """The result of a search: its trajectory (to the goal, else to the best partial
+        node), Table 1 counts and search tree, status and message from how it ended.
+
+        :param out: the :class:`~.high_level.SearchOutcome`
+        :param t0: clock reading when the plan started [s]
+        :param t_start: time of the start state [s] (the trajectory's clock starts at 0)
+        :param goal: the goal pose
+        :param budget: the search's budget (for the messages)
+        """
+        stats = PlanStats()
         stats.subgoals_processed = len(out.processed)
         stats.subgoals_not_reached = out.unreached
         # the work of the local searches whose results the search used: the same for any
@@ -199,14 +201,35 @@ class Planner:
         traj[:, 0] -= t_start
         tree = _tree(out)
         if out.goal_node is not None:
-            return done(PlannerStatus.SUCCESS, '', traj, tree)
-        status = _STOP_STATUS[out.stop_reason or 'exhausted']
-        msg = {'timeout': f'time limit of {limit:g} s reached before the goal',
+            return _result(t0, goal, PlannerStatus.SUCCESS, '', traj, tree, stats)
+        reason = out.stop_reason or 'exhausted'
+        msg = {'timeout': f'time limit of {float(budget.time_limit_s):g} s reached before the '
+                          'goal',
                'canceled': 'planning was canceled',
-               'iterations': f'iteration limit of {iters} sub-goals reached before the goal',
+               'iterations': f'iteration limit of {int(budget.max_iterations)} sub-goals '
+                             'reached before the goal',
                'exhausted': 'every reachable sub-goal was explored without reaching the goal'
-               }[out.stop_reason or 'exhausted']
-        return done(status, msg, traj, tree)
+               }[reason]
+        return _result(t0, goal, _STOP_STATUS[reason], msg, traj, tree, stats)
+
+
+def _result(t0: float, goal: Pose2D, status: PlannerStatus, message: str = '',
+            traj: np.ndarray | None = None, tree: dict | None = None,
+            stats: PlanStats | None = None) -> PlanResult:
+    """A result whose planning time runs from ``t0`` to now.
+
+    :param t0: clock reading (``time.perf_counter``) when the plan started [s]
+    :param goal: the goal pose
+    :param status: the outcome
+    :param message: one line saying why (empty on success)
+    :param traj: trajectory rows, array (n, 15) (default: none)
+    :param tree: search-tree snapshot (default: empty)
+    :param stats: search statistics (default: all zero)
+    """
+    stats = PlanStats() if stats is None else stats
+    stats.planning_time_s = time.perf_counter() - t0
+    return PlanResult(status, message, traj if traj is not None else np.zeros((0, 15)), stats,
+                      goal, tree or {})
 
 
 def _search_model(config: KinoplanConfig):
