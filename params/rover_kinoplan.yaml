@@ -66,7 +66,6 @@ rover_kinoplan:
     planner:
       time_limit: 10.0  # wall-clock planning budget [s] (0, 3600]
       max_iterations: 100000  # bound on high-level expansions [-] [1, 10000000]
-      seed: 0  # seed of every random choice (planning is deterministic) [-] [0, 2147483647]
       h_xy: 0.5  # neighbourhood radius h_xy of a high-level node [m] [0.01, 10]
       h_theta: 0.35  # neighbourhood half-width h_theta in yaw [rad] [0.01, 3.2]
       delta_T: 3.0  # period Delta_T of one high-level extreme motion [s] [0.1, 60]
@@ -98,10 +97,8 @@ rover_kinoplan:
       yaw_gain: 50.0  # proportional gain of the yaw-rate tracking torque (right wheels +, left wheels -) [N*m*s/rad] [0, 10000]
       yaw_gain_i: 100.0  # integral gain of the yaw-rate tracking torque [N*m/rad] [0, 10000]
       constraint_margin: 0.8  # the search checks slip velocities, roll and pitch against this fraction of their bounds [-] [0.1, 1]
-      check_dt_scale: 0.0  # a reached local path is accepted only if each of its motions, re-simulated open-loop from its start with the physics step times this factor (e.g. 0.5), keeps every constraint; costs 2-12x planning time on the built-ins (0 = no check; physics.control_dt must stay a whole number of the finer steps) [-] [0, 1]
       torque_slew_rate: 1000.0  # largest change rate of a planned wheel torque [N*m/s] [1, 1000000]
       subgoal_retries: 1  # times a neighbourhood whose sub-goal was not reached may be tried again from another parent [-] [0, 100]
-      expand_from: 'subgoal'  # pose a reached node is expanded from: the nominal sub-goal (regular lattice) or the reached pose (paper) [-] {subgoal, reached}
       integral_leak_time: 1.0  # leak time constant of the body PI integrals (0 = no leak) [s] [0, 100]
       track_gain_x: 0.5  # closed-loop replay: speed correction per metre of along-track error [1/s] [0, 20]
       track_gain_y: 2.0  # closed-loop replay: yaw-rate correction per metre of cross-track error and m/s of speed [1/m^2] [0, 100]

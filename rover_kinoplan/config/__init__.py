@@ -40,22 +40,6 @@ class KinoplanConfig:
     planner: PlannerConfig = field(default_factory=PlannerConfig)
     node: NodeConfig = field(default_factory=NodeConfig)
 
-    def __post_init__(self) -> None:
-        """Checks across sections.
-
-        :raises ConfigError: when ``planner.check_dt_scale`` gives a physics step that does
-            not divide the control tick
-        """
-        scale = self.planner.check_dt_scale
-        if scale > 0.0:
-            fine = dataclasses.replace(self.physics, dt=self.physics.dt * scale)
-            try:
-                fine.validate()
-            except ConfigError:
-                raise ConfigError(f'planner.check_dt_scale: physics.control_dt '
-                                  f'{self.physics.control_dt:g} s is not a whole number of '
-                                  f'steps of {fine.dt:g} s (physics.dt × {scale:g})') from None
-
     @classmethod
     def from_dict(cls, data: Mapping[str, Any] | None,
                   base: 'KinoplanConfig | None' = None) -> 'KinoplanConfig':
@@ -79,7 +63,7 @@ class KinoplanConfig:
         return cls(**parts)
 
     def with_overrides(self, **sections: Mapping[str, Any]) -> 'KinoplanConfig':
-        """Return a copy with the given sections overridden, e.g. ``planner={'seed': 3}``."""
+        """Return a copy with the given sections overridden, e.g. ``planner={'threads': 1}``."""
         return KinoplanConfig.from_dict(sections, base=self)
 
     def to_dict(self) -> dict[str, dict[str, Any]]:

@@ -15,8 +15,6 @@ class PlannerConfig:
                               lo_open=True)
     max_iterations: int = param(100_000, '-', 'bound on high-level expansions', lo=1,
                                 hi=10_000_000)
-    seed: int = param(0, '-', 'seed of every random choice (planning is deterministic)', lo=0,
-                      hi=2**31 - 1)
     h_xy: float = param(0.5, 'm', 'neighbourhood radius h_xy of a high-level node', lo=0.01,
                         hi=10.0)
     h_theta: float = param(0.35, 'rad', 'neighbourhood half-width h_theta in yaw', lo=0.01,
@@ -90,19 +88,10 @@ class PlannerConfig:
     constraint_margin: float = param(0.8, '-', 'the search checks slip velocities, roll and '
                                      'pitch against this fraction of their bounds',
                                      lo=0.1, hi=1.0)
-    check_dt_scale: float = param(0.0, '-', 'a reached local path is accepted only if each '
-                                  'of its motions, re-simulated open-loop from its start '
-                                  'with the physics step times this factor (e.g. 0.5), keeps '
-                                  'every constraint; costs 2-12x planning time on the '
-                                  'built-ins (0 = no check; physics.control_dt must stay a '
-                                  'whole number of the finer steps)', lo=0.0, hi=1.0)
     torque_slew_rate: float = param(1000.0, 'N*m/s', 'largest change rate of a planned wheel '
                                     'torque', lo=1.0, hi=1e6)
     subgoal_retries: int = param(1, '-', 'times a neighbourhood whose sub-goal was not reached '
                                  'may be tried again from another parent', lo=0, hi=100)
-    expand_from: str = param('subgoal', '-', 'pose a reached node is expanded from: the '
-                             'nominal sub-goal (regular lattice) or the reached pose (paper)',
-                             choices=('subgoal', 'reached'))
     integral_leak_time: float = param(1.0, 's', 'leak time constant of the body PI integrals '
                                       '(0 = no leak)', lo=0.0, hi=100.0)
     track_gain_x: float = param(0.5, '1/s', 'closed-loop replay: speed correction per metre '

@@ -10,13 +10,6 @@ extremes from the CSC type and the lateral slip, and for each simulates the rove
 physics kernels under inverse-dynamics torques until an end condition holds; a newly reached
 cell joins the tree.  The search ends when V(q_i) is reached with the desired velocity or
 the cell budget / the cells are exhausted.
-
-With a *check model* (the same rover at a finer physics step, ``planner.check_dt_scale``), a
-path that reaches V(q_i) is accepted only when each of its motions, re-simulated open-loop
-with its planned torques from its own start state at that step, also keeps every constraint.
-A motion that fails is cut from the tree with everything grown from it, and the search goes
-on.  Why: a motion whose feasibility depends on the integration step (a wheel that sticks
-at δt but breaks away at δt/2) is an artefact of the discretisation, not a safe manoeuvre.
 """
 
 from __future__ import annotations
@@ -26,7 +19,6 @@ import math
 
 import numpy as np
 
-from rover_kinoplan import physics
 from rover_kinoplan.planning import motion
 from rover_kinoplan.planning.high_level import LocalResult, SubGoal
 
@@ -48,54 +40,43 @@ def state_row(state, t0: float = 0.0) -> np.ndarray:
 
 
 class BranchState:
-    """What the local planner hands up to the high level: the rover state and the
-    low-passed terrain torques of the controller (both continue in the next sub-goal).
+    """What the local planner hands up to the high level: the rover state and the state of
+    its controller (both continue in the next sub-goal's local search).
 
     :param rover: the :class:`~rover_kinoplan.physics.RoverState`
-    :param tybar: filtered terrain torque per wheel [N·m], array (n_w,)
+    :param controller: the controller state along the branch, array (2 n_w + 2,) in the
+        layout of :func:`~rover_kinoplan.planning.motion.initial_filter`: low-passed terrain
+        torque T_y per wheel [N·m] (n_w), the integrals of the speed [m] and yaw-rate [rad]
+        errors of the PI law (2), the last torque per wheel [N·m] (n_w, for the slew limit)
     """
 
-    __slots__ = ('rover', 'tybar')
+    __slots__ = ('rover', 'controller')
 
-    def __init__(self, rover, tybar):
-        self.rover, self.tybar = rover, tybar
+    def __init__(self, rover, controller):
+        self.rover, self.controller = rover, controller
 
 
 class _Cell:
     """A reached cell of the local tree: its state, the segment that reached it, parent."""
 
-    __slots__ = ('state', 'tybar', 'rows', 'parent', 'aligned', 'key', 'checked', 'cut')
+    __slots__ = ('state', 'controller', 'rows', 'parent', 'aligned', 'key')
 
-    def __init__(self, state, tybar, rows, parent, aligned, key):
-        self.state, self.tybar, self.rows, self.parent, self.aligned, self.key = \
-            state, tybar, rows, parent, aligned, key
-        self.checked = False     # its motion passed the check at the finer step
-        self.cut = False         # its motion failed that check: this subtree is dropped
-
-    def dropped(self) -> bool:
-        """True when this cell or one of its ancestors was cut."""
-        c = self
-        while c is not None:
-            if c.cut:
-                return True
-            c = c.parent
-        return False
+    def __init__(self, state, controller, rows, parent, aligned, key):
+        self.state, self.controller, self.rows, self.parent, self.aligned, self.key = \
+            state, controller, rows, parent, aligned, key
 
 
 class PhysicsLocalPlanner:
     """Local planner driving the physics core (implements ``high_level.LocalPlanner``).
 
     :param model: rover model (``physics.build_model``)
-    :param tarr: packed terrain arrays (``physics.pack_terrain``)
+    :param packed: packed terrain arrays (``physics.pack_terrain``)
     :param config: all parameters
     :param free: the planar free space (for the local-domain test)
-    :param check_model: None, or the rover model at the finer physics step every motion of
-        a reached path must also be feasible at (true constraint bounds, no search margin)
     """
 
-    def __init__(self, model, tarr, config, free, check_model=None):
-        self.model, self.tarr, self.config = model, tarr, config
-        self.check_model = check_model
+    def __init__(self, model, packed, config, free):
+        self.model, self.packed, self.config = model, packed, config
         rv, ph, pc = config.rover, config.physics, config.planner
         self.rho = rv.rho_min
         self.cell = np.array([pc.cell_xy, pc.cell_xy, pc.cell_theta, pc.cell_v, pc.cell_omega])
@@ -108,11 +89,6 @@ class PhysicsLocalPlanner:
         self.params = motion.motion_params(config)
         self.cells_expanded = 0
         self.sim_steps = 0
-        #: motions checked at the finer step, and how many of them failed (diagnostics)
-        self.checked_motions = 0
-        self.cut_motions = 0
-        #: how often each end condition stopped a motion (diagnostics; index = motion.WHY_*)
-        self.why = np.zeros(7, dtype=np.int64)
         self._rows = np.zeros((self.max_ticks, 15))
 
     def work(self) -> tuple[int, int]:
@@ -138,11 +114,11 @@ class PhysicsLocalPlanner:
         :return: the reached result, or None (not reachable / stopped)
         """
         if isinstance(state, BranchState):
-            state, tybar0 = state.rover, state.tybar
+            state, controller0 = state.rover, state.controller
         else:
-            tybar0 = motion.initial_filter(self.model, state)
+            controller0 = motion.initial_filter(self.model, state)
         aligned0 = state.v * sg.direction > self.config.planner.rest_speed
-        root = _Cell(state, tybar0, None, None, aligned0, self._key(state))
+        root = _Cell(state, controller0, None, None, aligned0, self._key(state))
         visited = {root.key}
         counter = 1
         goal = np.array([sg.q[0], sg.q[1], sg.q[2], sg.v, sg.omega, sg.tol_xy, sg.tol_theta,
@@ -160,8 +136,6 @@ class PhysicsLocalPlanner:
         expansions = 0
         while heap and expansions < self.budget:
             _, _, cell = heapq.heappop(heap)
-            if self.check_model is not None and cell.dropped():
-                continue
             expansions += 1
             self.cells_expanded += 1
             accs = motion.nominal_accelerations(self.params, self.model, cell.state, goal,
@@ -170,64 +144,26 @@ class PhysicsLocalPlanner:
                 if should_stop():
                     return None
                 s = cell.state.copy()
-                tyb = cell.tybar.copy()
-                code, ticks, aligned, why = motion.simulate_motion(
-                    self.params, self.model, self.tarr, s, tyb, accs[k, 0], accs[k, 1], goal, canon,
+                ctrl = cell.controller.copy()
+                # the 4th value says which end condition stopped a failed motion (WHY_*):
+                # nothing here needs it
+                code, ticks, aligned, _ = motion.simulate_motion(
+                    self.params, self.model, self.packed, s, ctrl, accs[k, 0], accs[k, 1], goal, canon,
                     cell.aligned, self.max_ticks, self._rows)
                 self.sim_steps += ticks * self.spt
-                self.why[why] += 1
                 if code == motion.END_FAIL or ticks == 0:
                     continue
                 rows = self._rows[:ticks].copy()
                 if code == motion.END_REACHED:
-                    leaf = _Cell(s, tyb, rows, cell, aligned, None)
-                    if self._passes_check(leaf):
-                        return self._result(leaf)
-                    if cell.dropped():
-                        break         # the cell being expanded was cut: no more children
-                    continue
+                    return self._result(_Cell(s, ctrl, rows, cell, aligned, None))
                 key = self._key(s)
                 if key in visited:
                     continue
                 visited.add(key)
                 heapq.heappush(heap, (self._priority(s, goal), counter,
-                                      _Cell(s, tyb, rows, cell, aligned, key)))
+                                      _Cell(s, ctrl, rows, cell, aligned, key)))
                 counter += 1
         return None
-
-    def _passes_check(self, leaf: _Cell) -> bool:
-        """Re-simulate the path's motions not checked yet at the check model's step.
-
-        Each motion starts from its parent's state (moved to the finer step by
-        :func:`physics.rebase`) and replays its planned torques open-loop with every
-        constraint checked.  The first motion that violates one is cut.  The steps
-        simulated here count in :attr:`sim_steps` (at the finer step).
-
-        :param leaf: the cell that reached the sub-goal
-        :return: True when every motion on the path passes (always without a check model)
-        """
-        if self.check_model is None:
-            return True
-        path = []
-        c = leaf
-        while c.parent is not None and not c.checked:
-            path.append(c)
-            c = c.parent
-        nw = self.model.n_wheels
-        # root side first: a failure near the root cuts the most and saves the rest
-        for c in reversed(path):
-            fine = physics.rebase(c.parent.state, self.check_model)
-            torques = np.ascontiguousarray(c.rows[:, 9:9 + nw])
-            ro = physics.rollout(self.check_model, self.tarr, fine, torques, check=True,
-                                 record=False, stop=True)
-            self.checked_motions += 1
-            self.sim_steps += ro.ticks * self.check_model.physics.steps_per_tick
-            if ro.violations:
-                self.cut_motions += 1
-                c.cut = True
-                return False
-            c.checked = True
-        return True
 
     def _result(self, leaf: _Cell) -> LocalResult:
         parts = []
@@ -240,5 +176,5 @@ class PhysicsLocalPlanner:
         prev = np.array(c.state.pose()[:2])
         pts = np.vstack([prev[None, :], seg[:, 1:3]])
         length = float(np.hypot(*np.diff(pts, axis=0).T).sum())
-        return LocalResult(BranchState(leaf.state, leaf.tybar), np.array([x, y, yaw]), float(leaf.state.v),
-                           float(leaf.state.omega), seg, length)
+        return LocalResult(BranchState(leaf.state, leaf.controller), np.array([x, y, yaw]),
+                           float(leaf.state.v), float(leaf.state.omega), seg, length)

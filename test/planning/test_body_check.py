@@ -17,6 +17,7 @@ from rover_kinoplan import physics
 from rover_kinoplan.config import KinoplanConfig
 from rover_kinoplan.planning.body_check import (PENETRATION_TOLERANCE, body_half_extents,
                                                 body_rotations, check_trajectory)
+from rover_kinoplan.planning.budget import Budget
 from rover_kinoplan.planning.low_level import state_row
 from rover_kinoplan.planning.planner import Planner
 from rover_kinoplan.terrain import DiscCover, build_terrain
@@ -162,7 +163,8 @@ def test_no_obstacles_never_builds_fcl_objects(monkeypatch, config):
     monkeypatch.setattr(collision, 'fcl', NoFcl())
     ter = flat()
     assert check_trajectory(ter, MODEL, drive((2.0, 3.0), 0.0, 0.5, 4.0, 0.5)) is None
-    res = Planner(ter, config).plan(Pose2D(2.0, 3.0, 0.0), Pose2D(3.5, 3.0, 0.0))
+    res = Planner(ter, config).plan(Pose2D(2.0, 3.0, 0.0), Pose2D(3.5, 3.0, 0.0),
+                                    Budget.from_config(config.planner))
     assert res.status is PlannerStatus.SUCCESS, res.message
     assert 'obstacle_world' not in ter.__dict__ and 'collision' not in ter.__dict__
 
@@ -178,7 +180,7 @@ def test_plan_through_a_post_its_discs_miss_is_no_valid_path(config):
     ter = build_terrain(np.zeros((60, 90)), 0.1, obstacles=[wrong])
     assert not ter.occupancy.any()                  # between the samples: the grid misses it
     start, goal = Pose2D(2.0, 3.0, 0.0), Pose2D(5.0, 3.0, 0.0)
-    res = Planner(ter, config).plan(start, goal)
+    res = Planner(ter, config).plan(start, goal, Budget.from_config(config.planner))
     assert res.status is PlannerStatus.NO_VALID_PATH and res.error_code == 208
     m = re.fullmatch(r'final body check \(fcl\): the body box penetrates obstacles\[0\] \(box\) '
                      r'by ([\d.]+) mm at t = ([\d.]+) s \(x [\d.]+, y [\d.]+\); .*', res.message)

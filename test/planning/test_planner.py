@@ -1,25 +1,27 @@
 """Planner facade on small terrains: success, edge cases, limits, determinism."""
 
-import dataclasses
 import time
 
 import numpy as np
 import pytest
 
 from rover_kinoplan import physics
-from rover_kinoplan.errors import ConfigError
-from rover_kinoplan.planning.high_level import SubGoal
-from rover_kinoplan.planning.low_level import PhysicsLocalPlanner
-from rover_kinoplan.planning.planner import Planner
+from rover_kinoplan.config.planner import PlannerConfig
+from rover_kinoplan.planning import Budget, Planner
 from rover_kinoplan.types import PlannerStatus, Pose2D
 
 from .conftest import flat
 
 
+def budget(time_limit_s=30.0):
+    """A generous budget (the default iteration bound)."""
+    return Budget(time_limit_s, PlannerConfig().max_iterations)
+
+
 def test_straight_plan_is_feasible_and_replays_exactly(flat_terrain, config):
     pl = Planner(flat_terrain, config)
     start, goal = Pose2D(2.0, 3.0, 0.0), Pose2D(5.0, 3.0, 0.0)
-    res = pl.plan(start, goal, time_limit=30.0)
+    res = pl.plan(start, goal, budget())
     assert res.status is PlannerStatus.SUCCESS, res.message
     traj = res.trajectory
     assert traj.shape[1] == 15 and len(traj) > 100
@@ -33,25 +35,26 @@ def test_straight_plan_is_feasible_and_replays_exactly(flat_terrain, config):
     assert len(res.tree['subgoals']) == st.subgoals_processed
     # open-loop re-simulation of the torques with the true model reproduces the plan
     model = physics.build_model(config.rover, config.physics)
-    tarr = physics.pack_terrain(flat_terrain)
-    s = physics.init(model, tarr, start)
-    ro = physics.rollout(model, tarr, s, traj[:-1, 9:15], check=True)
+    packed = physics.pack_terrain(flat_terrain)
+    s = physics.init(model, packed, start)
+    ro = physics.rollout(model, packed, s, traj[:-1, 9:15], check=True)
     assert ro.violation is None
     assert np.allclose(ro.log[:, 1:9], traj[:, 1:9], atol=1e-9)
 
 
 def test_deterministic(flat_terrain, config):
     a = Planner(flat_terrain, config).plan(Pose2D(2.0, 3.0, 0.0), Pose2D(4.5, 3.0, 0.0),
-                                           seed=1)
+                                           budget())
     b = Planner(flat_terrain, config).plan(Pose2D(2.0, 3.0, 0.0), Pose2D(4.5, 3.0, 0.0),
-                                           seed=1)
+                                           budget())
     assert a.status is b.status is PlannerStatus.SUCCESS
     assert np.array_equal(a.trajectory, b.trajectory)
     assert a.stats.as_dict() == b.stats.as_dict()
 
 
 def test_start_equals_goal_is_trivial_success(flat_terrain, config):
-    res = Planner(flat_terrain, config).plan(Pose2D(3.0, 3.0, 0.2), Pose2D(3.1, 3.0, 0.25))
+    res = Planner(flat_terrain, config).plan(Pose2D(3.0, 3.0, 0.2), Pose2D(3.1, 3.0, 0.25),
+                                             budget())
     assert res.status is PlannerStatus.SUCCESS
     assert res.trajectory.shape == (1, 15)
     assert res.trajectory[0, 0] == 0.0 and abs(res.trajectory[0, 7]) < 1e-3
@@ -68,7 +71,7 @@ def test_start_equals_goal_is_trivial_success(flat_terrain, config):
 def test_invalid_requests(config, start, goal, status):
     ter = flat(obstacles=[{'shape': 'cylinder', 'center': [4.5, 3.0], 'radius': 0.4,
                            'height': 1.0}])
-    res = Planner(ter, config).plan(start, goal)
+    res = Planner(ter, config).plan(start, goal, budget())
     assert res.status is status
     assert res.message and '\n' not in res.message
     assert res.error_code == status.error_code and len(res.trajectory) == 0
@@ -81,7 +84,7 @@ def test_enclosed_goal_fails_at_once(config):
     ter = flat(nx=110, obstacles=walls)
     t0 = time.perf_counter()
     res = Planner(ter, config).plan(Pose2D(2.0, 3.0, 0.0), Pose2D(6.5, 3.0, 0.0),
-                                    time_limit=20.0)
+                                    budget(20.0))
     assert res.status is PlannerStatus.NO_VALID_PATH
     assert time.perf_counter() - t0 < 20.0
 
@@ -91,7 +94,7 @@ def test_time_limit_honoured_within_10_percent(config):
     limit = 2.0
     t0 = time.perf_counter()
     res = Planner(ter, config).plan(Pose2D(2.0, 5.0, 0.0), Pose2D(18.0, 2.0, 3.1),
-                                    time_limit=limit)
+                                    budget(limit))
     took = time.perf_counter() - t0
     assert res.status is PlannerStatus.TIMEOUT
     assert res.stats.planning_time_s <= 1.1 * limit + 0.5      # init/settling included
@@ -104,7 +107,7 @@ def test_cancel_and_progress(config):
     seen = []
     t0 = time.perf_counter()
     res = Planner(ter, config).plan(Pose2D(2.0, 5.0, 0.0), Pose2D(18.0, 2.0, 3.1),
-                                    time_limit=30.0, progress=seen.append,
+                                    budget(30.0), progress=seen.append,
                                     cancel=lambda: time.perf_counter() - t0 > 1.5)
     assert res.status is PlannerStatus.CANCELED and not res.success
     assert time.perf_counter() - t0 < 3.0
@@ -117,47 +120,10 @@ def test_cancel_and_progress(config):
 def test_thread_count_does_not_change_the_plan(flat_terrain, config):
     start, goal = Pose2D(2.0, 3.0, 0.0), Pose2D(5.0, 2.6, 0.3)
     runs = [Planner(flat_terrain, config.with_overrides(planner={'threads': n})).plan(
-        start, goal) for n in (1, 2, 3)]
+        start, goal, budget()) for n in (1, 2, 3)]
     assert all(r.status is PlannerStatus.SUCCESS for r in runs)
     for r in runs[1:]:
         assert np.array_equal(r.trajectory, runs[0].trajectory)
         # Table 1 counts and the work of the searches used, all equal
         assert r.stats.as_dict() == runs[0].stats.as_dict()
 
-
-def _local_search(terrain, config, check_model):
-    """One local search 1.2 m straight ahead from rest, with the given check model."""
-    pl = Planner(terrain, config)
-    lp = PhysicsLocalPlanner(pl.search_model, pl.tarr, config, pl.free, check_model)
-    start = Pose2D(2.0, 3.0, 0.0)
-    state = physics.init(pl.model, pl.tarr, start)
-    xs = np.linspace(0.0, 1.2, 13)
-    canon = np.column_stack([start.x + xs, np.full_like(xs, start.y), np.zeros_like(xs)])
-    v = config.planner.nominal_speed
-    sg = SubGoal(canon[-1].copy(), 1, 0, v, 0.0, canon, 0.3, 0.2)
-    return lp, lp.connect(state, sg, lambda: False)
-
-
-def test_finer_step_check_accepts_robust_motions_and_cuts_the_others(flat_terrain, config):
-    free_run, plain = _local_search(flat_terrain, config, None)
-    assert plain is not None and free_run.checked_motions == 0
-    # on flat rigid ground every motion also holds at half the step: the same path comes back
-    fine = Planner(flat_terrain, config.with_overrides(planner={'check_dt_scale': 0.5}))
-    assert fine.check_model.physics.dt == pytest.approx(config.physics.dt / 2)
-    lp, checked = _local_search(flat_terrain, config, fine.check_model)
-    assert checked is not None and np.array_equal(checked.segment, plain.segment)
-    assert lp.checked_motions >= 2 and lp.cut_motions == 0
-    # the check really rejects: at a slip bound no rolling wheel keeps, every path is cut
-    strict = physics.build_model(config.rover, dataclasses.replace(
-        config.physics, dt=config.physics.dt / 2, slip_long_max=1e-9, slip_lat_max=1e-9))
-    lp, none = _local_search(flat_terrain, config, strict)
-    assert none is None and lp.cut_motions >= 1
-    assert lp.cut_motions <= lp.checked_motions
-
-
-def test_finer_step_check_must_divide_the_control_tick(flat_terrain, config):
-    with pytest.raises(ConfigError, match='planner.check_dt_scale'):
-        config.with_overrides(planner={'check_dt_scale': 0.3})
-    ok = config.with_overrides(planner={'check_dt_scale': 0.25})
-    assert Planner(flat_terrain, ok).check_model.physics.steps_per_tick == 40
-    assert Planner(flat_terrain, config).check_model is None
