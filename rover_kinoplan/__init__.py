@@ -1,7 +1,7 @@
 """rover_kinoplan: kinodynamic motion planning for all-terrain wheeled rovers.
 
 A two-level planner (Cherif, ICRA 1999) that simulates the rover's physics on uneven,
-slippery and deformable terrain while it searches.  Layers (DESIGN §2), nothing importing
+slippery and deformable terrain while it searches.  Layers (docs/DESIGN.md §2), nothing importing
 upwards: :mod:`rover_kinoplan.config` / :mod:`rover_kinoplan.types` -> ``terrain`` ->
 ``physics`` -> ``planning`` -> ``ros``.
 """

@@ -3,7 +3,7 @@
 Starts ``<prefix>/lib/rover_kinoplan/planner_node`` (what ``ros2 run rover_kinoplan
 planner_node`` executes) with the installed params file, calls ``~/get_plan`` for the default
 scenario's start and goal, receives the latched Path and JointTrajectory, writes
-``OUT/result.json`` (DESIGN §6 keys) and ``OUT/plan.png``, prints a summary and stops the node
+``OUT/result.json`` (docs/DESIGN.md §6.3) and ``OUT/plan.png``, prints a summary and stops the node
 with SIGINT.  Exit code: 0 plan found, 2 no plan, 1 the demo itself failed.
 
 Usage: ``python -m rover_kinoplan.demo --out out/demo --prefix out/prefix``
@@ -55,7 +55,7 @@ def stop_node(proc, timeout: float = 30.0) -> int:
 
 
 def result_json(res: dict, goal) -> dict:
-    """The DESIGN §6 ``result.json`` object from the node's outputs."""
+    """The docs/DESIGN.md §6 ``result.json`` object from the node's outputs."""
     from rover_kinoplan.ros.conversions import path_to_arrays
     v = res['result']
     arr = path_to_arrays(res['path']) if res['path'] is not None else np.zeros((0, 5))

@@ -1,4 +1,4 @@
-"""Error codes (Nav2 numbering, DESIGN §6) and the exception types that carry them.
+"""Error codes (Nav2 numbering, docs/DESIGN.md §6) and the exception types that carry them.
 
 The core raises :class:`KinoplanError` subclasses; the CLI maps them onto exit codes and the
 ROS node onto ``error_code`` values, so both front ends report the same code for the same

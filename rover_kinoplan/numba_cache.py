@@ -16,7 +16,7 @@ import os
 import pathlib
 
 #: subpackages whose modules hold ``@njit`` kernels
-COMPILED = ('physics', 'planning', 'terrain')
+COMPILED = ('physics', 'planning', 'replay', 'terrain')
 
 
 def source_key(root: pathlib.Path | None = None) -> str:

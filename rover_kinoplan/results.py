@@ -1,4 +1,4 @@
-"""Result files of DESIGN §6: ``result.json`` and ``trajectory.csv``.
+"""Result files of docs/DESIGN.md §6: ``result.json`` and ``trajectory.csv``.
 
 Shared by the ``plan`` / ``replay`` / ``verify`` front ends, the benchmarks and the tests, so
 every program writes and reads exactly the same formats.
@@ -15,7 +15,7 @@ import numpy as np
 from rover_kinoplan.errors import KinoplanError
 from rover_kinoplan.types import TRAJECTORY_COLUMNS, PlanResult, Pose2D
 
-#: keys of ``result.json``, in file order (DESIGN §6)
+#: keys of ``result.json``, in file order (docs/DESIGN.md §6)
 RESULT_KEYS = ('status', 'error_code', 'error_msg', 'planning_time_s', 'trajectory_duration_s',
                'path_length_m', 'goal_reached', 'final_pose', 'stats')
 
@@ -58,7 +58,7 @@ def write_result_json(path, result: PlanResult, tol_xy: float, tol_theta: float)
 
 
 def write_trajectory_csv(path, traj: np.ndarray) -> None:
-    """Write ``trajectory.csv``: the DESIGN header, then one row per control tick (SI units).
+    """Write ``trajectory.csv`` (docs/DESIGN.md §6.3): the header, then one row per control tick.
 
     :param path: output file
     :param traj: array (n, 15) in :data:`~rover_kinoplan.types.TRAJECTORY_COLUMNS` order

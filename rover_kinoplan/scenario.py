@@ -1,8 +1,8 @@
-"""Scenario files, version 1 (DESIGN §6), and the built-in scenarios.
+"""Scenario files, version 1 (docs/DESIGN.md §6), and the built-in scenarios.
 
 A scenario is a YAML file naming a terrain (elevation + optional regions, traversability and
 obstacles), optional parameter overrides and a start/goal pose.  Array paths are relative to
-the file.  Extensions to DESIGN §6 (all optional): a top-level ``description`` line,
+the file.  Extensions to docs/DESIGN.md §6 (all optional): a top-level ``description`` line,
 ``physics:`` overrides beside ``rover:``/``planner:``, ``terrain.traversability`` (a mask file,
 values >= 100 = obstacle) and terrain-model parameters (``sphere_radius``, ``disc_levels``, ...
 from :class:`~rover_kinoplan.config.TerrainConfig`) inside ``terrain:``.  Every malformed input

@@ -13,7 +13,7 @@ import numpy as np
 
 from rover_kinoplan.errors import ErrorCode
 
-#: Column order of ``trajectory.csv`` and of :attr:`PlanResult.trajectory` (DESIGN §6).
+#: Column order of ``trajectory.csv`` and of :attr:`PlanResult.trajectory` (docs/DESIGN.md §6).
 TRAJECTORY_COLUMNS = ('t', 'x', 'y', 'z', 'yaw', 'roll', 'pitch', 'v', 'omega',
                       'u_fl', 'u_fr', 'u_ml', 'u_mr', 'u_rl', 'u_rr')
 
@@ -72,7 +72,7 @@ class PlannerStatus(enum.Enum):
 
     @property
     def error_code(self) -> ErrorCode:
-        """The DESIGN §6 error code of this status."""
+        """The docs/DESIGN.md §6 error code of this status."""
         return _STATUS_CODES[self]
 
 
@@ -138,7 +138,7 @@ class PlanResult:
 
     @property
     def error_code(self) -> ErrorCode:
-        """DESIGN §6 error code."""
+        """docs/DESIGN.md §6 error code."""
         return self.status.error_code
 
     @property

@@ -1,4 +1,4 @@
-"""Layering rules of DESIGN §2, checked on the source text of every module."""
+"""Layering rules of docs/DESIGN.md §2, checked on the source text of every module."""
 
 import ast
 import pathlib

@@ -1,4 +1,4 @@
-"""``rover-kinoplan bench physics``: simulated steps per second on built-in terrains (DESIGN §7).
+"""``rover-kinoplan bench physics``: physics steps per second (docs/DESIGN.md §7).
 
 Cases (built-in scenarios, rover parked on the named kind of ground, driven by a smooth
 forward/backward torque profile so it stays on that ground):
@@ -92,7 +92,7 @@ def run(runs=None, cases=None, log=print):
     :param runs: rollouts per case (median reported; default 5)
     :param cases: subset of ``rigid``, ``slippery``, ``deformable`` (default all)
     :param log: progress sink (one line per step)
-    :return: iterator of result dicts (DESIGN §7 keys plus ``scenario``, ``runs``,
+    :return: iterator of result dicts (docs/DESIGN.md §7 keys plus ``scenario``, ``runs``,
         ``sim_seconds``, ``active_particles``)
     """
     from rover_kinoplan.physics import build_model, init, pack_terrain, rollout

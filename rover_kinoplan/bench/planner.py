@@ -1,4 +1,4 @@
-"""``rover-kinoplan bench planner``: the paper's Table 1 tasks, timed (DESIGN §7, issue 4).
+"""``rover-kinoplan bench planner``: the paper's Table 1 tasks, timed (docs/DESIGN.md §7, issue 4).
 
 Each run plans one built-in scenario in a fresh subprocess (so the peak resident memory of
 that run is measured with :mod:`resource`, and warm numba caches are the only thing shared),
@@ -69,7 +69,7 @@ def _one(name: str, time_limit: float | None) -> dict:
 
 
 def run(runs: int | None = None, cases=None, log=print, time_limit: float | None = None):
-    """Yield one result dict per scenario (keys of DESIGN §7 plus extras).
+    """Yield one result dict per scenario (keys of docs/DESIGN.md §7 plus extras).
 
     :param runs: runs per scenario (default 3; the median is reported)
     :param cases: scenario names (default fig5_slippery, fig6_large_slippery, fig7_obstacles)

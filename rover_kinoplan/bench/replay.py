@@ -1,6 +1,6 @@
 """``rover-kinoplan bench replay``: how far open-loop torque replays drift apart.
 
-``replay`` re-simulates a plan's torques open-loop (DESIGN §6). This benchmark measures how
+``replay`` re-simulates a plan's torques open-loop (docs/DESIGN.md §6). This benchmark measures how
 sensitive such a replay is, so that a failed ``replay --dt-scale 0.5`` can be told apart from a
 wrong plan. Per built-in scenario it plans once with the default parameters, then compares
 open-loop rollouts of the plan's torques (rover body position, per control tick):

@@ -1,4 +1,4 @@
-"""The ``rover-kinoplan`` command line (DESIGN §6).
+"""The ``rover-kinoplan`` command line (docs/DESIGN.md §6).
 
 Each sub-command lives in its own module of this package exposing
 ``register(subparsers)``; that function adds its parser and sets ``func(args) -> int``.

@@ -1,4 +1,4 @@
-"""``rover-kinoplan bench physics|planner|replay [--json]`` (DESIGN §7; ``replay`` is an extra).
+"""``rover-kinoplan bench physics|planner|replay [--json]`` (docs/DESIGN.md §7).
 
 Each benchmark lives in :mod:`rover_kinoplan.bench` and yields one dict per case; this module
 only prints them — one JSON object per line with ``--json``, else an aligned text table.
@@ -17,7 +17,7 @@ BENCHES = ('physics', 'planner', 'replay')
 def register(sub: argparse._SubParsersAction) -> None:
     """Add the ``bench`` sub-command."""
     p = sub.add_parser('bench', help='run the physics, planner or replay-sensitivity benchmark',
-                       description='Benchmarks of DESIGN §7: medians of several runs.')
+                       description='Benchmarks of docs/DESIGN.md §7: medians of several runs.')
     p.add_argument('which', choices=BENCHES, help='which benchmark')
     p.add_argument('--json', action='store_true', help='one JSON object per case and line')
     p.add_argument('--runs', type=int, default=None,

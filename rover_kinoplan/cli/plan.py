@@ -1,4 +1,4 @@
-"""``rover-kinoplan plan SCENARIO --out DIR [--time-limit S]`` (DESIGN §6).
+"""``rover-kinoplan plan SCENARIO --out DIR [--time-limit S]`` (docs/DESIGN.md §6).
 
 Writes ``DIR/result.json``, ``DIR/trajectory.csv`` and ``DIR/plan.png``.  Exit 0 on success,
 2 when no plan was found (no valid path, time limit, canceled), 1 on bad input (one line on

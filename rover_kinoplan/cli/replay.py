@@ -1,6 +1,6 @@
 """``rover-kinoplan replay SCENARIO TRAJECTORY.csv [--dt-scale K] [--closed-loop | --window S]``.
 
-The ``replay`` command of DESIGN §6, with two extensions.
+The ``replay`` command of docs/DESIGN.md §6, with two extensions.
 
 Re-simulates the planned torques open-loop from the settled start with the physics core
 (physics step × K, same control tick) and prints one JSON object: ``goal_reached``,

@@ -1,7 +1,7 @@
 """``rover-kinoplan simulate SCENARIO (--torques U | --torques-csv FILE) --out DIR``.
 
 Drives the rover open-loop from the scenario's settled start with constant wheel torques (or
-one row of torques per control tick from a CSV), writes ``DIR/trajectory.csv`` (DESIGN §6:
+one row of torques per control tick from a CSV), writes ``DIR/trajectory.csv`` (docs/DESIGN.md §6:
 header, one row per control tick, SI units) and ``DIR/simulate.png``, and prints the
 constraint violations (the simulation continues past them).  Exit 0 after a completed
 simulation, 1 on bad input.

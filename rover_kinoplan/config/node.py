@@ -1,4 +1,4 @@
-"""ROS node parameters (DESIGN §6, §8): frames, terrain ingest, queues, publishing rates."""
+"""ROS node parameters (docs/DESIGN.md §6.4): frames, terrain ingest, queues, publishing rates."""
 
 from __future__ import annotations
 

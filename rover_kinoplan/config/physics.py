@@ -1,4 +1,4 @@
-"""Physics parameters (DESIGN §4): integration, contact, friction, chassis compliance."""
+"""Physics parameters (docs/DESIGN.md §4): integration, contact, friction, chassis compliance."""
 
 from __future__ import annotations
 

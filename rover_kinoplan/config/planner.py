@@ -1,4 +1,4 @@
-"""Planner parameters (DESIGN §5): high-level A*, local 5D search, limits."""
+"""Planner parameters (docs/DESIGN.md §5): high-level A*, local 5D search, limits."""
 
 from __future__ import annotations
 

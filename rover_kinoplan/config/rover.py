@@ -1,4 +1,4 @@
-"""Rover parameters (DESIGN §4): geometry, masses, actuator and kinematic limits."""
+"""Rover parameters (docs/DESIGN.md §4): geometry, masses, actuator and kinematic limits."""
 
 from __future__ import annotations
 

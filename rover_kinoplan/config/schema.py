@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import warnings
 from typing import Any, Mapping
 
 from rover_kinoplan.errors import ConfigError
@@ -101,6 +102,11 @@ def check_value(section: str, f: dataclasses.Field, value: Any) -> Any:
     return value
 
 
+#: keys removed from the schema that older scenario and config files may still carry:
+#: accepted with a warning and ignored, ``{section: {key: why}}``
+RETIRED = {'planner': {'seed': 'planning is deterministic, nothing random to seed'}}
+
+
 def from_mapping(cls, data: Mapping[str, Any] | None, section: str, base=None):
     """Build a config dataclass from a mapping of overrides, validating every key.
 
@@ -116,6 +122,11 @@ def from_mapping(cls, data: Mapping[str, Any] | None, section: str, base=None):
     if not isinstance(data, Mapping):
         raise ConfigError(f'{section}: expected a mapping of parameters, got {type(data).__name__}')
     known = {f.name: f for f in fields_of(cls)}
+    for key in sorted(set(map(str, data)) & set(RETIRED.get(section, {}))):
+        # keys of files written for an older release still load; they never had an effect
+        warnings.warn(f'{section}.{key} is ignored: {RETIRED[section][key]}', FutureWarning,
+                      stacklevel=3)
+    data = {k: v for k, v in data.items() if str(k) not in RETIRED.get(section, {})}
     unknown = sorted(set(map(str, data)) - set(known))
     if unknown:
         raise ConfigError(f'{section}: unknown key {unknown[0]!r} (known: {", ".join(known)})')

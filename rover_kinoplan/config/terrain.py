@@ -1,4 +1,4 @@
-"""Terrain-model parameters (DESIGN §3): sphere model, default friction, size limits."""
+"""Terrain-model parameters (docs/DESIGN.md §3): sphere model, default friction, size limits."""
 
 from __future__ import annotations
 

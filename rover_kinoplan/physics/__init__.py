@@ -1,4 +1,4 @@
-"""Physics core (DESIGN §4): hybrid rover model on the sphere terrain, compiled.
+"""Physics core (docs/DESIGN.md §4): hybrid rover model on the sphere terrain, compiled.
 
 Static model separate from the per-step state: :func:`build_model` → :class:`RoverModel`,
 :func:`pack_terrain` → :class:`PackedTerrain`, :func:`init` → :class:`RoverState`, then

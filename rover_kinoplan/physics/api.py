@@ -1,4 +1,4 @@
-"""The small physics API of DESIGN §4: :func:`init`, :func:`step`, :func:`rollout`.
+"""The small physics API of docs/DESIGN.md §4: :func:`init`, :func:`step`, :func:`rollout`.
 
 All per-step work runs in the compiled kernels (:mod:`.step`, :mod:`.tick`); these functions
 only check inputs, place the rover and unpack results.

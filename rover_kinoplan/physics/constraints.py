@@ -1,4 +1,4 @@
-"""The constraints of DESIGN §5: compiled evaluation on a simulated state, and their names.
+"""The constraints of docs/DESIGN.md §5: compiled evaluation on a simulated state, and their names.
 
 Evaluated in :data:`NAMES` order after every physics step; each constraint's first violation
 (time, value, limit) is recorded in a ``viol`` array (N_VIOLATIONS, 3), t < 0 = none yet.

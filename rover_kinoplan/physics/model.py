@@ -79,7 +79,7 @@ def build_model(rover: RoverConfig | None = None,
                 physics: PhysicsConfig | None = None) -> RoverModel:
     """Pack the rover and physics parameters for the kernels.
 
-    :param rover: rover section (default rover of DESIGN §4 when None)
+    :param rover: rover section (default rover of docs/DESIGN.md §4 when None)
     :param physics: physics section (defaults when None)
     :return: the static model
     """

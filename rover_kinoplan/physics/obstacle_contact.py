@@ -1,8 +1,8 @@
 """Obstacles and the rover body in compiled code: wheel push-back and body clearance.
 
-Obstacles are packed as their hierarchical disc covers (DESIGN §3): one coarse bounding disc
-per obstacle (``obs`` rows: cx, cy, r, top z, first fine disc, count, first polygon vertex, vertex
-count) and the finest-level discs
+Obstacles are packed as their hierarchical disc covers (docs/DESIGN.md §3): one coarse
+bounding disc per obstacle (``obs`` rows: cx, cy, r, top z, first fine disc, count, first
+polygon vertex, vertex count) and the finest-level discs
 (``obs_fine`` rows: cx, cy, r).  Every disc is a vertical cylinder from the ground to the
 obstacle top.
 

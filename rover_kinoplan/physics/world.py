@@ -1,7 +1,7 @@
 """Terrain packed into flat arrays for the compiled kernels.
 
-:func:`pack_terrain` reads a :class:`~rover_kinoplan.terrain.Terrain` (attribute names of
-docs/ARCHITECTURE.md layer 1) once and keeps only contiguous numpy arrays; the kernels never
+:func:`pack_terrain` reads a :class:`~rover_kinoplan.terrain.Terrain` once and keeps only
+contiguous numpy arrays; the kernels never
 touch Python objects.  Layout (slot names in :mod:`.layout`):
 
 - ``tp`` (T_SIZE,): x0, y0, resolution, nx, ny, sphere radius, particles, obstacles, bound

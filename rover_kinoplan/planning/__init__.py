@@ -1,6 +1,6 @@
-"""Two-level kinodynamic planner (paper §3–§4, DESIGN §5).
+"""Two-level kinodynamic planner (paper §3–§4, docs/DESIGN.md §5).
 
-:class:`Planner` is the facade (ARCHITECTURE layer 3); :mod:`.high_level` holds the A* over
+:class:`Planner` is the facade (layer 3 of docs/ARCHITECTURE.md); :mod:`.high_level` holds the A* over
 sub-goals, :mod:`.low_level` and :mod:`.motion` the local 5D cell search with its compiled
 CellExpansion, :mod:`.control` the controller math, :mod:`.csc` the CSC path lengths,
 :mod:`.ompl_adapter` the only OMPL user (Reeds–Shepp, Dubins), :mod:`.freespace` the inflated

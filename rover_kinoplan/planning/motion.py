@@ -7,8 +7,8 @@ turn of the first arc of the CSC path to the sub-goal, turning less when the whe
 laterally.  :func:`simulate_motion` does steps 4–7 for one of them: every control tick the
 reference (v, ω) is advanced by the nominal acceleration (clamped to the speed, yaw-rate and
 curvature bounds), the wheel torques come from inverse dynamics (:func:`.control.wheel_torques`)
-and the physics kernels advance the rover, with the DESIGN §5 constraints checked after every
-physics step.  No Python runs inside a motion.
+and the physics kernels advance the rover, with the constraints of docs/DESIGN.md §5 checked
+after every physics step.  No Python runs inside a motion.
 
 End conditions (paper §4.2.1): (1) a constraint is violated (slip velocities
 as control-tick means, see :mod:`rover_kinoplan.physics.constraints`); (2) n_fs physics steps;

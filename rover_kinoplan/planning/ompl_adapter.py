@@ -1,9 +1,9 @@
 """The only module that imports OMPL: Reeds–Shepp and Dubins lengths and sampled paths.
 
 The high-level planner uses the Reeds–Shepp length with the rover's minimum turning radius
-ρ_min as its A* heuristic (paper §4.1, DESIGN §5); the kinematic baseline drives a sampled
-Reeds–Shepp path.  OMPL's ``ReedsSheppStateSpace`` / ``DubinsStateSpace`` do the geometry; this
-adapter only hides the state allocation of the Python binding.
+ρ_min as its A* heuristic (paper §4.1, docs/DESIGN.md §5); the kinematic baseline drives a
+sampled Reeds–Shepp path.  OMPL's ``ReedsSheppStateSpace`` / ``DubinsStateSpace`` do the
+geometry; this adapter only hides the state allocation of the Python binding.
 """
 
 from __future__ import annotations

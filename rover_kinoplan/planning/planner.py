@@ -1,4 +1,4 @@
-"""The planner facade (ARCHITECTURE layer 3): validation, search, result assembly.
+"""The planner facade (layer 3 of docs/ARCHITECTURE.md): validation, search, result assembly.
 
 ``Planner(terrain, config).plan(start, goal, budget, ...)`` validates the request first
 (non-finite → INVALID_REQUEST, off the map → START/GOAL_OUTSIDE_MAP, footprint occupied →

@@ -7,7 +7,7 @@ path (look-ahead ``LOOKAHEAD`` m, cusps handled segment by segment, speed ramped
 before cusps and the end) gives the reference (v, ω); the wheel torques come from the same
 saturated law as the planner's (wheel-rate + body PI feedback, |u| ≤ u_max), so the only
 difference to the planned trajectory is the route and the absence of any search.  Every
-physics step is checked against the DESIGN §5 constraints.
+physics step is checked against the docs/DESIGN.md §5 constraints.
 """
 
 from __future__ import annotations

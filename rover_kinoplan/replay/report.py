@@ -1,4 +1,4 @@
-"""``rover-kinoplan replay``: re-simulate a plan and report what happened (DESIGN §6).
+"""``rover-kinoplan replay``: re-simulate a plan and report what happened (docs/DESIGN.md §6).
 
 One front door for the three replay modes: open-loop torques (:mod:`.open_loop`, the strict
 same-step determinism check), closed-loop driving (:mod:`.closed_loop`) and windowed
@@ -31,10 +31,10 @@ def replay(scenario, traj: np.ndarray, *, dt_scale: float = 1.0,
         steps
     :param closed_loop: instead of applying the planned torques, drive the trajectory with the
         planner's control law tracking its poses and velocities
-        (:mod:`.closed_loop`, an extension of DESIGN §6)
+        (:mod:`.closed_loop`, an extension of docs/DESIGN.md §6)
     :param window_s: replay at ``physics.dt`` and re-simulate every window of this many
         seconds at the scaled step from the state the ``dt`` replay has at its start
-        (:mod:`.windowed`, an extension of DESIGN §6); None: one
+        (:mod:`.windowed`, an extension of docs/DESIGN.md §6); None: one
         replay of the whole trajectory
     :return: ``{'mode' ('open_loop', 'closed_loop' or 'windowed'), 'goal_reached',
         'final_pose_error': {'xy', 'theta'}, 'violations', 'final_pose', 'final_speed',

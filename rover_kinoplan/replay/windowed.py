@@ -9,7 +9,7 @@ state at the window's start (:func:`rover_kinoplan.physics.rebase`).  A window t
 through what happens inside it: a constraint violated at the finer step.  How far the two
 steps part within each window is reported as well.
 
-This is an extension of DESIGN §6 (``replay --window S``).
+This is an extension of docs/DESIGN.md §6 (``replay --window S``).
 """
 
 from __future__ import annotations

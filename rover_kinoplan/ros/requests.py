@@ -1,4 +1,4 @@
-"""Validation of ``nav_msgs/srv/GetPlan`` requests (DESIGN §6 error codes).
+"""Validation of ``nav_msgs/srv/GetPlan`` requests (docs/DESIGN.md §6 error codes).
 
 Pure functions on the request message: no node, no terrain.  The node calls
 :func:`parse_request` before taking the planning lock, so malformed requests are answered at

@@ -1,4 +1,4 @@
-"""Deterministic generator of the built-in scenarios (DESIGN §6, brief T).
+"""Deterministic generator of the built-in scenarios (docs/DESIGN.md §6, brief T).
 
 ``python -m rover_kinoplan.scenarios.generate [--out DIR]`` writes, for every scenario,
 ``NAME.yaml`` + ``NAME_elevation.npy`` (float32 [m]) + ``NAME_regions.npy`` (uint8 labels)

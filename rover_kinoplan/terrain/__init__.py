@@ -1,4 +1,4 @@
-"""Terrain and workspace model (paper §2.1, DESIGN §3).
+"""Terrain and workspace model (paper §2.1, docs/DESIGN.md §3).
 
 :func:`build_terrain` turns an elevation grid, region labels/classes, obstacle specifications
 and an optional traversability mask into an immutable :class:`Terrain`: bilinear

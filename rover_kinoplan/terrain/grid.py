@@ -1,4 +1,4 @@
-"""Elevation grid (DESIGN §3) and its loaders.
+"""Elevation grid (docs/DESIGN.md §3) and its loaders.
 
 Index convention: ``elevation[i, j]`` is the height at world
 ``(origin_x + j * r, origin_y + i * r)`` — row index along +y, column index along +x.

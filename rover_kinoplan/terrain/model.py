@@ -17,9 +17,22 @@ from rover_kinoplan.terrain.spheres import SphereModel, build_spheres
 
 
 class Terrain:
-    """Immutable terrain + workspace: grid, regions, spheres, particles, obstacles, occupancy.
+    """Immutable terrain + workspace (built by :func:`build_terrain`; the node swaps whole
+    terrains by reference).
 
-    Built by :func:`build_terrain`; see docs/ARCHITECTURE.md for the attribute table.
+    :ivar grid: :class:`~.grid.ElevationGrid`: ``elevation`` (ny, nx) [m], NaN = unknown,
+        ``resolution`` [m], ``origin`` (x0, y0) [m]; bilinear ``height(x, y)``, ``normal``,
+        ``slope`` [rad], ``contains``, ``world_to_index``, ``extent``
+    :ivar regions: :class:`~.regions.RegionTable`: ``labels`` (ny, nx), ``classes``
+        {label: RegionClass(name, mu_static, mu_kinetic, sticky, deformable)}, per-cell
+        ``mu_static`` / ``mu_kinetic`` (ny, nx), ``deformable_mask``
+    :ivar spheres: :class:`~.spheres.SphereModel`: one sphere per sample (k = i·nx + j),
+        ``centers`` (ny·nx, 3) [m], ``radius`` [m], ``valid`` (ny·nx,), ``max_gap_m``
+    :ivar particles: :class:`~.particles.ParticleNetwork`: the deformable spheres as
+        particles (rest positions, masses, anchors, edges)
+    :ivar obstacles: tuple of :class:`~.obstacles.Obstacle` (shape, footprint (k, 2),
+        height above the terrain [m], base_z, disc ``cover``)
+    :ivar occupancy: (ny, nx) bool: obstacle footprints ∪ traversability mask
     """
 
     def __init__(self, grid: ElevationGrid, regions: RegionTable, spheres: SphereModel,

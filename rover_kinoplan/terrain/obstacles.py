@@ -1,4 +1,4 @@
-"""Static obstacles B_i and their hierarchical disc covers DB_i (paper §2.1, DESIGN §3).
+"""Static obstacles B_i and their hierarchical disc covers DB_i (paper §2.1, docs/DESIGN.md §3).
 
 Shapes: ``cylinder`` (center, radius, height), ``box`` (center, size [sx, sy], yaw, height),
 ``polygon`` prism (points, height).  Each has a planar footprint polygon and stands on the

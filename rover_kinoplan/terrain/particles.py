@@ -1,4 +1,4 @@
-"""Particle networks of deformable regions (paper §2.1 "discrete physical model", DESIGN §3).
+"""Particle networks of deformable regions (paper §2.1, docs/DESIGN.md §3).
 
 Every sphere of a deformable cell becomes a particle at the sphere centre.  Particles are
 joined to their 8 neighbours (4 axial + 4 diagonal; the diagonals give the lattice shear

@@ -1,4 +1,4 @@
-"""Terrain regions T_i (DESIGN §3): a label per cell and a table of physical properties.
+"""Terrain regions T_i (docs/DESIGN.md §3): a label per cell and a table of physical properties.
 
 Label 0 (or any cell whose label has no class) is not allowed silently: every label that
 appears in the array must be 0 (the default class) or a declared class.

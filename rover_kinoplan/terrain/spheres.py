@@ -1,4 +1,4 @@
-"""Sphere model ST of the relief (paper §2.1, DESIGN §3) and its measured fidelity.
+"""Sphere model ST of the relief (paper §2.1, docs/DESIGN.md §3) and its measured fidelity.
 
 One sphere of radius r per known sample, tangent to the surface from below at the sample:
 centre = surface point - r * n, with n the upward unit normal from central differences of the

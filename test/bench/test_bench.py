@@ -1,4 +1,4 @@
-"""``bench planner`` row format (DESIGN §7) on a tiny scenario, one run; ``bench replay``."""
+"""``bench planner`` row format (docs/DESIGN.md §7) on a tiny scenario, one run; bench replay."""
 
 import numpy as np
 import pytest

@@ -1,4 +1,4 @@
-"""``rover-kinoplan scenarios`` and ``show`` (DESIGN §6), through the real CLI entry point."""
+"""``rover-kinoplan scenarios`` and ``show`` (docs/DESIGN.md §6.2), through the real CLI."""
 
 import numpy as np
 import pytest

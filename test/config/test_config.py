@@ -78,3 +78,13 @@ def test_derived_kinematics_of_default_rover():
     assert r.rho_min == pytest.approx(2.4837, abs=1e-3)
     assert r.yaw_rate_max == pytest.approx(0.5 / r.rho_min, rel=1e-12)
     assert r.total_mass == pytest.approx(96.0)
+
+
+def test_a_retired_key_of_an_older_file_is_ignored_with_a_warning():
+    """``planner.seed`` was removed (planning is deterministic); files that set it still load."""
+    with pytest.warns(FutureWarning, match='planner.seed is ignored'):
+        cfg = KinoplanConfig.from_dict({'planner': {'seed': 3, 'subgoal_retries': 2}})
+    assert cfg.planner.subgoal_retries == 2
+    assert not hasattr(cfg.planner, 'seed')
+    with pytest.raises(ConfigError, match="unknown key 'sead'"):
+        KinoplanConfig.from_dict({'planner': {'sead': 3}})

@@ -1,4 +1,4 @@
-"""Constraint evaluation (DESIGN §5): collision (cross-checked with fcl), obstacles, map,
+"""Constraint evaluation (docs/DESIGN.md §5): collision (cross-checked with fcl), obstacles, map,
 contact, speed, yaw rate, slip and torque bounds — each reported by name, time and value."""
 
 import math

@@ -1,4 +1,4 @@
-"""Scenario file v1 loader (DESIGN §6): valid files, overrides and every malformed input."""
+"""Scenario file v1 loader (docs/DESIGN.md §6.1): valid files, overrides, every malformed input."""
 
 import copy
 

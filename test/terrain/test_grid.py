@@ -1,4 +1,4 @@
-"""Elevation grid: index convention, bilinear height, normals, slope, loaders (DESIGN §3)."""
+"""Elevation grid (docs/DESIGN.md §3): index convention, bilinear height, normals, loaders."""
 
 import math
 

@@ -1,4 +1,4 @@
-"""Sphere model fidelity, regions and particle networks (DESIGN §3)."""
+"""Sphere model fidelity, regions and particle networks (docs/DESIGN.md §3)."""
 
 import math
 

@@ -2,7 +2,7 @@
 
 Decoding validates everything a map message can get wrong and raises
 :class:`~rover_kinoplan.errors.TerrainError` with one line naming the problem; the node then
-keeps its previous terrain.  Arrays follow DESIGN §3: ``elevation[i, j]`` is the height at
+keeps its previous terrain.  Arrays follow docs/DESIGN.md §3: ``elevation[i, j]`` is the height at
 world ``(origin_x + j*r, origin_y + i*r)`` (row <-> +y, column <-> +x), whatever row/column
 order the sender used, so an asymmetric ramp arrives unmirrored.
 """
@@ -131,7 +131,7 @@ def _column(msg: PointCloud2, f: PointField) -> np.ndarray:
 
 
 def _orient(x: np.ndarray, y: np.ndarray, arrays: dict[str, np.ndarray]):
-    """Bring an organised lattice into DESIGN §3 order (columns +x, rows +y)."""
+    """Bring an organised lattice into docs/DESIGN.md §3 order (columns +x, rows +y)."""
     cx, cy = x[0, 1] - x[0, 0], y[0, 1] - y[0, 0]
     if abs(cy) > abs(cx):                       # columns run along y: transpose
         x, y = x.T, y.T
@@ -282,7 +282,7 @@ def cloud_to_arrays(msg: PointCloud2, limits: CloudLimits) -> CloudGrid:
 def grid_to_cloud(elevation: np.ndarray, resolution: float, origin=(0.0, 0.0), *,
                   frame: str = 'map', stamp=(0, 0), extra: dict | None = None,
                   transpose: bool = False, flip_rows: bool = False) -> PointCloud2:
-    """Encode a DESIGN §3 grid as an organised FLOAT32 cloud (the inverse of the fast path).
+    """Encode a grid (docs/DESIGN.md §3) as an organised FLOAT32 cloud (the fast path's inverse).
 
     :param elevation: (ny, nx) heights [m]
     :param resolution: grid spacing [m]

@@ -1,4 +1,4 @@
-"""``diagnostic_msgs`` encoders: plan result (DESIGN §6 layout), progress, node health.
+"""``diagnostic_msgs`` encoders: plan result (docs/DESIGN.md §6 layout), progress, node health.
 
 Every value is a string (``KeyValue``); :func:`status_values` decodes them back to Python
 numbers for clients and tests.
@@ -41,7 +41,7 @@ def plan_result_status(code: int, message: str, *, planning_time_s: float,
                        status: str = '', trajectory_duration_s: float = 0.0,
                        path_length_m: float = 0.0, goal_reached: bool = False,
                        node_time_s: float = 0.0) -> DiagnosticStatus:
-    """The ``~/plan_result`` message (DESIGN §6).
+    """The ``~/plan_result`` message (docs/DESIGN.md §6).
 
     :param code: :class:`ErrorCode` value (0 = success)
     :param message: the error message ('' on success)
