@@ -31,12 +31,11 @@ from numba import njit
 
 from typing import NamedTuple
 
-from rover_kinoplan.physics.layout import (B_OMEGA, B_PITCH, B_ROLL, B_V, B_YAW, P_DT, P_G,
-                                           P_HALF_TRACK, P_N_AXLES, P_OFF_BOUT, P_OFF_SPIN,
-                                           P_OFF_WOUT, P_SLIP_LAT_MAX, P_U_MAX, P_V_MAX,
-                                           P_WHEEL_I, P_WHEEL_R, P_YAW_RATE_MAX, RB_P, S_BODY,
-                                           W_CONTACT, W_MU_S, W_N, W_SIZE, W_SLIP_LAT,
-                                           W_SLIP_LONG, W_TY)
+from rover_kinoplan.physics.layout import (P_DT, P_G, P_HALF_TRACK, P_N_AXLES,
+                                           P_SLIP_LAT_MAX, P_U_MAX, P_V_MAX, P_WHEEL_I,
+                                           P_WHEEL_R, P_YAW_RATE_MAX)
+from rover_kinoplan.physics.outputs import (body_attitude, body_planar, wheel_in_contact,
+                                            wheel_outputs, wheel_slip)
 from rover_kinoplan.physics.step import (LIM_SLIP_LAT, LIM_SLIP_LONG, LIM_TY_GAIN, log_row,
                                          make_work, no_violations)
 from rover_kinoplan.physics.tick import control_tick
@@ -148,21 +147,6 @@ def closeness(x, y, yaw, g, rho):
     return length - rho, kind, arc
 
 
-@njit(cache=True, inline='always')
-def _wheel_arrays(P, xs, contact, normal, mu, ty, rate, slat):
-    nw = 2 * int(P[P_N_AXLES])
-    ow = int(P[P_OFF_WOUT])
-    osp = int(P[P_OFF_SPIN])
-    for w in range(nw):
-        o = ow + W_SIZE * w
-        contact[w] = xs[o + W_CONTACT]
-        normal[w] = xs[o + W_N]
-        mu[w] = xs[o + W_MU_S]
-        ty[w] = xs[o + W_TY]
-        slat[w] = xs[o + W_SLIP_LAT]
-        rate[w] = xs[osp + 2 * w + 1]
-
-
 @njit(cache=True)
 def _desired_speed(mp, P, g, length):
     """Speed profile toward the sub-goal: nominal, braking to its desired speed in time."""
@@ -181,16 +165,12 @@ def nominal_accelerations_k(mp, P, xs, g, n):
     ty = np.zeros(nw)
     rate = np.zeros(nw)
     slat = np.zeros(nw)
-    _wheel_arrays(P, xs, contact, normal, mu, ty, rate, slat)
-    ob = int(P[P_OFF_BOUT])
-    v = xs[ob + B_V]
-    om = xs[ob + B_OMEGA]
-    x = xs[S_BODY + RB_P]
-    y = xs[S_BODY + RB_P + 1]
-    yaw = xs[ob + B_YAW]
+    wheel_outputs(P, xs, contact, normal, mu, ty, rate, slat)
+    x, y, yaw, v, om = body_planar(P, xs)
+    roll, pitch = body_attitude(P, xs)
     b = np.zeros(6)
     accel_bounds(mp[M_MASS], mp[M_IZ], P[P_WHEEL_R], 2.0 * P[P_HALF_TRACK], P[P_U_MAX], P[P_G],
-                 xs[ob + B_ROLL], xs[ob + B_PITCH], v, mp[M_RHO], contact, normal, mu, b)
+                 roll, pitch, v, mp[M_RHO], contact, normal, mu, b)
     d = g[G_DIR]
     length, kind, arc = closeness(x, y, yaw, g, mp[M_RHO])
     v_des = _desired_speed(mp, P, g, length)
@@ -276,10 +256,9 @@ def _centre_distance(mp, x, y, yaw, v, om, key):
 @njit(cache=True)
 def cell_key_k(mp, P, xs):
     """The 5D cell index (5,) int64 of a state."""
-    ob = int(P[P_OFF_BOUT])
     key = np.zeros(5, dtype=np.int64)
-    _key(mp, xs[S_BODY + RB_P], xs[S_BODY + RB_P + 1], xs[ob + B_YAW], xs[ob + B_V],
-         xs[ob + B_OMEGA], key)
+    x, y, yaw, v, om = body_planar(P, xs)
+    _key(mp, x, y, yaw, v, om, key)
     return key
 
 
@@ -326,18 +305,14 @@ def simulate_motion_k(mp, P, ter, xs, xi, ctrl, motion, rows):
     ty = np.zeros(nw)
     rate = np.zeros(nw)
     slat = np.zeros(nw)
-    ob = int(P[P_OFF_BOUT])
-    ow = int(P[P_OFF_WOUT])
     cdt = mp[M_CDT]
     d = g[G_DIR]
-    v_ref = xs[ob + B_V]
-    w_ref = xs[ob + B_OMEGA]
+    x0, y0, yaw0, v_ref, w_ref = body_planar(P, xs)
     key0 = np.zeros(5, dtype=np.int64)
     key = np.zeros(5, dtype=np.int64)
     knew = np.zeros(5, dtype=np.int64)
-    _key(mp, xs[S_BODY + RB_P], xs[S_BODY + RB_P + 1], xs[ob + B_YAW], v_ref, w_ref, key0)
-    l0, kind0, _ = closeness(xs[S_BODY + RB_P], xs[S_BODY + RB_P + 1], xs[ob + B_YAW], g,
-                             mp[M_RHO])
+    _key(mp, x0, y0, yaw0, v_ref, w_ref, key0)
+    l0, kind0, _ = closeness(x0, y0, yaw0, g, mp[M_RHO])
     l_best = l0
     in_new = False
     best_c = math.inf
@@ -363,12 +338,13 @@ def simulate_motion_k(mp, P, ter, xs, xi, ctrl, motion, rows):
         a_eff = (v_new - v_ref) / cdt
         v_ref = v_new
         # the yaw-rate bound comes from the curvature / lateral friction at the current state
-        _wheel_arrays(P, xs, contact, normal, mu, ty, rate, slat)
+        wheel_outputs(P, xs, contact, normal, mu, ty, rate, slat)
         wl = yaw_rate_limit(v_ref, mp[M_RHO], P[P_YAW_RATE_MAX], -1e9, 1e9)
         w_new = min(wl, max(-wl, w_ref + wdot * cdt))
         wd_eff = (w_new - w_ref) / cdt
         w_ref = w_new
-        uc, ud = body_feedback(v_ref, w_ref, xs[ob + B_V], xs[ob + B_OMEGA], cdt, gains,
+        _, _, _, v_now, om_now = body_planar(P, xs)
+        uc, ud = body_feedback(v_ref, w_ref, v_now, om_now, cdt, gains,
                                integ, 0.5 * P[P_U_MAX], mp[M_LEAK])
         wheel_torques(a_eff, wd_eff, v_ref, w_ref, P[P_WHEEL_R], 2.0 * P[P_HALF_TRACK],
                       P[P_WHEEL_I], P[P_U_MAX], mp[M_KRATE], mp[M_BETA], uc, ud, contact,
@@ -383,11 +359,7 @@ def simulate_motion_k(mp, P, ter, xs, xi, ctrl, motion, rows):
         # (1) a constraint violated: any step of the tick, or the tick-mean slip
         if control_tick(P, ter, work, xs, xi, u, True, True) >= 0:
             return END_FAIL, tick + 1, aligned, WHY_VIOLATION
-        x = xs[S_BODY + RB_P]
-        y = xs[S_BODY + RB_P + 1]
-        yaw = xs[ob + B_YAW]
-        v = xs[ob + B_V]
-        om = xs[ob + B_OMEGA]
+        x, y, yaw, v, om = body_planar(P, xs)
         # V(q_i) reached with the desired velocity?
         if (math.hypot(x - g[G_X], y - g[G_Y]) <= g[G_TOLXY]
                 and abs(_wrap(yaw - g[G_TH])) <= g[G_TOLTH]):
@@ -416,9 +388,9 @@ def simulate_motion_k(mp, P, ter, xs, xi, ctrl, motion, rows):
         # (5) new cell
         slip = 0.0
         for w in range(nw):
-            o = ow + W_SIZE * w
-            if xs[o + W_CONTACT] > 0.5:
-                slip = max(slip, abs(xs[o + W_SLIP_LAT]), abs(xs[o + W_SLIP_LONG]))
+            if wheel_in_contact(P, xs, w):
+                s_long, s_lat = wheel_slip(P, xs, w)
+                slip = max(slip, abs(s_lat), abs(s_long))
         _key(mp, x, y, yaw, v, om, key)
         same0 = True
         for i in range(5):
@@ -463,10 +435,9 @@ def nominal_accelerations(mp: np.ndarray, model, state, g: np.ndarray, n: int) -
 
 def initial_filter(model, state) -> np.ndarray:
     """Start controller state (2 n_w + 2,): current T_y per wheel, integrals 0, torques 0."""
-    o = model.sizes['wout']
     nw = model.n_wheels
     out = np.zeros(2 * nw + 2)
-    out[:nw] = state.xs[o:o + W_SIZE * nw].reshape(nw, W_SIZE)[:, W_TY]
+    out[:nw] = state.terrain_torque
     return out
 
 

@@ -17,7 +17,7 @@ import math
 import numpy as np
 
 from rover_kinoplan import physics
-from rover_kinoplan.physics import layout as L
+from rover_kinoplan.physics.constraints import violations_from
 from rover_kinoplan.physics.step import make_work, no_violations
 from rover_kinoplan.physics.tick import control_tick
 from rover_kinoplan.planning import motion
@@ -62,7 +62,6 @@ def drive_baseline(scenario, *, max_time: float | None = None) -> dict:
     state = physics.init(model, packed, scenario.start)
     # one simulation loop: the physics' control tick, every constraint checked
     work = make_work(model.P, packed.arrays, no_violations(), np.zeros(4), np.zeros(0))
-    viol = work.viol
     mp = motion.motion_params(cfg)
     nw = model.n_wheels
     ctrl = motion.initial_filter(model, state)
@@ -71,8 +70,6 @@ def drive_baseline(scenario, *, max_time: float | None = None) -> dict:
     cdt = ph.control_dt
     vnom = min(pc.nominal_speed, rv.v_max)
     budget = max_time if max_time is not None else 3.0 * length / vnom + 10.0
-    ow = model.sizes['wout']
-    osp = model.sizes['spin']
     rows, viols = [], {}
     v_ref = 0.0
     u = np.zeros(nw)
@@ -100,26 +97,22 @@ def drive_baseline(scenario, *, max_time: float | None = None) -> dict:
             w_ref = abs(v_ref) * 2.0 * math.sin(alpha) / LOOKAHEAD
             w_lim = min(rv.yaw_rate_max, abs(v_ref) / rv.rho_min)
             w_ref = max(-w_lim, min(w_lim, w_ref))
-            W = state.xs[ow:ow + L.W_SIZE * nw].reshape(nw, L.W_SIZE)
-            rate = state.xs[osp + 1:osp + 2 * nw:2].copy()
+            rate = state.wheel_rate.copy()
             uc, ud = body_feedback(v_ref, w_ref, state.v, state.omega, cdt, gains, integ,
                                    0.5 * rv.u_max, pc.integral_leak_time)
             wheel_torques(0.0, 0.0, v_ref, w_ref, rv.wheel_radius, rv.track,
                           rv.wheel_inertia, rv.u_max, pc.wheel_rate_gain,
-                          pc.terrain_torque_gain, uc, ud, W[:, L.W_CONTACT].copy(), tybar,
+                          pc.terrain_torque_gain, uc, ud, state.in_contact.astype(float), tybar,
                           rate, u, -1.0 if v_ref < 0.0 else 1.0)
             row = state_row(state)
             row[9:9 + nw] = u
             rows.append(row)
             # one tick, every constraint checked (slip on its tick mean), never stopping
             control_tick(model.P, packed.arrays, work, state.xs, state.xi, u, True, False)
-            for c in range(L.N_VIOLATIONS):
-                if viol[c, 0] >= 0.0:
-                    viols.setdefault(L.VIOLATION_NAMES[c], {
-                        'name': L.VIOLATION_NAMES[c], 't': float(viol[c, 0]),
-                        'value': float(viol[c, 1]), 'limit': float(viol[c, 2])})
-            tybar[:] = state.xs[ow:ow + L.W_SIZE * nw].reshape(nw, L.W_SIZE)[:, L.W_TY]
-            if viol[L.V_OFF_MAP, 0] >= 0.0:
+            for name, v in violations_from(work.viol).items():
+                viols.setdefault(name, v.as_dict())
+            tybar[:] = state.terrain_torque
+            if 'off_map' in viols:
                 break
         if state.t >= budget or 'off_map' in viols:
             break

@@ -27,10 +27,8 @@ import numpy as np
 from numba import njit
 
 from rover_kinoplan.physics.constraints import peaks_dict, violations_from
-from rover_kinoplan.physics.layout import (B_OMEGA, B_V, B_YAW, N_VIOLATIONS, P_N_AXLES,
-                                           P_OFF_BOUT, P_OFF_WOUT, P_SLIP_LONG_MAX, P_U_MAX,
-                                           RB_P, S_BODY, W_CONTACT, W_MU_K, W_N, W_SIZE,
-                                           W_SLIP_LONG)
+from rover_kinoplan.physics.layout import N_VIOLATIONS, P_N_AXLES, P_SLIP_LONG_MAX, P_U_MAX
+from rover_kinoplan.physics.outputs import body_planar, wheel_kinetic_grip, wheel_slip
 from rover_kinoplan.physics.step import log_row, make_work
 from rover_kinoplan.physics.tick import control_tick
 from rover_kinoplan.planning.control import body_feedback
@@ -71,25 +69,23 @@ def track_kernel(mp, gains, P, ter, xs, xi, ref, log, viol, peak):
     u = np.zeros(nw)
     cap = np.zeros(nw)
     integ = np.zeros(2)          # integrals of the speed and yaw-rate errors
-    ob = int(P[P_OFF_BOUT])
-    ow = int(P[P_OFF_WOUT])
     cdt = mp[M_CDT]
     umax = P[P_U_MAX]
     fb = np.array([mp[M_KV], mp[M_KVI], mp[M_KW], mp[M_KWI]])
     k = ref.shape[0] - 1
     for tick in range(k):
-        yaw = xs[ob + B_YAW]
+        x, y, yaw, v, om = body_planar(P, xs)
         c = math.cos(yaw)
         s = math.sin(yaw)
-        dx = ref[tick, 1] - xs[S_BODY + RB_P]
-        dy = ref[tick, 2] - xs[S_BODY + RB_P + 1]
+        dx = ref[tick, 1] - x
+        dy = ref[tick, 2] - y
         ex = c * dx + s * dy
         ey = -s * dx + c * dy
         eth = _wrap(ref[tick, 4] - yaw)
         vr = ref[tick, 7]
         v_c = vr * math.cos(eth) + gains[0] * ex
         w_c = ref[tick, 8] + gains[1] * vr * ey + gains[2] * math.sin(eth)
-        uc, ud = body_feedback(v_c, w_c, xs[ob + B_V], xs[ob + B_OMEGA], cdt, fb, integ,
+        uc, ud = body_feedback(v_c, w_c, v, om, cdt, fb, integ,
                                0.5 * umax, mp[M_LEAK])
         # the front axle yaws passively: its left/right difference steers the other way
         # when reversing (see control.wheel_torques)
@@ -99,9 +95,8 @@ def track_kernel(mp, gains, P, ter, xs, xi, ref, log, viol, peak):
         # torque on a wheel without grip only spins it up
         cap_sum = 0.0
         for w in range(nw):
-            o = ow + W_SIZE * w
-            cap[w] = xs[o + W_MU_K] * xs[o + W_N] if xs[o + W_CONTACT] > 0.5 else 0.0
-            if abs(xs[o + W_SLIP_LONG]) > 0.5 * P[P_SLIP_LONG_MAX]:
+            cap[w] = wheel_kinetic_grip(P, xs, w)
+            if abs(wheel_slip(P, xs, w)[0]) > 0.5 * P[P_SLIP_LONG_MAX]:
                 cap[w] = 0.0
             cap_sum += cap[w]
         for w in range(nw):
