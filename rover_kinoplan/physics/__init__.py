@@ -5,7 +5,7 @@ Static model separate from the per-step state: :func:`build_model` → :class:`R
 :func:`step` / :func:`rollout`.  One module per effect: :mod:`.rigid` (rigid bodies),
 :mod:`.chassis` (passive joints), :mod:`.contact` (wheel contact + Coulomb friction),
 :mod:`.soil` (deformable particles), :mod:`.obstacle_contact` (wheels and body against
-obstacles), :mod:`.constraints`; the compiled step is :mod:`.step` (argument conventions
+obstacles), :mod:`.constraints`; the compiled step is :mod:`.timestep` (argument conventions
 documented there) and the control tick every simulation runs is :mod:`.tick`.
 """
 

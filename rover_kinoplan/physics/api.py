@@ -1,6 +1,6 @@
 """The small physics API of docs/DESIGN.md §4: :func:`init`, :func:`step`, :func:`rollout`.
 
-All per-step work runs in the compiled kernels (:mod:`.step`, :mod:`.tick`); these functions
+All per-step work runs in the compiled kernels (:mod:`.timestep`, :mod:`.tick`); these functions
 only check inputs, place the rover and unpack results.
 """
 
@@ -17,7 +17,7 @@ from rover_kinoplan.physics.constraints import (Violation, first_violation, peak
                                                violations_from)
 from rover_kinoplan.physics.rigid import rotation_matrix, set_quat_from_euler
 from rover_kinoplan.physics.state import RoverState
-from rover_kinoplan.physics.step import step_kernel
+from rover_kinoplan.physics.timestep import step_kernel
 from rover_kinoplan.physics.tick import rollout_kernel
 from rover_kinoplan.types import TRAJECTORY_COLUMNS
 

@@ -83,7 +83,7 @@ def _record(viol, code, t, value, limit, first):
     return code if first < 0 else first
 
 
-# no reference counting: see the module docstring of physics.step
+# no reference counting: see the module docstring of physics.timestep
 @njit(cache=True, _nrt=False)
 def eval_constraints(P, ter, xs, xi, u, rot, viol):
     """Evaluate every per-step constraint on the current state; update the grace counters.
@@ -172,7 +172,7 @@ def check_state(P, ter, xs, xi, u, viol):
 
 
 # ---- per control tick: slip -----------------------------------------------------------
-# no reference counting: see the module docstring of physics.step
+# no reference counting: see the module docstring of physics.timestep
 @njit(cache=True, _nrt=False)
 def slip_accumulate(P, xs, acc, peak):
     """Add the current per-wheel slip to the tick sums.

@@ -120,7 +120,7 @@ def wheel_contact(P, ter, work, xs, xi, w, R, F, T, dt):
 
     :param P: model parameters
     :param ter: the packed terrain (:class:`~.world.KernelTerrain`)
-    :param work: the step's scratch (:class:`~.step.Work`): ``scratch`` (p,) particle → slot
+    :param work: the step's scratch (:class:`~.timestep.Work`): ``scratch`` (p,) particle → slot
         map, valid for this step; ``pf`` (capacity, 4) force accumulator of the particle slots
         [N], column 3 is scratch (this wheel's normal load per slot), left at zero on return;
         ``ptouch`` (capacity,) int, 1 where a slot was touched this step; ``plist``

@@ -18,11 +18,11 @@ from rover_kinoplan.physics.constraints import eval_constraints, slip_accumulate
     tick_slip_check
 from rover_kinoplan.physics.layout import (P_N_AXLES, P_OFF_WOUT, P_STEPS_PER_TICK, S_T,
                                            W_SIZE, W_TY)
-from rover_kinoplan.physics.step import (LIM_SLIP_LAT, LIM_SLIP_LONG, LIM_TY_GAIN, log_row,
+from rover_kinoplan.physics.timestep import (LIM_SLIP_LAT, LIM_SLIP_LONG, LIM_TY_GAIN, log_row,
                                          make_work, step_core)
 
 
-# no reference counting: see the module docstring of physics.step
+# no reference counting: see the module docstring of physics.timestep
 @njit(cache=True, _nrt=False)
 def control_tick(P, ter, work, xs, xi, u, check, stop):
     """Advance one control tick with the torques ``u`` held, in place.
@@ -35,7 +35,7 @@ def control_tick(P, ter, work, xs, xi, u, check, stop):
 
     :param P: model parameters
     :param ter: the packed terrain
-    :param work: the loop's :class:`~.step.Work`
+    :param work: the loop's :class:`~.timestep.Work`
     :param xs: float state; ``xi`` int state
     :param u: (2·n_a,) wheel torques [N·m]
     :param check: evaluate the constraints

@@ -36,7 +36,7 @@ from rover_kinoplan.physics.layout import (P_DT, P_G, P_HALF_TRACK, P_N_AXLES,
                                            P_WHEEL_R, P_YAW_RATE_MAX)
 from rover_kinoplan.physics.outputs import (body_attitude, body_planar, wheel_in_contact,
                                             wheel_outputs, wheel_slip)
-from rover_kinoplan.physics.step import (LIM_SLIP_LAT, LIM_SLIP_LONG, LIM_TY_GAIN, log_row,
+from rover_kinoplan.physics.timestep import (LIM_SLIP_LAT, LIM_SLIP_LONG, LIM_TY_GAIN, log_row,
                                          make_work, no_violations)
 from rover_kinoplan.physics.tick import control_tick
 from rover_kinoplan.planning.control import (accel_bounds, body_feedback, wheel_torques,

@@ -15,6 +15,8 @@ import time
 import numpy as np
 
 from rover_kinoplan.config import KinoplanConfig
+from rover_kinoplan.planning.budget import Budget
+from rover_kinoplan.planning.planner import Planner
 from rover_kinoplan.terrain import build_terrain
 from rover_kinoplan.types import PlanResult, Pose2D
 
@@ -30,9 +32,6 @@ def warm_up(config: KinoplanConfig | None = None, *, time_limit: float = 600.0) 
         interrupted and the plan itself is short
     :return: (wall time [s], the warm-up plan's result)
     """
-    from rover_kinoplan.planning.budget import Budget
-    from rover_kinoplan.planning.planner import Planner
-
     cfg = config or KinoplanConfig()
     t0 = time.perf_counter()
     n = int(round(_SIDE / _RES)) + 1

@@ -18,7 +18,7 @@ import numpy as np
 
 from rover_kinoplan import physics
 from rover_kinoplan.physics.constraints import violations_from
-from rover_kinoplan.physics.step import make_work, no_violations
+from rover_kinoplan.physics.timestep import make_work, no_violations
 from rover_kinoplan.physics.tick import control_tick
 from rover_kinoplan.planning import motion
 from rover_kinoplan.planning.control import body_feedback, wheel_torques

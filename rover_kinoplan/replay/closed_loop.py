@@ -29,7 +29,7 @@ from numba import njit
 from rover_kinoplan.physics.constraints import peaks_dict, violations_from
 from rover_kinoplan.physics.layout import N_VIOLATIONS, P_N_AXLES, P_SLIP_LONG_MAX, P_U_MAX
 from rover_kinoplan.physics.outputs import body_planar, wheel_kinetic_grip, wheel_slip
-from rover_kinoplan.physics.step import log_row, make_work
+from rover_kinoplan.physics.timestep import log_row, make_work
 from rover_kinoplan.physics.tick import control_tick
 from rover_kinoplan.planning.control import body_feedback
 from rover_kinoplan.planning.motion import (M_CDT, M_KV, M_KVI, M_KW, M_KWI, M_LEAK, _wrap,

@@ -1,7 +1,7 @@
 """The per-step kernels are compiled without numba's reference counting (``_nrt=False``).
 
 With it, every array handed to an inlined helper costs a pair of atomic updates and a step
-runs about twice as slowly (see :mod:`rover_kinoplan.physics.step`).  The speed itself is
+runs about twice as slowly (see :mod:`rover_kinoplan.physics.timestep`).  The speed itself is
 measured by ``rover-kinoplan bench physics``; this guards the option, and that the kernels
 still compile and step with it."""
 
@@ -10,7 +10,7 @@ import pytest
 
 from rover_kinoplan.physics import init, pack_terrain
 from rover_kinoplan.physics.constraints import eval_constraints, slip_accumulate
-from rover_kinoplan.physics.step import step_core, step_kernel
+from rover_kinoplan.physics.timestep import step_core, step_kernel
 from rover_kinoplan.physics.tick import control_tick
 from rover_kinoplan.terrain import build_terrain
 from rover_kinoplan.types import Pose2D

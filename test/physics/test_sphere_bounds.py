@@ -13,7 +13,7 @@ from test.physics.physics_helpers import drive_both, random_body_states, with_ar
 from rover_kinoplan.physics import init, pack_terrain
 from rover_kinoplan.physics import layout as L
 from rover_kinoplan.physics.contact import wheel_contact
-from rover_kinoplan.physics.step import make_work, no_violations
+from rover_kinoplan.physics.timestep import make_work, no_violations
 from rover_kinoplan.physics.obstacle_contact import body_clearance
 from rover_kinoplan.physics.rigid import quat_to_rot, set_quat_from_euler
 from rover_kinoplan.physics.world import bound_half_width

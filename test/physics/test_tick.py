@@ -62,7 +62,7 @@ def _settled(model, flat):
 
 
 def _work(model, flat, tyf):
-    from rover_kinoplan.physics.step import make_work, no_violations
+    from rover_kinoplan.physics.timestep import make_work, no_violations
     return make_work(model.P, flat.arrays, no_violations(), np.zeros(4), tyf)
 
 
@@ -70,7 +70,7 @@ def test_a_tick_is_its_steps_with_the_filter_and_slip_means_of_those_steps(model
     """One tick == steps_per_tick single steps; the T_y low-pass and the per-wheel mean
     longitudinal slip are those of the same steps, bit for bit."""
     from rover_kinoplan.physics import layout as L
-    from rover_kinoplan.physics.step import LIM_TY_GAIN, step_core
+    from rover_kinoplan.physics.timestep import LIM_TY_GAIN, step_core
     from rover_kinoplan.physics.tick import control_tick
     s = _settled(model, flat)
     ref = s.copy()

@@ -57,8 +57,8 @@ def test_body_box_is_the_physics_box():
                                           0.5 * CONFIG.rover.body_height))
     yy, xx = np.mgrid[0:60, 0:90] * 0.1
     ter = build_terrain(0.15 * xx + 0.15 * yy, 0.1)       # rolled, pitched and yawed at rest
-    tarr = physics.pack_terrain(ter, CONFIG.rover.wheel_radius)
-    state = physics.init(MODEL, tarr, Pose2D(4.5, 3.0, 0.4))
+    packed = physics.pack_terrain(ter, CONFIG.rover.wheel_radius)
+    state = physics.init(MODEL, packed, Pose2D(4.5, 3.0, 0.4))
     w, x, y, z = state.quaternion
     quat = np.array([[1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)],
                      [2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)],

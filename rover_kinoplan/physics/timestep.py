@@ -1,4 +1,6 @@
-"""The physics step, compiled (numba, ``cache=True``): one δt of the whole rover in place.
+"""The physics time step, compiled (numba, ``cache=True``): one δt of the whole rover in place.
+
+(Not ``step.py``: that name would be shadowed by ``physics.step``, the API's one-step function.)
 
 Compiled code takes three kinds of argument:
 
