@@ -22,8 +22,9 @@ from rover_kinoplan.physics.timestep import (LIM_SLIP_LAT, LIM_SLIP_LONG, LIM_TY
                                          make_work, step_core)
 
 
-# no reference counting: see the module docstring of physics.timestep
-@njit(cache=True, _nrt=False)
+# inlined into each loop that runs it: compiled as a function of its own, numba took twice as
+# long to compile the step inside it (a cold start of 41 s instead of 22 s), for a 1-2 % faster step
+@njit(cache=True, inline='always')
 def control_tick(P, ter, work, xs, xi, u, check, stop):
     """Advance one control tick with the torques ``u`` held, in place.
 

@@ -17,11 +17,11 @@ rigid-body integration of body and axles, soil particles, then the body outputs.
 tick of steps with the constraint checks is :func:`.tick.control_tick`.
 
 The helpers a step calls (contact, obstacles, rigid-body and chassis code) are compiled with
-``inline='always'``, and the per-step entry points (:func:`step_core`,
-:func:`.constraints.eval_constraints`, :func:`.constraints.slip_accumulate`,
-:func:`.tick.control_tick`) with ``_nrt=False``: they allocate nothing, and numba's reference
-counting otherwise wraps every array handed to a helper in a pair of atomic updates, which
-made a step about twice as slow with bit-identical results.  (``_nrt`` is a numba compile
+``inline='always'`` (so is :func:`.tick.control_tick`, into each loop that runs it), and the
+per-step entry points (:func:`step_core`, :func:`.constraints.eval_constraints`,
+:func:`.constraints.slip_accumulate`) with ``_nrt=False``: they allocate nothing, and numba's
+reference counting otherwise wraps every array handed to a helper in a pair of atomic
+updates, which made a step about twice as slow with bit-identical results.  (``_nrt`` is a numba compile
 option without a public name; numba is pinned in requirements.txt, and
 ``test/physics/test_compile_options.py`` guards the option.)  The numba cache is keyed by the
 kernel sources (:mod:`rover_kinoplan.numba_cache`), so a cached caller never keeps an edited

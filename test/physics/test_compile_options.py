@@ -11,12 +11,11 @@ import pytest
 from rover_kinoplan.physics import init, pack_terrain
 from rover_kinoplan.physics.constraints import eval_constraints, slip_accumulate
 from rover_kinoplan.physics.timestep import step_core, step_kernel
-from rover_kinoplan.physics.tick import control_tick
 from rover_kinoplan.terrain import build_terrain
 from rover_kinoplan.types import Pose2D
 
 
-@pytest.mark.parametrize('kernel', [step_core, eval_constraints, slip_accumulate, control_tick],
+@pytest.mark.parametrize('kernel', [step_core, eval_constraints, slip_accumulate],
                          ids=lambda k: k.__name__)
 def test_per_step_kernels_skip_reference_counting(kernel):
     assert kernel.targetoptions.get('_nrt') is False
