@@ -25,22 +25,18 @@ from numba import njit
 
 
 @njit(cache=True, inline='always')
-def wheel_torques(vdot, wdot, v_ref, w_ref, radius, track, inertia, u_max, k_rate, beta,
-                  u_common, u_diff, contact, t_y, rate, out, front_sign=1.0):
+def wheel_torques(ref, wheel, gains, feedback, contact, t_y, rate, out, front_sign=1.0):
     """Saturated inverse-dynamics wheel torques for nominal accelerations.
 
-    :param vdot: nominal translation acceleration ṽ [m/s²]
-    :param wdot: nominal yaw acceleration ω̃ [rad/s²]
-    :param v_ref: reference translation speed (integrated nominal profile) [m/s]
-    :param w_ref: reference yaw rate [rad/s]
-    :param radius: wheel radius R [m]
-    :param track: distance d between left and right wheel centres [m]
-    :param inertia: wheel spin inertia I_y [kg·m²]
-    :param u_max: torque bound [N·m]
-    :param k_rate: wheel-rate feedback gain [N·m·s/rad] (0 = pure inverse dynamics)
-    :param beta: weight of the terrain-torque compensation −T_y (1 = the paper's law)
-    :param u_common: body-speed tracking torque added to every wheel [N·m]
-    :param u_diff: body yaw-rate tracking torque, + on right wheels, − on left [N·m]
+    :param ref: (ṽ nominal translation acceleration [m/s²], ω̃ nominal yaw acceleration
+        [rad/s²], reference translation speed (integrated nominal profile) [m/s], reference
+        yaw rate [rad/s])
+    :param wheel: (wheel radius R [m], distance d between left and right wheel centres [m],
+        wheel spin inertia I_y [kg·m²], torque bound [N·m])
+    :param gains: (wheel-rate feedback gain [N·m·s/rad] (0 = pure inverse dynamics), weight
+        β of the terrain-torque compensation −T_y (1 = the paper's law))
+    :param feedback: (body-speed tracking torque added to every wheel [N·m], body yaw-rate
+        tracking torque, + on right wheels, − on left [N·m]) (:func:`body_feedback`)
     :param front_sign: sign applied to ``u_diff`` on the front axle (wheels 0, 1); −1 when
         reversing.  Why: the front axle yaws passively, so a left/right torque difference on
         it steers it like a front wheel; driving forward that steering turns the body the same
@@ -53,6 +49,10 @@ def wheel_torques(vdot, wdot, v_ref, w_ref, radius, track, inertia, u_max, k_rat
     :param out: torques written here [N·m], array (n_w,)
     :return: number of wheels whose torque was saturated
     """
+    vdot, wdot, v_ref, w_ref = ref
+    radius, track, inertia, u_max = wheel
+    k_rate, beta = gains
+    u_common, u_diff = feedback
     half = 0.5 * track
     acc_r = (vdot + wdot * half) / radius
     acc_l = (vdot - wdot * half) / radius
@@ -112,16 +112,11 @@ def body_feedback(v_ref, w_ref, v, omega, dt, gains, integ, i_max, leak):
 
 
 @njit(cache=True)
-def accel_bounds(mass, yaw_inertia, radius, track, u_max, gravity, roll, pitch, v, rho_min,
-                 contact, normal, mu_static, out):
+def accel_bounds(rover, roll, pitch, v, rho_min, contact, normal, mu_static, out):
     """Admissible accelerations of inequalities (4)–(8) at the current contact state.
 
-    :param mass: rover mass m_E [kg]
-    :param yaw_inertia: yaw moment of inertia I_z [kg·m²]
-    :param radius: wheel radius R [m]
-    :param track: wheel-centre distance d [m] (lever l = d/2)
-    :param u_max: torque bound [N·m]
-    :param gravity: g [m/s²]
+    :param rover: (rover mass m_E [kg], yaw moment of inertia I_z [kg·m²], wheel radius R
+        [m], wheel-centre distance d [m] (lever l = d/2), torque bound [N·m], g [m/s²])
     :param roll: body roll φ [rad]
     :param pitch: body pitch ψ [rad] (positive = nose down, REP 103)
     :param v: current translation speed [m/s]
@@ -132,6 +127,7 @@ def accel_bounds(mass, yaw_inertia, radius, track, u_max, gravity, roll, pitch, 
     :param out: array (6,) written with a_x lo, a_x hi [m/s²], ω̇ lo, ω̇ hi [rad/s²],
         a_y lo, a_y hi [m/s²]
     """
+    mass, yaw_inertia, radius, track, u_max, gravity = rover
     drive_l = 0.0
     drive_r = 0.0
     fric_l = 0.0

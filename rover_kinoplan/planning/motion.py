@@ -169,8 +169,8 @@ def nominal_accelerations_k(mp, P, xs, g, n):
     x, y, yaw, v, om = body_planar(P, xs)
     roll, pitch = body_attitude(P, xs)
     b = np.zeros(6)
-    accel_bounds(mp[M_MASS], mp[M_IZ], P[P_WHEEL_R], 2.0 * P[P_HALF_TRACK], P[P_U_MAX], P[P_G],
-                 roll, pitch, v, mp[M_RHO], contact, normal, mu, b)
+    rover = (mp[M_MASS], mp[M_IZ], P[P_WHEEL_R], 2.0 * P[P_HALF_TRACK], P[P_U_MAX], P[P_G])
+    accel_bounds(rover, roll, pitch, v, mp[M_RHO], contact, normal, mu, b)
     d = g[G_DIR]
     length, kind, arc = closeness(x, y, yaw, g, mp[M_RHO])
     v_des = _desired_speed(mp, P, g, length)
@@ -332,6 +332,7 @@ def simulate_motion_k(mp, P, ter, xs, xi, ctrl, motion, rows):
     work.limits[LIM_SLIP_LAT] = mp[M_SLAT_CHK]
     du = mp[M_SLEW] * cdt
     gains = np.array([mp[M_KV], mp[M_KVI], mp[M_KW], mp[M_KWI]])
+    wheel = (P[P_WHEEL_R], 2.0 * P[P_HALF_TRACK], P[P_WHEEL_I], P[P_U_MAX])
     for tick in range(max_ticks):
         # reference profile: the nominal acceleration, clamped to the velocity bounds
         v_new = min(vlim, max(-vlim, v_ref + vdot * cdt))
@@ -346,10 +347,8 @@ def simulate_motion_k(mp, P, ter, xs, xi, ctrl, motion, rows):
         _, _, _, v_now, om_now = body_planar(P, xs)
         uc, ud = body_feedback(v_ref, w_ref, v_now, om_now, cdt, gains,
                                integ, 0.5 * P[P_U_MAX], mp[M_LEAK])
-        wheel_torques(a_eff, wd_eff, v_ref, w_ref, P[P_WHEEL_R], 2.0 * P[P_HALF_TRACK],
-                      P[P_WHEEL_I], P[P_U_MAX], mp[M_KRATE], mp[M_BETA], uc, ud, contact,
-                      tybar, rate, u,
-                      -1.0 if v_ref < 0.0 else 1.0)
+        wheel_torques((a_eff, wd_eff, v_ref, w_ref), wheel, (mp[M_KRATE], mp[M_BETA]),
+                      (uc, ud), contact, tybar, rate, u, -1.0 if v_ref < 0.0 else 1.0)
         # slew-rate limit: abrupt torque steps trigger stick/slide switching of single
         # wheels, which makes the open-loop torques sensitive to the physics step
         for w in range(nw):

@@ -67,6 +67,7 @@ def drive_baseline(scenario, *, max_time: float | None = None) -> dict:
     ctrl = motion.initial_filter(model, state)
     tybar, integ = ctrl[:nw], ctrl[nw:nw + 2]
     gains = np.array([pc.speed_gain, pc.speed_gain_i, pc.yaw_gain, pc.yaw_gain_i])
+    wheel = (rv.wheel_radius, rv.track, rv.wheel_inertia, rv.u_max)
     cdt = ph.control_dt
     vnom = min(pc.nominal_speed, rv.v_max)
     budget = max_time if max_time is not None else 3.0 * length / vnom + 10.0
@@ -100,10 +101,10 @@ def drive_baseline(scenario, *, max_time: float | None = None) -> dict:
             rate = state.wheel_rate.copy()
             uc, ud = body_feedback(v_ref, w_ref, state.v, state.omega, cdt, gains, integ,
                                    0.5 * rv.u_max, pc.integral_leak_time)
-            wheel_torques(0.0, 0.0, v_ref, w_ref, rv.wheel_radius, rv.track,
-                          rv.wheel_inertia, rv.u_max, pc.wheel_rate_gain,
-                          pc.terrain_torque_gain, uc, ud, state.in_contact.astype(float), tybar,
-                          rate, u, -1.0 if v_ref < 0.0 else 1.0)
+            wheel_torques((0.0, 0.0, v_ref, w_ref), wheel,
+                          (pc.wheel_rate_gain, pc.terrain_torque_gain), (uc, ud),
+                          state.in_contact.astype(float), tybar, rate, u,
+                          -1.0 if v_ref < 0.0 else 1.0)
             row = state_row(state)
             row[9:9 + nw] = u
             rows.append(row)

@@ -9,14 +9,16 @@ from rover_kinoplan.planning.control import (accel_bounds, body_feedback, wheel_
                                              yaw_rate_limit)
 
 R, D, I, UMAX = 0.2, 0.8, 0.06, 30.0
+WHEEL = (R, D, I, UMAX)
 
 
 def torques(vdot, wdot, t_y, contact=None, k=0.0, beta=1.0, rate=None, v=0.0, w=0.0):
     out = np.zeros(6)
     contact = np.ones(6) if contact is None else np.asarray(contact, float)
     rate = np.zeros(6) if rate is None else np.asarray(rate, float)
-    n = wheel_torques(vdot, wdot, v, w, R, D, I, UMAX, k, beta, 0.0, 0.0, contact,
-                      np.asarray(t_y, float), rate, out)
+    n = wheel_torques((float(vdot), float(wdot), float(v), float(w)), WHEEL,
+                      (float(k), float(beta)), (0.0, 0.0), contact, np.asarray(t_y, float), rate,
+                      out)
     return out, n
 
 
@@ -64,13 +66,14 @@ def test_acceleration_bounds_inequalities_4_to_8():
     normal = np.full(6, m * g / 6)
     mu = np.full(6, 0.8)
     out = np.zeros(6)
-    accel_bounds(m, iz, R, D, UMAX, g, 0.0, 0.0, 0.4, 2.5, contact, normal, mu, out)
+    rover = (m, iz, R, D, UMAX, g)
+    accel_bounds(rover, 0.0, 0.0, 0.4, 2.5, contact, normal, mu, out)
     f = min(6 * UMAX / R, 0.8 * m * g)            # motors (4) vs friction (5)
     assert out[0] == pytest.approx(-f / m) and out[1] == pytest.approx(f / m)
     assert out[3] == pytest.approx(f * D / 2 / iz) and out[2] == -out[3]       # (8)
     assert out[5] == pytest.approx(0.4 ** 2 / 2.5) and out[4] == -out[5]        # (7)
     # frictionless: no traction at all; nose-down pitch: gravity accelerates
-    accel_bounds(m, iz, R, D, UMAX, g, 0.0, 0.2, 0.4, 2.5, contact, normal, np.zeros(6), out)
+    accel_bounds(rover, 0.0, 0.2, 0.4, 2.5, contact, normal, np.zeros(6), out)
     assert out[0] == pytest.approx(out[1]) == pytest.approx(g * math.sin(0.2))
     assert yaw_rate_limit(0.4, 2.5, 0.2, -1.0, 1.0) == pytest.approx(0.16)
     assert yaw_rate_limit(0.0, 2.5, 0.2, -1.0, 1.0) == 0.0
@@ -81,8 +84,8 @@ def test_yaw_torque_on_the_passive_front_axle_flips_when_reversing():
     # body the other way when reversing — only that axle's share of u_diff changes sign
     contact, zero = np.ones(6), np.zeros(6)
     fwd, rev = np.zeros(6), np.zeros(6)
-    wheel_torques(0.0, 0.0, 0.0, 0.0, R, D, I, UMAX, 0.0, 0.0, 1.0, 2.0, contact, zero, zero, fwd)
-    wheel_torques(0.0, 0.0, 0.0, 0.0, R, D, I, UMAX, 0.0, 0.0, 1.0, 2.0, contact, zero, zero, rev,
-                  -1.0)
+    still, gains, fb = (0.0, 0.0, 0.0, 0.0), (0.0, 0.0), (1.0, 2.0)
+    wheel_torques(still, WHEEL, gains, fb, contact, zero, zero, fwd)
+    wheel_torques(still, WHEEL, gains, fb, contact, zero, zero, rev, -1.0)
     assert np.allclose(fwd, [-1.0, 3.0] * 3)
     assert np.allclose(rev, [3.0, -1.0, -1.0, 3.0, -1.0, 3.0])
