@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 
 from rover_kinoplan.config import KinoplanConfig
 from rover_kinoplan.errors import ErrorCode, KinoplanError
-from rover_kinoplan.ros.conversions import (CloudLimits, OccupancyMask, CloudGrid,
+from rover_kinoplan.ros.conversions import (CloudGrid, CloudLimits, OccupancyMask,
                                             cloud_to_arrays, occupancy_to_mask)
 
 

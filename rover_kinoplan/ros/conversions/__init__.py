@@ -6,7 +6,7 @@ Split by message family: :mod:`.plan` (Path, JointTrajectory), :mod:`.diagnostic
 round-trip tests.
 """
 
-from rover_kinoplan.ros.conversions.cloud import (CloudLimits, CloudGrid, check_frame,
+from rover_kinoplan.ros.conversions.cloud import (CloudGrid, CloudLimits, check_frame,
                                                   cloud_to_arrays, grid_to_cloud,
                                                   points_to_cloud)
 from rover_kinoplan.ros.conversions.diagnostics import (NODE_NAME, PLAN_NAME, PROGRESS_NAME,
@@ -23,7 +23,7 @@ from rover_kinoplan.ros.conversions.plan import (JOINT_NAMES, check_joint_trajec
                                                  trajectory_to_path, wheel_rates,
                                                  yaw_quaternion)
 
-__all__ = ['CloudLimits', 'OccupancyMask', 'CloudGrid', 'check_frame', 'cloud_to_arrays',
+__all__ = ['CloudGrid', 'CloudLimits', 'OccupancyMask', 'check_frame', 'cloud_to_arrays',
            'grid_to_cloud', 'mask_to_occupancy', 'occupancy_to_mask', 'points_to_cloud',
            'NODE_NAME', 'PLAN_NAME', 'PROGRESS_NAME', 'node_diagnostics', 'plan_result_status',
            'progress_status', 'status_values', 'TREE_KEYS', 'markers_to_tree',
