@@ -322,10 +322,10 @@ def simulate_motion_k(mp, P, ter, xs, xi, ctrl, motion, rows):
     # low-passed terrain torque for the inverse dynamics (see control.py: the raw T_y of a
     # stiff contact oscillates faster than the control tick, feeding it back is unstable)
     # (filtered per physics step inside the control tick, into ctrl[:nw])
-    tybar = ctrl[:nw]
+    ty_lowpass = ctrl[:nw]
     integ = ctrl[nw:nw + 2]
     u_prev = ctrl[nw + 2:2 * nw + 2]
-    work = make_work(P, ter, no_violations(), np.zeros(4), tybar)
+    work = make_work(P, ter, no_violations(), np.zeros(4), ty_lowpass)
     work.limits[LIM_TY_GAIN] = min(1.0, P[P_DT] / mp[M_TYTAU])
     # the search's tick-mean slip bounds carry the planner's constraint margin
     work.limits[LIM_SLIP_LONG] = mp[M_SLONG_CHK]
@@ -348,7 +348,7 @@ def simulate_motion_k(mp, P, ter, xs, xi, ctrl, motion, rows):
         uc, ud = body_feedback(v_ref, w_ref, v_now, om_now, cdt, gains,
                                integ, 0.5 * P[P_U_MAX], mp[M_LEAK])
         wheel_torques((a_eff, wd_eff, v_ref, w_ref), wheel, (mp[M_KRATE], mp[M_BETA]),
-                      (uc, ud), contact, tybar, rate, u, -1.0 if v_ref < 0.0 else 1.0)
+                      (uc, ud), contact, ty_lowpass, rate, u, -1.0 if v_ref < 0.0 else 1.0)
         # slew-rate limit: abrupt torque steps trigger stick/slide switching of single
         # wheels, which makes the open-loop torques sensitive to the physics step
         for w in range(nw):

@@ -65,7 +65,7 @@ def drive_baseline(scenario, *, max_time: float | None = None) -> dict:
     mp = motion.motion_params(cfg)
     nw = model.n_wheels
     ctrl = motion.initial_filter(model, state)
-    tybar, integ = ctrl[:nw], ctrl[nw:nw + 2]
+    ty_lowpass, integ = ctrl[:nw], ctrl[nw:nw + 2]
     gains = np.array([pc.speed_gain, pc.speed_gain_i, pc.yaw_gain, pc.yaw_gain_i])
     wheel = (rv.wheel_radius, rv.track, rv.wheel_inertia, rv.u_max)
     cdt = ph.control_dt
@@ -103,7 +103,7 @@ def drive_baseline(scenario, *, max_time: float | None = None) -> dict:
                                    0.5 * rv.u_max, pc.integral_leak_time)
             wheel_torques((0.0, 0.0, v_ref, w_ref), wheel,
                           (pc.wheel_rate_gain, pc.terrain_torque_gain), (uc, ud),
-                          state.in_contact.astype(float), tybar, rate, u,
+                          state.in_contact.astype(float), ty_lowpass, rate, u,
                           -1.0 if v_ref < 0.0 else 1.0)
             row = state_row(state)
             row[9:9 + nw] = u
@@ -112,7 +112,7 @@ def drive_baseline(scenario, *, max_time: float | None = None) -> dict:
             control_tick(model.P, packed.arrays, work, state.xs, state.xi, u, True, False)
             for name, v in violations_from(work.viol).items():
                 viols.setdefault(name, v.as_dict())
-            tybar[:] = state.terrain_torque
+            ty_lowpass[:] = state.terrain_torque
             if 'off_map' in viols:
                 break
         if state.t >= budget or 'off_map' in viols:
