@@ -23,7 +23,7 @@ the sphere carrying the largest normal force:
 
 Spheres of deformable regions are particles: a touched particle is activated in the state's
 particle table and the reaction of both the normal and the friction force acts on it.
-Obstacles push wheels horizontally (:mod:`.obstacles`).
+Obstacles push wheels horizontally (:mod:`.obstacle_contact`).
 """
 
 from __future__ import annotations

@@ -21,8 +21,8 @@ The helpers a step calls (contact, obstacles, rigid-body and chassis code) are c
 per-step entry points (:func:`step_core`, :func:`.constraints.eval_constraints`,
 :func:`.constraints.slip_accumulate`) with ``_nrt=False``: they allocate nothing, and numba's
 reference counting otherwise wraps every array handed to a helper in a pair of atomic
-updates, which made a step about twice as slow with bit-identical results.  (``_nrt`` is a numba compile
-option without a public name; numba is pinned in requirements.txt, and
+updates, which made a step about twice as slow with bit-identical results.  (``_nrt`` is a
+numba compile option without a public name; numba is pinned in requirements.txt, and
 ``test/physics/test_compile_options.py`` guards the option.)  The numba cache is keyed by the
 kernel sources (:mod:`rover_kinoplan.numba_cache`), so a cached caller never keeps an edited
 helper inlined.

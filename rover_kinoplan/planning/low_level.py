@@ -148,8 +148,8 @@ class PhysicsLocalPlanner:
                 # the 4th value says which end condition stopped a failed motion (WHY_*):
                 # nothing here needs it
                 code, ticks, aligned, _ = motion.simulate_motion(
-                    self.params, self.model, self.packed, s, ctrl, accs[k, 0], accs[k, 1], goal, canon,
-                    cell.aligned, self.max_ticks, self._rows)
+                    self.params, self.model, self.packed, s, ctrl, accs[k, 0], accs[k, 1], goal,
+                    canon, cell.aligned, self.max_ticks, self._rows)
                 self.sim_steps += ticks * self.spt
                 if code == motion.END_FAIL or ticks == 0:
                     continue

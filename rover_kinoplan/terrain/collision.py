@@ -1,4 +1,4 @@
-"""3-D collision world of the terrain (docs/DESIGN.md §3): the only module that imports python-fcl.
+"""3-D collision world of the terrain (docs/DESIGN.md §3); the only python-fcl importer.
 
 Obstacles become fcl shapes standing on the terrain (cylinders, boxes, and convex prisms — a
 non-convex polygon prism is split into triangular prisms by ear clipping).  Two users:
