@@ -69,9 +69,3 @@ def wheel_kinetic_grip(P, xs, w):
     """μ_k·N of wheel ``w`` [N]: the friction force it can bring while sliding (0 in the air)."""
     o = int(P[P_OFF_WOUT]) + W_SIZE * w
     return xs[o + W_MU_K] * xs[o + W_N] if xs[o + W_CONTACT] > 0.5 else 0.0
-
-
-@njit(cache=True, inline='always')
-def wheel_terrain_torque(P, xs, w):
-    """Terrain torque T_y on wheel ``w`` about its axle [N·m]."""
-    return xs[int(P[P_OFF_WOUT]) + W_SIZE * w + W_TY]

@@ -171,7 +171,6 @@ def nominal_accelerations_k(mp, P, xs, g, n):
     b = np.zeros(6)
     rover = (mp[M_MASS], mp[M_IZ], P[P_WHEEL_R], 2.0 * P[P_HALF_TRACK], P[P_U_MAX], P[P_G])
     accel_bounds(rover, roll, pitch, v, mp[M_RHO], contact, normal, mu, b)
-    d = g[G_DIR]
     length, kind, arc = closeness(x, y, yaw, g, mp[M_RHO])
     v_des = _desired_speed(mp, P, g, length)
     # yaw rate that turns the first arc's angle within about a second, at most |v|/ρ

@@ -62,7 +62,6 @@ def drive_baseline(scenario, *, max_time: float | None = None) -> dict:
     state = physics.init(model, packed, scenario.start)
     # one simulation loop: the physics' control tick, every constraint checked
     work = make_work(model.P, packed.arrays, no_violations(), np.zeros(4), np.zeros(0))
-    mp = motion.motion_params(cfg)
     nw = model.n_wheels
     ctrl = motion.initial_filter(model, state)
     ty_lowpass, integ = ctrl[:nw], ctrl[nw:nw + 2]

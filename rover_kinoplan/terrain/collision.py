@@ -105,11 +105,6 @@ def obstacle_parts(ob: Obstacle) -> list[tuple[fcl.CollisionObject, np.ndarray, 
             for obj, fp in parts]
 
 
-def obstacle_objects(ob: Obstacle) -> list[fcl.CollisionObject]:
-    """fcl objects of one obstacle (one, or several prisms for a non-convex polygon)."""
-    return [obj for obj, _, _ in obstacle_parts(ob)]
-
-
 def _signed(mgr, box: fcl.CollisionObject) -> float:
     cdata = fcl.CollisionData(request=fcl.CollisionRequest(num_max_contacts=_MAX_CONTACTS,
                                                            enable_contact=True))

@@ -5,8 +5,7 @@ import pytest
 
 from rover_kinoplan.physics import init, rollout
 from rover_kinoplan.physics.outputs import (body_attitude, body_planar, wheel_in_contact,
-                                            wheel_kinetic_grip, wheel_outputs, wheel_slip,
-                                            wheel_terrain_torque)
+                                            wheel_kinetic_grip, wheel_outputs, wheel_slip)
 from rover_kinoplan.types import Pose2D
 
 
@@ -39,7 +38,6 @@ def test_wheel_accessors_match_the_state_views(model, moving):
     for w in range(nw):
         assert wheel_in_contact(model.P, s.xs, w) == bool(s.in_contact[w])
         assert wheel_slip(model.P, s.xs, w) == (s.slip_long[w], s.slip_lat[w])
-        assert wheel_terrain_torque(model.P, s.xs, w) == s.terrain_torque[w]
         want = s.mu_kinetic[w] * s.normal_force[w] if s.in_contact[w] else 0.0
         assert wheel_kinetic_grip(model.P, s.xs, w) == want
     assert s.in_contact.all() and (s.normal_force > 50.0).all()
