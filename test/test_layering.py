@@ -46,6 +46,9 @@ def test_module_respects_layers(path):
         if top == 'ompl':
             assert path.parent.name == 'planning' and path.name == 'ompl_adapter.py', \
                 f'{path}: ompl imported outside planning/ompl_adapter.py'
+        if top == 'mujoco':
+            assert path.parent.name == 'bench' and path.name == 'mujoco_twin.py', \
+                f'{path}: mujoco (test/bench-only) imported outside bench/mujoco_twin.py'
         if mod.startswith('rover_kinoplan.') and part in LAYERS:
             target = mod.split('.')[1]
             if target in LAYERS:
