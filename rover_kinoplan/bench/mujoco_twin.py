@@ -94,6 +94,14 @@ def _mujoco():
     return mujoco
 
 
+def mujoco_version() -> str:
+    """The installed MuJoCo's version string.
+
+    :raises KinoplanError: when mujoco is not installed
+    """
+    return str(_mujoco().__version__)
+
+
 def wheel_names(n_axles: int) -> list[str]:
     """Twin wheel names front first, left before right: ``fl fr ml mr rl rr`` for 3 axles."""
     letters = _AXLE_LETTER[n_axles]
