@@ -40,16 +40,18 @@ modelling choices listed below):
   (:data:`SOLREF_TIMECONST` = 0.1 s, damping ratio 1), solimp = (0.95, 0.95, 1 mm, 0.5, 2),
   a constant impedance 0.95. The static penetration on flat ground is 1.09 mm for the default
   rover (two contacts per cylinder, the rim edges; measured, and printed by the twin's
-  tests); ours is about 0.8 mm. It makes the effective rolling radius ≈ R − 1 mm, which the
+  tests). It makes the effective rolling radius ≈ R − 1 mm, which the
   closed forms (radius R) do not know: +0.2 % on the flat drive, +1.2 % on the 10° climb;
 - **integrator**: ``implicitfast`` (semi-implicit Euler, velocity-dependent forces implicit;
   MuJoCo's recommended choice), δt = ``physics.dt``, Newton solver, single thread;
 - **brakes**: one ``joint`` equality per wheel, inactive in the model; braking sets it to the
   wheel's current angle and activates it (solref :data:`BRAKE_TIMECONST` s, damping ratio 1:
   a stiff soft constraint inside the same solver as the contacts) and holds the torque at 0,
-  like ours (a braked wheel ignores its torque). Joint damping as a brake was tried and
-  rejected: with ``implicitfast`` the damping acts after the constraint solve, so the contact
-  solver sees free wheels and sliding friction came out low (the slide 3–6 % too fast).
+  like ours (a braked wheel ignores its torque). Braking writes the hold angle into
+  ``model.eq_data`` and the flag into ``data.eq_active``; releasing clears the flag. A stiff
+  joint damping as the brake was tried and rejected: the braked slide came out 3–6 % too
+  fast with chattering contacts (apparently because ``implicitfast`` applies the damping
+  after the constraint solve, so the contact solver sees free-spinning wheels).
 
 A braked rigid rover sliding on soft contacts hops slightly in MuJoCo (a welded rigid body
 does the same): individual contacts open and close and the sliding speed wobbles by about
