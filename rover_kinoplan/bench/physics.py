@@ -111,7 +111,7 @@ def run(runs=None, cases=None, log=print):
         all)
     :param log: progress sink (one line per step)
     :return: iterator of result dicts (docs/DESIGN.md §7 keys plus ``scenario``, ``runs``,
-        ``sim_seconds``, ``active_particles``; ``rigid_flat`` also ``grid_resolution_m``,
+        ``sim_seconds``; ``rigid_flat`` also ``grid_resolution_m``,
         ``mujoco_steps_per_s``, ``ratio_to_mujoco``, ``mujoco_version``)
     """
     from rover_kinoplan.physics import build_model, init, pack_terrain, rollout
@@ -141,21 +141,19 @@ def run(runs=None, cases=None, log=print):
         U = torque_profile(model, SIM_SECONDS)
         nsteps = U.shape[0] * model.steps_per_tick
         rollout(model, packed, base.copy(), U[:10])          # compile outside the timing
-        rates, active = [], 0
+        rates = []
         for k in range(runs):
             s = base.copy()
             t0 = time.perf_counter()
             rollout(model, packed, s, U, check=True, stop=False, record=True)
             dt = time.perf_counter() - t0
             rates.append(nsteps / dt)
-            active = max(active, s.n_active_particles)
             log(f'bench physics: {name} run {k + 1}/{runs}: {nsteps / dt:,.0f} steps/s')
         sps = statistics.median(rates)
         row = {'bench': 'physics', 'case': name, 'steps_per_s': round(sps, 1),
                'real_time_factor': round(sps * model.dt, 2), 'cold_start_s': round(cold, 3),
                'warm_start_s': round(warm, 3), 'state_bytes': base.nbytes,
-               'scenario': scen_name, 'runs': runs, 'sim_seconds': SIM_SECONDS,
-               'active_particles': active}
+               'scenario': scen_name, 'runs': runs, 'sim_seconds': SIM_SECONDS}
         if name == FLAT_CASE:
             mj = mujoco_rate(model, U, runs, log)
             row.update(grid_resolution_m=FLAT_GRID,

@@ -34,12 +34,10 @@ def summary_lines(scenario) -> list[str]:
     for label, (name, count) in s['regions'].items():
         c = t.regions.classes[label]
         kind = 'deformable' if c.deformable else ('slippery' if c.slippery else 'rigid')
-        extra = (f', k={c.deformable.stiffness:g} N/m c={c.deformable.damping:g} N*s/m '
-                 f'm={c.deformable.particle_mass:g} kg' if c.deformable else '')
+        extra = (f', k_s={c.deformable.modulus:g} N/m^3 c_s={c.deformable.damping:g} N*s/m^3'
+                 if c.deformable else '')
         lines.append(f'region {label:<6} {name}: {count} cells, mu_s={c.mu_static:g} '
                      f'mu_k={c.mu_kinetic:g}, {kind}{extra}')
-    if s['particles']:
-        lines.append(f'particles     {s["particles"]} particles, {s["edges"]} connectors')
     lines.append(f'obstacles     {s["obstacles"]}')
     for n, ob in enumerate(t.obstacles):
         lines.append(f'  [{n}] {ob.shape:<8} area {ob.area:.2f} m^2, height {ob.height:g} m, '

@@ -31,8 +31,6 @@ class NodeConfig:
                                   read_only=True)
     trajectory_effort: bool = param(True, '-', 'fill JointTrajectory effort [N*m]; false for '
                                     'a stock joint_trajectory_controller, which rejects effort')
-    particle_mass: float = param(2.0, 'kg', 'particle mass of deformable cells of a terrain '
-                                 'cloud (stiffness field > 0)', lo=0.01, hi=1000.0)
     tree_marker_limit: int = param(20000, '-', 'most region cells drawn in ~/search_tree',
                                    lo=0, hi=1_000_000)
     max_region_classes: int = param(256, '-', 'most distinct property combinations (region '

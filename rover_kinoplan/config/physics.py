@@ -21,9 +21,11 @@ class PhysicsConfig:
                                      lo=1e2, hi=1e8)
     contact_damping: float = param(2.0e3, 'N*s/m', 'penalty damping of wheel-terrain contact',
                                    lo=0.0, hi=1e6)
-    sticky_stiffness: float = param(1.0e5, 'N/m', 'tangential spring of a sticky contact',
+    sticky_stiffness: float = param(1.0e5, 'N/m', 'tangential spring of a sticky contact at '
+                                    'the nominal wheel load (scales with the normal load)',
                                     lo=1e2, hi=1e8)
-    sticky_damping: float = param(1.0e3, 'N*s/m', 'tangential damping of a sticky contact',
+    sticky_damping: float = param(1.0e3, 'N*s/m', 'tangential damping of a sticky contact at '
+                                  'the nominal wheel load (scales with the normal load)',
                                   lo=0.0, hi=1e6)
     slip_long_max: float = param(0.15, 'm/s', 'bound on longitudinal wheel slip velocity',
                                  lo=0.0, hi=10.0, lo_open=True)
@@ -32,8 +34,9 @@ class PhysicsConfig:
     settle_time: float = param(1.5, 's', 'simulated time used to settle the rover at a pose',
                                lo=0.0, hi=30.0)
     # --- friction model details ---
-    stick_speed: float = param(0.01, 'm/s', 'a sliding sticky contact re-sticks below this slip '
-                               'speed', lo=0.0, hi=1.0, lo_open=True)
+    stribeck_speed: float = param(0.2, 'm/s', 'Stribeck speed of sticky ground: a sliding contact '
+                                  'has mu_static at the onset, falling to mu_kinetic over this '
+                                  'slip speed', lo=0.0, hi=10.0, lo_open=True)
     friction_reg_speed: float = param(1e-3, 'm/s', 'regularisation speed of kinetic friction '
                                       '(force ramps linearly below it)', lo=1e-6, hi=0.1)
     # --- chassis: pivot of each axle (body point vs axle centre), body frame ---
@@ -68,15 +71,6 @@ class PhysicsConfig:
                                      lo=0.01, hi=1.5)
     limit_stiffness: float = param(2.0e4, 'N*m/rad', 'stiffness of the joint-limit springs '
                                    '(roll, pitch, front yaw)', lo=1.0, hi=1e7)
-    # --- deformable soil (active-particle table) ---
-    particle_capacity: int = param(128, '-', 'max simultaneously displaced soil particles in a '
-                                   'state', lo=1, hi=4096)
-    particle_wake_force: float = param(0.5, 'N', 'an edge force above this wakes a resting '
-                                       'neighbour particle', lo=0.0, hi=1e4, lo_open=True)
-    particle_rest_disp: float = param(5e-4, 'm', 'a particle closer than this to its rest '
-                                      'position (and slow) is retired', lo=0.0, hi=0.01)
-    particle_rest_speed: float = param(0.01, 'm/s', 'speed below which a particle may be '
-                                       'retired', lo=0.0, hi=1.0)
     # --- constraint evaluation ---
     contact_grace: float = param(0.1, 's', 'one side may lose all wheel contact this long before '
                                  'contact_left/right is violated', lo=0.0, hi=5.0)

@@ -104,7 +104,15 @@ def check_value(section: str, f: dataclasses.Field, value: Any) -> Any:
 
 #: keys removed from the schema that older scenario and config files may still carry:
 #: accepted with a warning and ignored, ``{section: {key: why}}``
-RETIRED = {'planner': {'seed': 'planning is deterministic, nothing random to seed'}}
+_NO_PARTICLES = 'soil is a per-wheel model per unit area now, without particles'
+RETIRED = {'planner': {'seed': 'planning is deterministic, nothing random to seed'},
+           'physics': {**{k: _NO_PARTICLES for k in ('particle_capacity', 'particle_wake_force',
+                                                     'particle_rest_disp',
+                                                     'particle_rest_speed')},
+                       'stick_speed': 'sticky friction is elastic-plastic now: a contact '
+                                      'sticks whenever its spring force is inside the cone '
+                                      '(see physics.stribeck_speed)'},
+           'node': {'particle_mass': _NO_PARTICLES}}
 
 
 def from_mapping(cls, data: Mapping[str, Any] | None, section: str, base=None):
@@ -123,7 +131,7 @@ def from_mapping(cls, data: Mapping[str, Any] | None, section: str, base=None):
         raise ConfigError(f'{section}: expected a mapping of parameters, got {type(data).__name__}')
     known = {f.name: f for f in fields_of(cls)}
     for key in sorted(set(map(str, data)) & set(RETIRED.get(section, {}))):
-        # keys of files written for an older release still load; they never had an effect
+        # keys of files written for an older release still load; they have no effect now
         warnings.warn(f'{section}.{key} is ignored: {RETIRED[section][key]}', FutureWarning,
                       stacklevel=3)
     data = {k: v for k, v in data.items() if str(k) not in RETIRED.get(section, {})}

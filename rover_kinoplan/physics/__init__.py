@@ -1,10 +1,10 @@
-"""Physics core (docs/DESIGN.md §4): hybrid rover model on the sphere terrain, compiled.
+"""Physics core (docs/DESIGN.md §4): hybrid rover model on the terrain surface, compiled.
 
 Static model separate from the per-step state: :func:`build_model` → :class:`RoverModel`,
 :func:`pack_terrain` → :class:`PackedTerrain`, :func:`init` → :class:`RoverState`, then
 :func:`step` / :func:`rollout`.  One module per effect: :mod:`.rigid` (rigid bodies),
 :mod:`.chassis` (passive joints), :mod:`.contact` (wheel contact + Coulomb friction),
-:mod:`.soil` (deformable particles), :mod:`.obstacle_contact` (wheels and body against
+:mod:`.obstacle_contact` (wheels and body against
 obstacles), :mod:`.constraints`; the compiled step is :mod:`.timestep` (argument conventions
 documented there) and the control tick every simulation runs is :mod:`.tick`.
 """

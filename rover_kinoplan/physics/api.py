@@ -117,12 +117,45 @@ def _surface(terrain, x: float, y: float) -> tuple[float, np.ndarray]:
     return h, n
 
 
-def place(model, packed, pose) -> RoverState:
-    """Place the rover just above the terrain at ``pose`` (not settled, at rest).
+def static_sinkage(model, soil_modulus: float, load: float | None = None) -> float:
+    """Penetration δ [m] of one wheel carrying ``load`` at rest, along the surface normal.
 
-    Each axle sits on the bilinear surface under its wheels (wheel centre R above it along
-    the local normal, rolled to the two wheel heights); the body frame is fitted to the axle
-    centres (pitch from front vs rear, roll = mean axle roll).
+    Rigid ground (``soil_modulus`` 0): the penalty spring, δ = N / k_contact.  Soil: the
+    Winkler bed of :mod:`.contact` at rest, b·k_s·A(δ) = N with A(δ) = R²·asin(a/R) −
+    a·(R − δ), a = √(2Rδ − δ²), the area of the circular segment the wheel sinks by (solved by
+    bisection to 1e-9 m).
+
+    :param model: :class:`~.model.RoverModel`
+    :param soil_modulus: k_s [N/m³], 0 for rigid ground
+    :param load: normal load N [N] (default: the nominal wheel load M g / (2 n_a))
+    """
+    N = float(model.P[L.P_N_REF]) if load is None else float(load)
+    if soil_modulus <= 0.0:
+        return N / model.physics.contact_stiffness
+    R, b = model.rover.wheel_radius, model.rover.wheel_width
+
+    def force(d):
+        a = math.sqrt(max(0.0, 2.0 * R * d - d * d))
+        return b * soil_modulus * (R * R * math.asin(min(1.0, a / R)) - a * (R - d))
+
+    lo, hi = 0.0, R
+    if force(hi) < N:
+        return R
+    while hi - lo > 1e-9:
+        mid = 0.5 * (lo + hi)
+        lo, hi = (mid, hi) if force(mid) < N else (lo, mid)
+    return 0.5 * (lo + hi)
+
+
+def place(model, packed, pose) -> RoverState:
+    """Place the rover on the terrain at ``pose``, each wheel already pressed into the ground
+    by its static penetration at the nominal load (not settled, at rest).
+
+    Each axle sits on the bilinear surface under its wheels (wheel centre R − δ above it
+    along the local normal, δ = :func:`static_sinkage` on the sample's ground, rolled to the
+    two wheel heights); the body frame is fitted to the axle centres (pitch from front vs
+    rear, roll = mean axle roll).  No drop: a drop would load the sticky contacts with an
+    impact.
 
     :raises KinoplanError: (START_OUTSIDE_MAP) when a wheel is off the map or on unknown
         terrain
@@ -137,23 +170,32 @@ def place(model, packed, pose) -> RoverState:
     R = rv.wheel_radius
     xs = np.zeros(model.sizes['xs'])
     xi = np.zeros(model.sizes['xi'], dtype=np.int64)
-    centres, rolls = [], []
-    for a, xa in enumerate(model.axle_x):
-        zs = []
-        for side in (1.0, -1.0):
-            wx = x + c * xa - s * side * ht
-            wy = y + s * xa + c * side * ht
-            if not bool(terrain.is_known(wx, wy)):
-                raise KinoplanError(f'pose: wheel {2 * a + (side < 0)} at ({wx:.2f}, {wy:.2f}) '
-                                    'is off the map or on unknown terrain',
-                                    ErrorCode.START_OUTSIDE_MAP)
-            h, n = _surface(terrain, wx, wy)
-            zs.append(h + R / max(abs(n[2]), 0.2) + 0.002)
-        centres.append((x + c * xa, y + s * xa, 0.5 * (zs[0] + zs[1])))
-        rolls.append(math.atan2(zs[0] - zs[1], rv.track))
-    centres = np.array(centres)
-    dz = centres[0, 2] - centres[-1, 2]
-    pitch = -math.atan2(dz, model.axle_x[0] - model.axle_x[-1])
+    pitch = 0.0
+    rolls = [0.0] * model.n_axles
+    for _ in range(3):
+        # axles at their body-frame spacing along the pitched body, wheels at the track
+        # along the rolled axle: the pivots start at rest (no internal stress to lock in)
+        centres = []
+        for a, xa in enumerate(model.axle_x):
+            ax_, lat = xa * math.cos(pitch), ht * math.cos(rolls[a])
+            zs = []
+            for side in (1.0, -1.0):
+                wx = x + c * ax_ - s * side * lat
+                wy = y + s * ax_ + c * side * lat
+                if not bool(terrain.is_known(wx, wy)):
+                    raise KinoplanError(f'pose: wheel {2 * a + (side < 0)} at ({wx:.2f}, '
+                                        f'{wy:.2f}) is off the map or on unknown terrain',
+                                        ErrorCode.START_OUTSIDE_MAP)
+                h, n = _surface(terrain, wx, wy)
+                i, j = terrain.grid.world_to_index(wx, wy)
+                ks = float(terrain.regions.soil_modulus[int(round(float(i))),
+                                                        int(round(float(j)))])
+                zs.append(h + (R - static_sinkage(model, ks)) / max(abs(n[2]), 0.2))
+            centres.append((x + c * ax_, y + s * ax_, 0.5 * (zs[0] + zs[1])))
+            rolls[a] = math.asin(max(-1.0, min(1.0, (zs[0] - zs[1]) / rv.track)))
+        centres = np.array(centres)
+        span = model.axle_x[0] - model.axle_x[-1]
+        pitch = -math.asin(max(-1.0, min(1.0, (centres[0, 2] - centres[-1, 2]) / span)))
     roll = float(np.mean(rolls))
     set_quat_from_euler(xs, L.S_BODY, th, roll, pitch)
     Rb = rotation_matrix(xs[L.S_BODY + L.RB_Q:L.S_BODY + L.RB_Q + 4])
@@ -168,17 +210,13 @@ def place(model, packed, pose) -> RoverState:
 
 
 def zero_velocities(state: RoverState) -> None:
-    """Set every velocity of ``state`` to zero (bodies, wheel rates, soil particles)."""
+    """Set every velocity of ``state`` to zero (bodies, wheel rates)."""
     xs = state.xs
     m = state.model
     for o in [L.S_BODY] + [L.S_AXLE + L.RB * a for a in range(m.n_axles)]:
         xs[o + L.RB_V:o + L.RB_V + 6] = 0.0
     so = m.sizes['spin']
     xs[so + 1:so + 2 * m.n_wheels:2] = 0.0
-    po = m.sizes['part']
-    n = state.n_active_particles
-    tab = xs[po:po + L.PT_SIZE * n].reshape(n, L.PT_SIZE)
-    tab[:, 3:] = 0.0
     wo = m.sizes['wout']
     for w in range(m.n_wheels):
         xs[wo + L.W_SIZE * w + L.W_SLIP_LONG] = 0.0
@@ -191,10 +229,12 @@ def zero_velocities(state: RoverState) -> None:
 def init(model, packed, pose, *, settle_time: float | None = None) -> RoverState:
     """Settle the rover on the terrain at ``pose`` = (x, y, θ) into a full resting state.
 
-    The rover is placed just above the surface (:func:`place`), simulated with all wheels
-    braked for ``settle_time`` (default ``physics.settle_time``), then every residual velocity
-    is zeroed, the clock reset to 0 and the brakes released.  Sticky contacts keep their
-    anchors, soil particles their sinkage.
+    The rover is placed on the surface (:func:`place`) and simulated with all wheels braked
+    for ``settle_time`` (default ``physics.settle_time``): the first two thirds with the
+    sticky contacts held (no break-away, so the settling transient cannot start a slide), the
+    last third with the Coulomb cone enforced — a rover that cannot stand at the pose starts
+    to slide there.  Then every residual velocity is zeroed, the clock reset to 0 and the
+    brakes released.  Sticky contacts keep their anchors.
 
     :param model: :class:`~.model.RoverModel`
     :param packed: :class:`~.world.PackedTerrain`
@@ -205,9 +245,12 @@ def init(model, packed, pose, *, settle_time: float | None = None) -> RoverState
     state = place(model, packed, pose)
     T = model.physics.settle_time if settle_time is None else float(settle_time)
     ticks = int(round(T / model.physics.control_dt))
-    if ticks > 0:
-        rollout(model, packed, state, np.zeros((ticks, model.n_wheels)), check=False,
-                record=False, brake=True)
+    held = (2 * ticks) // 3
+    for n, hold in ((held, 1), (ticks - held, 0)):
+        state.xi[L.I_HOLD] = hold
+        if n > 0:
+            rollout(model, packed, state, np.zeros((n, model.n_wheels)), check=False,
+                    record=False, brake=True)
     zero_velocities(state)
     state.xs[L.S_T] = 0.0
     state.xi[L.I_GRACE_L] = 0
@@ -220,7 +263,7 @@ def rebase(state: RoverState, model) -> RoverState:
     """The same physical state on ``model``: the same rover with another physics step δt.
 
     Every physical quantity carries over unchanged (poses, velocities, spin angles and rates,
-    sticky anchors, soil particles).  The contact-grace counters count physics steps, so they
+    sticky anchors).  The contact-grace counters count physics steps, so they
     are rescaled to measure the same time at the new step.
 
     :param state: a state of a model with the same rover (same array layout)

@@ -7,8 +7,8 @@ the machine code as a constant.
 Model parameter vector ``P`` (float64, length :data:`P_SIZE`): scalar ``P_*`` slots, then
 per-axle slots ``P_AXLE_X + a`` (a < :data:`MAX_AXLES`).
 
-State = one float64 vector ``xs`` and one int64 vector ``xi``; their lengths depend on the number
-of axles and on the particle capacity, so offsets are computed per model by :func:`state_sizes`
+State = one float64 vector ``xs`` and one int64 vector ``xi``; the length of ``xs`` depends on
+the number of axles, so offsets are computed per model by :func:`state_sizes`
 and stored in ``P`` (``P_OFF_*``).  Fixed-position float slots:
 
 ====================  ===================================================================
@@ -20,13 +20,11 @@ and stored in ``P`` (``P_OFF_*``).  Fixed-position float slots:
 
 After the axles (offsets ``P_OFF_*``): wheel spin angle/rate (2 per wheel), sticky tangential
 spring elongation (3 per wheel, world axes [m]), per-wheel outputs (``W_*``, :data:`W_SIZE`
-per wheel), body outputs (``B_*``), particle table (:data:`PT_SIZE` floats per slot:
-position (3), velocity (3)).
+per wheel), body outputs (``B_*``).
 
-Int slots: ``I_NACTIVE`` active particles, ``I_OVERFLOW`` particles refused for lack of
-capacity, ``I_GRACE_L``/``I_GRACE_R`` steps without left/right contact, then per wheel
-``I_BRAKE + w`` (1 = wheel held at zero rate), ``I_SLIDE + w`` (1 = sticky contact sliding),
-then particle indices of the active slots.
+Int slots: ``I_GRACE_L``/``I_GRACE_R`` steps without left/right contact, ``I_HOLD`` (settling:
+sticky contacts hold), then per wheel ``I_BRAKE + w`` (1 = wheel held at zero rate),
+``I_SLIDE + w`` (1 = sticky contact sliding).
 """
 
 from __future__ import annotations
@@ -54,9 +52,9 @@ P_WHEEL_R = 14          # wheel radius R [m]
 P_WHEEL_I = 15          # wheel spin inertia [kg·m²]
 P_K_CONTACT = 16        # contact stiffness [N/m]
 P_C_CONTACT = 17        # contact damping [N·s/m]
-P_K_STICKY = 18         # sticky tangential stiffness [N/m]
-P_C_STICKY = 19         # sticky tangential damping [N·s/m]
-P_V_STICK = 20          # a sliding sticky contact re-sticks below this slip [m/s]
+P_K_STICKY = 18         # sticky tangential stiffness at the nominal wheel load [N/m]
+P_C_STICKY = 19         # sticky tangential damping at the nominal wheel load [N·s/m]
+P_V_STRIBECK = 20       # Stribeck speed of sticky friction [m/s]
 P_V_REG = 21            # friction regularisation speed [m/s]
 P_K_PIV_H = 22          # pivot stiffness, horizontal [N/m]
 P_C_PIV_H = 23          # pivot damping, horizontal [N·s/m]
@@ -87,19 +85,16 @@ P_SLIP_LONG_MAX = 47    # tick-mean longitudinal slip bound [m/s]
 P_SLIP_LAT_MAX = 48     # tick-mean lateral slip bound [m/s]
 P_U_MAX = 49            # wheel torque bound [N·m]
 P_GRACE_STEPS = 50      # steps a side may lose contact [-]
-P_CAPACITY = 51         # particle slots of the state [-]
-P_WAKE_FORCE = 52       # edge force that wakes a resting particle [N]
-P_REST_DISP = 53        # a particle this close to its rest position may sleep [m]
-P_REST_SPEED = 54       # a particle slower than this may sleep [m/s]
-P_STEPS_PER_TICK = 55   # physics steps per control tick [-]
-P_OFF_SPIN = 56         # xs offset: wheel spin angle and rate
-P_OFF_STICK = 57        # xs offset: sticky spring elongations
-P_OFF_WOUT = 58         # xs offset: per-wheel outputs (W_*)
-P_OFF_BOUT = 59         # xs offset: body outputs (B_*)
-P_OFF_PART = 60         # xs offset: particle table
-P_XS_SIZE = 61          # length of xs
-P_XI_SIZE = 62          # length of xi
-P_AXLE_X = 63           # body-frame x of axle a's pivot [m] at P_AXLE_X + a, a = 0 (front) ...
+P_N_REF = 51            # nominal wheel load M g / (2 n_a) [N]: sticky stiffness reference
+P_STEPS_PER_TICK = 52   # physics steps per control tick [-]
+P_OFF_SPIN = 53         # xs offset: wheel spin angle and rate
+P_OFF_STICK = 54        # xs offset: sticky spring elongations
+P_OFF_WOUT = 55         # xs offset: per-wheel outputs (W_*)
+P_OFF_BOUT = 56         # xs offset: body outputs (B_*)
+P_XS_SIZE = 57          # length of xs
+P_XI_SIZE = 58          # length of xi
+P_WHEEL_W = 59          # wheel width b [m] (soil footprint)
+P_AXLE_X = 60           # body-frame x of axle a's pivot [m] at P_AXLE_X + a, a = 0 (front) ...
 P_SIZE = P_AXLE_X + MAX_AXLES
 
 # ---- float state xs --------------------------------------------------------------------
@@ -129,29 +124,27 @@ B_ROLL = 3
 B_PITCH = 4
 B_SIZE = 5
 
-PT_SIZE = 6      # particle slot: position (3), velocity (3)
-
 # ---- int state xi ------------------------------------------------------------------------
-I_NACTIVE = 0
-I_OVERFLOW = 1
-I_GRACE_L = 2
-I_GRACE_R = 3
-I_BRAKE = 4
+I_GRACE_L = 0
+I_GRACE_R = 1
+I_HOLD = 2       # 1 = sticky contacts cannot break away (only while init() settles a rover)
+I_BRAKE = 3
 I_SLIDE = I_BRAKE + MAX_WHEELS
-I_PART = I_SLIDE + MAX_WHEELS
+XI_SIZE = I_SLIDE + MAX_WHEELS
 
 # ---- terrain scalar vector tp -------------------------------------------------------------
-T_X0, T_Y0, T_RES, T_NX, T_NY, T_SPHERE_R, T_NPART, T_NOBS, T_BOUND_W = range(9)
-T_SIZE = 9
-# sphere rows sph (n, 7): centre x, y, z, mu_s, mu_k, then two bounds over the (2W+1)^2
-# samples around this one (W = tp[T_BOUND_W]): the highest sphere centre z (+inf where a
-# particle may move) and the largest horizontal offset of a sphere centre from its sample;
-# sphi (n, 3): valid, sticky, particle
-SPH_MU_S, SPH_MU_K, SPH_ZB, SPH_OFFB = 3, 4, 5, 6
-SPH_SIZE = 7
-SPI_VALID, SPI_STICKY, SPI_PART = 0, 1, 2
-# particle rows part (p, 6): rest x, y, z, mass, anchor stiffness, anchor damping
-PA_M, PA_K, PA_C = 3, 4, 5
+T_X0, T_Y0, T_RES, T_NX, T_NY, T_SPHERE_R, T_NOBS, T_BOUND_W = range(8)
+T_SIZE = 8
+# sphere rows sph (n, 5): centre x, y, z, then two bounds over the (2W+1)^2 samples around
+# this one (W = tp[T_BOUND_W]): the highest sphere centre z and the largest horizontal offset
+# of a sphere centre from its sample; sphi (n, 2): valid, sticky
+SPH_ZB, SPH_OFFB = 3, 4
+SPH_SIZE = 5
+SPI_VALID, SPI_STICKY = 0, 1
+# surface rows surf (n, 5): elevation z [m] (NaN: unknown), mu_s, mu_k, soil modulus k_s
+# [N/m^3] (0: rigid ground), soil damping c_s [N*s/m^3]
+SF_Z, SF_MU_S, SF_MU_K, SF_SOIL_K, SF_SOIL_C = range(5)
+SF_SIZE = 5
 # obstacle rows obs (n, 8): coarse disc cx, cy, r, top z, first fine disc, number of fine discs,
 # first footprint vertex, number of vertices (vertices are rows of obs_fine after the discs)
 OB_TOP, OB_FIRST, OB_COUNT, OB_POLY, OB_NPOLY = 3, 4, 5, 6, 7
@@ -165,19 +158,16 @@ V_OFF_MAP, V_COLLISION, V_ROLL, V_PITCH, V_CONTACT_L, V_CONTACT_R, V_SPEED, V_YA
 N_VIOLATIONS = len(VIOLATION_NAMES)
 
 
-def state_sizes(n_axles: int, capacity: int) -> dict[str, int]:
+def state_sizes(n_axles: int) -> dict[str, int]:
     """Offsets and lengths of the state vectors for a rover.
 
     :param n_axles: number of axles (2..4)
-    :param capacity: particle slots
-    :return: ``{'spin', 'stick', 'wout', 'bout', 'part', 'xs', 'xi'}`` offsets / sizes
+    :return: ``{'spin', 'stick', 'wout', 'bout', 'xs', 'xi'}`` offsets / sizes
     """
     nw = 2 * n_axles
     spin = S_AXLE + RB * n_axles
     stick = spin + 2 * nw
     wout = stick + 3 * nw
     bout = wout + W_SIZE * nw
-    part = bout + B_SIZE
-    xs = part + PT_SIZE * capacity
-    xi = I_PART + capacity
-    return dict(spin=spin, stick=stick, wout=wout, bout=bout, part=part, xs=xs, xi=xi)
+    xs = bout + B_SIZE
+    return dict(spin=spin, stick=stick, wout=wout, bout=bout, xs=xs, xi=XI_SIZE)

@@ -10,7 +10,9 @@
 - body inertia: solid box; axle inertia: its two wheels as point masses at ±track/2 plus a
   disc-like spread R/2 about every axis (I_xx = I_zz = m_a (d²/4 + R²/4), I_yy = m_a R²/4) —
   the wheels' own spin inertia ``wheel_inertia`` is a separate degree of freedom;
-- pivot preload m_b·g/n_a (the body weight share, so the design attitude is at rest).
+- pivot preload m_b·g/n_a (the body weight share, so the design attitude is at rest);
+- nominal wheel load N_ref = M·g / (2·n_a), the reference of the load-proportional sticky
+  stiffness (:mod:`.contact`).
 """
 
 from __future__ import annotations
@@ -99,10 +101,10 @@ def build_model(rover: RoverConfig | None = None,
         'AXLE_M': ma, 'AXLE_IXX': ma * (d * d / 4.0 + R * R / 4.0), 'AXLE_IYY': ma * R * R / 4.0,
         'AXLE_IZZ': ma * (d * d / 4.0 + R * R / 4.0),
         'AXLE_Z': -(rover.body_clearance + hb / 2.0), 'HALF_TRACK': d / 2.0,
-        'WHEEL_R': R, 'WHEEL_I': rover.wheel_inertia,
+        'WHEEL_R': R, 'WHEEL_I': rover.wheel_inertia, 'WHEEL_W': rover.wheel_width,
         'K_CONTACT': physics.contact_stiffness, 'C_CONTACT': physics.contact_damping,
         'K_STICKY': physics.sticky_stiffness, 'C_STICKY': physics.sticky_damping,
-        'V_STICK': physics.stick_speed, 'V_REG': physics.friction_reg_speed,
+        'V_STRIBECK': physics.stribeck_speed, 'V_REG': physics.friction_reg_speed,
         'K_PIV_H': physics.pivot_stiffness_h, 'C_PIV_H': physics.pivot_damping_h,
         'K_PIV_V': physics.pivot_stiffness_v, 'C_PIV_V': physics.pivot_damping_v,
         'PRELOAD': mb * g / na,
@@ -117,13 +119,12 @@ def build_model(rover: RoverConfig | None = None,
         'V_TOL': physics.speed_tolerance, 'YAW_RATE_MAX': rover.yaw_rate_max,
         'SLIP_LONG_MAX': physics.slip_long_max, 'SLIP_LAT_MAX': physics.slip_lat_max,
         'U_MAX': rover.u_max, 'GRACE_STEPS': round(physics.contact_grace / physics.dt),
-        'CAPACITY': physics.particle_capacity, 'WAKE_FORCE': physics.particle_wake_force,
-        'REST_DISP': physics.particle_rest_disp, 'REST_SPEED': physics.particle_rest_speed,
+        'N_REF': max(rover.total_mass * g, 1e-9) / (2 * na),
         'STEPS_PER_TICK': physics.steps_per_tick,
     }
-    sizes = L.state_sizes(na, physics.particle_capacity)
+    sizes = L.state_sizes(na)
     vals.update(OFF_SPIN=sizes['spin'], OFF_STICK=sizes['stick'], OFF_WOUT=sizes['wout'],
-                OFF_BOUT=sizes['bout'], OFF_PART=sizes['part'], XS_SIZE=sizes['xs'],
+                OFF_BOUT=sizes['bout'], XS_SIZE=sizes['xs'],
                 XI_SIZE=sizes['xi'])
     for name, v in vals.items():
         P[getattr(L, 'P_' + name)] = float(v)

@@ -21,11 +21,42 @@ import math
 from numba import njit
 
 from rover_kinoplan.physics.layout import (OB_COUNT, OB_FIRST, OB_NPOLY, OB_POLY, OB_TOP,
-                                           P_BOX_HX, P_BOX_HY, P_BOX_HZ, P_C_CONTACT, P_HALF_TRACK, P_K_CONTACT,
-                                           P_WHEEL_R, RB, RB_P, S_AXLE, S_BODY, SPI_VALID,
-                                           T_NX, T_NY, T_RES, T_SPHERE_R, T_X0, T_Y0)
-from rover_kinoplan.physics.contact import sphere_window_bounds
+                                           P_BOX_HX, P_BOX_HY, P_BOX_HZ, P_C_CONTACT,
+                                           P_HALF_TRACK, P_K_CONTACT, P_WHEEL_R, RB, RB_P,
+                                           S_AXLE, S_BODY, SPH_OFFB, SPH_ZB, SPI_VALID,
+                                           T_BOUND_W, T_NX, T_NY, T_RES, T_SPHERE_R, T_X0,
+                                           T_Y0)
 from rover_kinoplan.physics.rigid import add_force_at, point_velocity
+
+
+@njit(cache=True, inline='always')
+def sphere_window_bounds(ter, i0, i1, j0, j1):
+    """Upper bounds over the samples i0..i1 × j0..j1 of the sphere centre z [m] and of the
+    horizontal offset of a sphere centre from its grid point [m], from the neighbourhood
+    bounds of the few samples whose (2W+1)² neighbourhoods tile the window; (+inf, +inf)
+    when the terrain has no bounds (W = 0)."""
+    tp, sph = ter.tp, ter.sph
+    bw = int(tp[T_BOUND_W])
+    if bw <= 0:
+        return math.inf, math.inf
+    nx = int(tp[T_NX])
+    ny = int(tp[T_NY])
+    zmax = -math.inf
+    offmax = 0.0
+    ic = i0 + bw
+    while True:
+        jc = j0 + bw
+        while True:
+            k = min(ic, ny - 1) * nx + min(jc, nx - 1)
+            zmax = max(zmax, sph[k, SPH_ZB])
+            offmax = max(offmax, sph[k, SPH_OFFB])
+            if jc + bw >= j1:
+                break
+            jc += 2 * bw + 1
+        if ic + bw >= i1:
+            break
+        ic += 2 * bw + 1
+    return zmax, offmax
 
 
 @njit(cache=True, inline='always')

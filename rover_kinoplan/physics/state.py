@@ -1,9 +1,9 @@
 """Dynamic rover state (MuJoCo's Data): two flat arrays plus named views.
 
-The whole simulation state — rigid bodies, wheel spins, sticky-contact anchors, per-wheel
-outputs and the table of displaced soil particles — lives in one float64 vector ``xs`` and one
-int64 vector ``xi`` (layout in :mod:`.layout`), so :meth:`RoverState.copy` is two small array
-copies and search branches never share mutable terrain state.
+The whole simulation state — rigid bodies, wheel spins, sticky-contact anchors and per-wheel
+outputs — lives in one float64 vector ``xs`` and one int64 vector ``xi`` (layout in
+:mod:`.layout`), so :meth:`RoverState.copy` is two small array copies.  The terrain holds no
+simulation state (soil is a per-wheel model, :mod:`.contact`), so search branches share it.
 """
 
 from __future__ import annotations
@@ -154,24 +154,6 @@ class RoverState:
         """Set the brake flag of every wheel (bool or (2·n_a,) bools)."""
         self.xi[L.I_BRAKE:L.I_BRAKE + self.model.n_wheels] = np.broadcast_to(
             np.asarray(on, dtype=bool), (self.model.n_wheels,)).astype(np.int64)
-
-    # ---- soil -------------------------------------------------------------------------
-    @property
-    def n_active_particles(self) -> int:
-        """Soil particles currently displaced (simulated) [-]."""
-        return int(self.xi[L.I_NACTIVE])
-
-    @property
-    def particle_overflow(self) -> int:
-        """Particle activations refused because the table was full [-]."""
-        return int(self.xi[L.I_OVERFLOW])
-
-    def active_particles(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """(indices (n,), positions (n, 3) [m], velocities (n, 3) [m/s]) of active particles."""
-        n = self.n_active_particles
-        o = self.model.sizes['part']
-        tab = self.xs[o:o + L.PT_SIZE * n].reshape(n, L.PT_SIZE)
-        return self.xi[L.I_PART:L.I_PART + n].copy(), tab[:, :3].copy(), tab[:, 3:].copy()
 
     def __repr__(self) -> str:
         x, y, z, yaw, roll, pitch = self.pose()

@@ -92,7 +92,7 @@ def rollout_kernel(P, ter, xs, xi, U, check, stop, log, viol, peak):
         viol[c, 0] = -1.0
     for c in range(peak.shape[0]):
         peak[c] = 0.0
-    work = make_work(P, ter, viol, peak, np.zeros(0))
+    work = make_work(P, viol, peak, np.zeros(0))
     k = U.shape[0]
     record = log.shape[0] > 0
     for tick in range(k):

@@ -12,8 +12,9 @@ Compiled code takes three kinds of argument:
   (never shared between threads).
 
 One step (semi-implicit Euler at δt): gravity, chassis spring–dampers, wheel contacts and
-friction, obstacle push, wheel spin dynamics (I·θ̈ = u + T_y, or held at zero when braked),
-rigid-body integration of body and axles, soil particles, then the body outputs.  A control
+friction (rigid or soil, :mod:`.contact`), obstacle push, wheel spin dynamics (I·θ̈ = u + T_y,
+or held at zero when braked), rigid-body integration of body and axles, then the body
+outputs.  A control
 tick of steps with the constraint checks is :func:`.tick.control_tick`.
 
 The helpers a step calls (contact, obstacles, rigid-body and chassis code) are compiled with
@@ -36,18 +37,16 @@ import numpy as np
 from numba import njit
 
 from rover_kinoplan.physics.chassis import chassis_forces
-from rover_kinoplan.physics.contact import MAX_PATCH, wheel_contact
+from rover_kinoplan.physics.contact import wheel_contact
 from rover_kinoplan.physics.layout import (B_OMEGA, B_PITCH, B_ROLL, B_V, B_YAW, I_BRAKE,
-                                           I_NACTIVE, I_PART, MAX_AXLES, N_VIOLATIONS,
-                                           P_AXLE_IXX, P_AXLE_IYY, P_AXLE_IZZ, P_AXLE_M,
-                                           P_BODY_IXX, P_BODY_IYY, P_BODY_IZZ, P_BODY_M,
-                                           P_CAPACITY, P_DT, P_G, P_N_AXLES, P_OFF_BOUT,
-                                           P_OFF_SPIN, P_SLIP_LAT_MAX, P_SLIP_LONG_MAX,
-                                           P_WHEEL_I, RB, RB_P, RB_V, RB_W, S_AXLE, S_BODY,
-                                           S_T, T_NPART)
+                                           MAX_AXLES, N_VIOLATIONS, P_AXLE_IXX, P_AXLE_IYY,
+                                           P_AXLE_IZZ, P_AXLE_M, P_BODY_IXX, P_BODY_IYY,
+                                           P_BODY_IZZ, P_BODY_M, P_DT, P_G, P_N_AXLES,
+                                           P_OFF_BOUT, P_OFF_SPIN, P_SLIP_LAT_MAX,
+                                           P_SLIP_LONG_MAX, P_WHEEL_I, RB, RB_P, RB_V, RB_W,
+                                           S_AXLE, S_BODY, S_T)
 from rover_kinoplan.physics.obstacle_contact import wheel_obstacles
 from rover_kinoplan.physics.rigid import euler_zyx, integrate_body, quat_to_rot
-from rover_kinoplan.physics.soil import soil_step
 
 #: slots of ``Work.limits``
 LIM_SLIP_LONG, LIM_SLIP_LAT, LIM_TY_GAIN = 0, 1, 2
@@ -57,9 +56,7 @@ class Work(NamedTuple):
     """Scratch of one simulation loop (made by :func:`make_work`; one per thread).
 
     Step scratch: ``rot`` (MAX_AXLES + 1, 3, 3) body then axle rotation matrices; ``ft``
-    (MAX_AXLES + 1, 6) force (3) [N] and torque (3) [N·m] accumulators; ``pf`` (capacity, 4)
-    and ``ptouch`` (capacity,) per particle slot, ``plist`` (MAX_PATCH,) the slots one wheel
-    touches, ``scratch`` (p,) int64 particle → slot map, all −1 between steps.
+    (MAX_AXLES + 1, 6) force (3) [N] and torque (3) [N·m] accumulators.
 
     Control-tick accumulators and outputs (:func:`.tick.control_tick`): ``acc`` (3, n_w) sums
     of slip_long, slip_lat [m/s] and steps in contact; ``mean`` (2,) the tick's largest |mean|
@@ -72,10 +69,6 @@ class Work(NamedTuple):
 
     rot: np.ndarray
     ft: np.ndarray
-    pf: np.ndarray
-    ptouch: np.ndarray
-    plist: np.ndarray
-    scratch: np.ndarray
     acc: np.ndarray
     mean: np.ndarray
     tick_slip_long: np.ndarray
@@ -86,25 +79,20 @@ class Work(NamedTuple):
 
 
 @njit(cache=True)
-def make_work(P, ter, viol, peak, tyf):
+def make_work(P, viol, peak, tyf):
     """Allocate the scratch of a simulation loop.
 
     :param P: model parameters
-    :param ter: the packed terrain (sizes the particle map)
     :param viol: (N_VIOLATIONS, 3) array the loop records first violations in
     :param peak: (4,) array the loop records slip peaks in
     :param tyf: (n_w,) low-passed terrain torque to keep updated (or (0,): none)
     :return: :class:`Work` with ``limits`` = the model's slip bounds and no T_y filter
     """
-    cap = int(P[P_CAPACITY])
     nw = 2 * int(P[P_N_AXLES])
     limits = np.zeros(3)
     limits[LIM_SLIP_LONG] = P[P_SLIP_LONG_MAX]
     limits[LIM_SLIP_LAT] = P[P_SLIP_LAT_MAX]
     return Work(np.zeros((MAX_AXLES + 1, 3, 3)), np.zeros((MAX_AXLES + 1, 6)),
-                np.zeros((cap, 4)), np.zeros(cap, dtype=np.int64),
-                np.zeros(MAX_PATCH, dtype=np.int64),
-                np.full(int(ter.tp[T_NPART]), -1, dtype=np.int64),
                 np.zeros((3, nw)), np.zeros(2), np.zeros(nw), viol, peak, limits, tyf)
 
 
@@ -138,13 +126,11 @@ def step_core(P, ter, work, xs, xi, u):
 
     :param u: (2·n_a,) wheel torques [N·m] (FL, FR, ML, MR, ...)
     """
-    rot, ft, scratch = work.rot, work.ft, work.scratch
+    rot, ft = work.rot, work.ft
     na = int(P[P_N_AXLES])
     dt = P[P_DT]
     g = P[P_G]
     ospin = int(P[P_OFF_SPIN])
-    for i in range(xi[I_NACTIVE]):
-        scratch[xi[I_PART + i]] = i
     quat_to_rot(xs, S_BODY, rot[0])
     for a in range(na):
         quat_to_rot(xs, S_AXLE + RB * a, rot[a + 1])
@@ -162,7 +148,7 @@ def step_core(P, ter, work, xs, xi, u):
         Ra = rot[a + 1]
         Fa = ft[a + 1, 0:3]
         Ta = ft[a + 1, 3:6]
-        ty = wheel_contact(P, ter, work, xs, xi, w, Ra, Fa, Ta, dt)
+        ty = wheel_contact(P, ter, xs, xi, w, Ra, Fa, Ta, dt)
         wheel_obstacles(P, ter, xs, w, Ra, Fa, Ta)
         if xi[I_BRAKE + w] != 0:
             # braked: the wheel is held to the axle, which takes the whole contact torque
@@ -179,10 +165,6 @@ def step_core(P, ter, work, xs, xi, u):
     for a in range(na):
         integrate_body(xs, S_AXLE + RB * a, P[P_AXLE_M], P[P_AXLE_IXX], P[P_AXLE_IYY],
                        P[P_AXLE_IZZ], ft[a + 1, 0:3], ft[a + 1, 3:6], dt, rot[a + 1])
-    if xi[I_NACTIVE] > 0:
-        soil_step(P, ter, work, xs, xi, dt)
-    for i in range(xi[I_NACTIVE]):
-        scratch[xi[I_PART + i]] = -1
     xs[S_T] += dt
     quat_to_rot(xs, S_BODY, rot[0])
     update_outputs(P, xs, rot[0])
@@ -192,7 +174,7 @@ def step_core(P, ter, work, xs, xi, u):
 def step_kernel(P, ter, xs, xi, u):
     """One δt in place; allocates its scratch (use :func:`.tick.rollout_kernel` for many
     steps)."""
-    work = make_work(P, ter, no_violations(), np.zeros(4), np.zeros(0))
+    work = make_work(P, no_violations(), np.zeros(4), np.zeros(0))
     step_core(P, ter, work, xs, xi, u)
 
 

@@ -4,16 +4,16 @@
 contiguous numpy arrays; the kernels never
 touch Python objects.  Layout (slot names in :mod:`.layout`):
 
-- ``tp`` (T_SIZE,): x0, y0, resolution, nx, ny, sphere radius, particles, obstacles, bound
-  half-width W [samples]
-- ``sph`` (ny·nx, 7): sphere centre (3) [m], μ_s, μ_k of its cell, and over the
-  (2W+1) × (2W+1) samples around it: the highest valid sphere centre z [m] (+inf when a
-  particle lies there: particles move) and the largest horizontal offset of a valid sphere
-  centre from its grid point (max of |Δx|, |Δy|) [m]; ``sphi`` (ny·nx, 3) int64:
-  valid, sticky, particle index (−1 = rigid); sphere k = i·nx + j as in the terrain
-- ``part`` (p, 6): rest (3) [m], mass [kg], anchor stiffness [N/m], anchor damping [N·s/m]
-- ``adj_ptr`` (p+1,), ``adj`` (2e, 2): CSR adjacency (neighbour, edge) of the particles;
-  ``edges`` (e, 3): rest length [m], stiffness [N/m], damping [N·s/m]
+- ``tp`` (T_SIZE,): x0, y0, resolution, nx, ny, sphere radius, obstacles, bound half-width W
+  [samples]
+- ``surf`` (ny·nx, 5): the surface the wheels touch, per sample: elevation [m] (NaN =
+  unknown; bilinear in between), μ_s, μ_k, soil modulus k_s [N/m³] (0 = rigid), soil damping
+  c_s [N·s/m³]
+- ``sph`` (ny·nx, 5): sphere centre (3) [m] (the body-clearance distance of the
+  ``collision`` constraint), and over the (2W+1) × (2W+1) samples around it: the highest
+  valid sphere centre z [m] and the largest horizontal offset of a valid sphere centre from
+  its grid point (max of |Δx|, |Δy|) [m]; ``sphi`` (ny·nx, 2) int64: valid, sticky; sample
+  k = i·nx + j as in the terrain
 - ``obs`` (m, 8): per coarse disc of an obstacle: cx, cy, r [m], top z [m], first fine disc,
   fine disc count, first footprint vertex, vertex count; ``obs_fine`` (f + v, 3): the
   finest-level discs cx, cy, r [m], then the footprint polygon vertices x, y, 0 [m]
@@ -40,12 +40,9 @@ class KernelTerrain(NamedTuple):
     """
 
     tp: np.ndarray
+    surf: np.ndarray
     sph: np.ndarray
     sphi: np.ndarray
-    part: np.ndarray
-    adj_ptr: np.ndarray
-    adj: np.ndarray
-    edges: np.ndarray
     obs: np.ndarray
     obs_fine: np.ndarray
 
@@ -72,16 +69,11 @@ class PackedTerrain:
         """World (x, y) of sample [0, 0] [m]."""
         return float(self.arrays.tp[L.T_X0]), float(self.arrays.tp[L.T_Y0])
 
-    @property
-    def n_particles(self) -> int:
-        """Number of deformable particles p."""
-        return int(self.arrays.tp[L.T_NPART])
-
 
 def bound_half_width(resolution: float, sphere_radius: float, wheel_radius: float) -> int:
-    """Half-width W [samples] of the neighbourhood the sphere bounds cover, sized so that one
-    neighbourhood covers a wheel's candidate window (its disc's bounding box grown by r_s, at
-    most R + r_s each side of its centre); a larger window is covered by several.
+    """Half-width W [samples] of the neighbourhood the sphere bounds cover: one neighbourhood
+    spans R + r_s each side of its centre; the body-clearance window under the box is covered
+    by several.
 
     :param resolution: grid spacing [m]
     :param sphere_radius: r_s [m]
@@ -90,13 +82,12 @@ def bound_half_width(resolution: float, sphere_radius: float, wheel_radius: floa
     return int(math.ceil((wheel_radius + sphere_radius) / resolution)) + 2
 
 
-def _sphere_bounds(centers, valid, is_particle, shape, resolution, origin, w):
+def _sphere_bounds(centers, valid, shape, resolution, origin, w):
     """The two neighbourhood bounds of ``sph`` (columns SPH_ZB, SPH_OFFB), each (ny·nx,)."""
     ny, nx = shape
     c = np.asarray(centers, dtype=np.float64).reshape(ny, nx, 3)
     ok = np.asarray(valid, dtype=bool).reshape(ny, nx)
     z = np.where(ok, c[..., 2], -np.inf)
-    z[np.asarray(is_particle).reshape(ny, nx) & ok] = np.inf
     gx = origin[0] + resolution * np.arange(nx)[None, :]
     gy = origin[1] + resolution * np.arange(ny)[:, None]
     off = np.where(ok, np.maximum(np.abs(c[..., 0] - gx), np.abs(c[..., 1] - gy)), 0.0)
@@ -114,8 +105,7 @@ def pack_terrain(terrain, wheel_radius: float | None = None) -> PackedTerrain:
         default rover's); any other wheel is simulated exactly too, with looser bounds
     :return: the packed terrain
     """
-    grid, regions, spheres, parts = terrain.grid, terrain.regions, terrain.spheres, \
-        terrain.particles
+    grid, regions, spheres = terrain.grid, terrain.regions, terrain.spheres
     ny, nx = grid.shape
     n = ny * nx
     tp = np.zeros(L.T_SIZE)
@@ -123,45 +113,23 @@ def pack_terrain(terrain, wheel_radius: float | None = None) -> PackedTerrain:
     tp[L.T_RES] = grid.resolution
     tp[L.T_NX], tp[L.T_NY] = nx, ny
     tp[L.T_SPHERE_R] = spheres.radius
+    surf = np.zeros((n, L.SF_SIZE))
+    surf[:, L.SF_Z] = np.asarray(grid.elevation, dtype=np.float64).reshape(-1)
+    surf[:, L.SF_MU_S] = np.asarray(regions.mu_static, dtype=np.float64).reshape(-1)
+    surf[:, L.SF_MU_K] = np.asarray(regions.mu_kinetic, dtype=np.float64).reshape(-1)
+    surf[:, L.SF_SOIL_K] = np.asarray(regions.soil_modulus, dtype=np.float64).reshape(-1)
+    surf[:, L.SF_SOIL_C] = np.asarray(regions.soil_damping, dtype=np.float64).reshape(-1)
     sph = np.zeros((n, L.SPH_SIZE))
     sph[:, :3] = np.nan_to_num(np.asarray(spheres.centers, dtype=np.float64), nan=-1e9)
-    sph[:, L.SPH_MU_S] = np.asarray(regions.mu_static, dtype=np.float64).reshape(-1)
-    sph[:, L.SPH_MU_K] = np.asarray(regions.mu_kinetic, dtype=np.float64).reshape(-1)
     if wheel_radius is None:
         wheel_radius = RoverConfig().wheel_radius
     w = bound_half_width(grid.resolution, spheres.radius, wheel_radius)
     tp[L.T_BOUND_W] = w
     sph[:, L.SPH_ZB], sph[:, L.SPH_OFFB] = _sphere_bounds(
-        sph[:, :3], spheres.valid, np.asarray(parts.particle_of_sphere) >= 0, (ny, nx),
-        grid.resolution, grid.origin, w)
-    sphi = np.zeros((n, 3), dtype=np.int64)
+        sph[:, :3], spheres.valid, (ny, nx), grid.resolution, grid.origin, w)
+    sphi = np.zeros((n, 2), dtype=np.int64)
     sphi[:, L.SPI_VALID] = np.asarray(spheres.valid, dtype=bool).reshape(-1)
     sphi[:, L.SPI_STICKY] = np.asarray(regions.sticky, dtype=bool).reshape(-1)
-    sphi[:, L.SPI_PART] = np.asarray(parts.particle_of_sphere, dtype=np.int64)
-    p = len(parts.sphere_index)
-    tp[L.T_NPART] = p
-    part = np.zeros((p, 6))
-    if p:
-        part[:, :3] = parts.rest
-        part[:, L.PA_M] = parts.mass
-        part[:, L.PA_K] = parts.anchor_stiffness
-        part[:, L.PA_C] = parts.anchor_damping
-    e_pairs = np.asarray(parts.edges, dtype=np.int64).reshape(-1, 2)
-    e = len(e_pairs)
-    edges = np.zeros((e, 3))
-    if e:
-        edges[:, 0] = parts.edge_rest
-        edges[:, 1] = parts.edge_stiffness
-        edges[:, 2] = parts.edge_damping
-    # CSR adjacency: every edge listed under both of its particles, sorted for determinism
-    src = np.concatenate([e_pairs[:, 0], e_pairs[:, 1]])
-    dst = np.concatenate([e_pairs[:, 1], e_pairs[:, 0]])
-    eid = np.concatenate([np.arange(e), np.arange(e)])
-    order = np.lexsort((dst, src))
-    adj = np.stack([dst[order], eid[order]], axis=1).astype(np.int64).reshape(-1, 2)
-    adj_ptr = np.zeros(p + 1, dtype=np.int64)
-    if p:
-        np.cumsum(np.bincount(src, minlength=p), out=adj_ptr[1:])
     obs_rows, fine, polys = [], [], []
     for ob in terrain.obstacles:
         centers, radii = ob.cover.levels[0]
@@ -187,5 +155,5 @@ def pack_terrain(terrain, wheel_radius: float | None = None) -> PackedTerrain:
     obs[:, L.OB_POLY] += n_fine
     obs_fine = np.array(fine + polys, dtype=np.float64).reshape(-1, 3)
     tp[L.T_NOBS] = len(obs)
-    return PackedTerrain(KernelTerrain(tp, sph, sphi, part, adj_ptr, adj, edges, obs, obs_fine),
+    return PackedTerrain(KernelTerrain(tp, surf, sph, sphi, obs, obs_fine),
                          terrain)

@@ -324,7 +324,7 @@ def simulate_motion_k(mp, P, ter, xs, xi, ctrl, motion, rows):
     ty_lowpass = ctrl[:nw]
     integ = ctrl[nw:nw + 2]
     u_prev = ctrl[nw + 2:2 * nw + 2]
-    work = make_work(P, ter, no_violations(), np.zeros(4), ty_lowpass)
+    work = make_work(P, no_violations(), np.zeros(4), ty_lowpass)
     work.limits[LIM_TY_GAIN] = min(1.0, P[P_DT] / mp[M_TYTAU])
     # the search's tick-mean slip bounds carry the planner's constraint margin
     work.limits[LIM_SLIP_LONG] = mp[M_SLONG_CHK]

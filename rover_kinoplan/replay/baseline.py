@@ -61,7 +61,7 @@ def drive_baseline(scenario, *, max_time: float | None = None) -> dict:
     packed = physics.pack_terrain(scenario.terrain, rv.wheel_radius)
     state = physics.init(model, packed, scenario.start)
     # one simulation loop: the physics' control tick, every constraint checked
-    work = make_work(model.P, packed.arrays, no_violations(), np.zeros(4), np.zeros(0))
+    work = make_work(model.P, no_violations(), np.zeros(4), np.zeros(0))
     nw = model.n_wheels
     ctrl = motion.initial_filter(model, state)
     ty_lowpass, integ = ctrl[:nw], ctrl[nw:nw + 2]

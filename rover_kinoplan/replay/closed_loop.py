@@ -62,7 +62,7 @@ def track_kernel(mp, gains, P, ter, xs, xi, ref, log, viol, peak):
         viol[c, 0] = -1.0
     for c in range(peak.shape[0]):
         peak[c] = 0.0
-    work = make_work(P, ter, viol, peak, np.zeros(0))
+    work = make_work(P, viol, peak, np.zeros(0))
     # each wheel's tick-mean longitudinal slip of the last tick (0 before the first)
     slong = work.tick_slip_long
     nw = 2 * int(P[P_N_AXLES])

@@ -1,7 +1,7 @@
 """Where the node's terrain comes from: received maps, else the default built-in scenario.
 
 The node holds one :class:`TerrainSnapshot` reference at a time.  Maps are decoded and the
-terrain model (spheres, particles, disc covers) is built in the map callback thread, then the
+terrain model (spheres, disc covers) is built in the map callback thread, then the
 reference is swapped; a running plan keeps the snapshot it started with, so it never sees its
 terrain change.  Nothing here imports rclpy message packages except through
 :mod:`rover_kinoplan.ros.conversions`.
@@ -166,7 +166,7 @@ class TerrainSource:
         c = self._get_config()
         return CloudLimits(frame=c.node.global_frame, bin_resolution=c.node.terrain_resolution,
                            max_cells=min(c.node.max_terrain_cells, c.terrain.max_cells),
-                           particle_mass=c.node.particle_mass, mu_static=c.terrain.mu_static,
+                           mu_static=c.terrain.mu_static,
                            mu_kinetic=c.terrain.mu_kinetic,
                            max_classes=c.node.max_region_classes)
 

@@ -24,7 +24,7 @@ DATA_DIR = pathlib.Path(__file__).resolve().parent / 'data'
 
 SLIPPERY = {'name': 'slippery', 'mu_static': 0.0, 'mu_kinetic': 0.0, 'sticky': False}
 SAND = {'name': 'sand', 'mu_static': 0.6, 'mu_kinetic': 0.5,
-        'deformable': {'stiffness': 3.0e4, 'damping': 800.0, 'particle_mass': 2.0}}
+        'deformable': {'modulus': 3.0e6, 'damping': 8.0e4}}
 DEFAULT = {'mu_static': 0.8, 'mu_kinetic': 0.6}
 
 
@@ -141,8 +141,8 @@ def sand_crossing():
     z = _rescale(z - 0.15 * np.exp(-((X - 10.0) ** 2 / 8.0 + (Y - 10.0) ** 2 / 30.0)))
     labels = (blob(10.0, 10.0, 2.4, rng, aspect=1.0, wobble=0.1)
               | (np.abs(X - 10.0) < 2.0) & (np.abs(Y - 10.0) < 6.5)).astype(np.uint8) * 2
-    return dict(description='deformable sand (k = 3e4 N/m, c = 800 N*s/m, 2 kg particles) '
-                            'across the direct route; crossing it is feasible',
+    return dict(description='deformable sand (k_s = 3e6 N/m^3, c_s = 8e4 N*s/m^3) across the '
+                            'direct route; crossing it is feasible',
                 elevation=z, labels=labels, classes={2: SAND}, planner=LONG_TASK,
                 start=pose(3.0, 10.0, 0.0), goal=pose(17.0, 10.0, 0.0))
 

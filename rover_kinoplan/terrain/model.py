@@ -11,7 +11,6 @@ from rover_kinoplan.config.terrain import TerrainConfig
 from rover_kinoplan.errors import TerrainError
 from rover_kinoplan.terrain.grid import ElevationGrid
 from rover_kinoplan.terrain.obstacles import Obstacle, make_obstacle, points_in_polygon
-from rover_kinoplan.terrain.particles import ParticleNetwork, build_particles
 from rover_kinoplan.terrain.regions import RegionClass, RegionTable
 from rover_kinoplan.terrain.spheres import SphereModel, build_spheres
 
@@ -25,23 +24,21 @@ class Terrain:
         ``slope`` [rad], ``contains``, ``world_to_index``, ``extent``
     :ivar regions: :class:`~.regions.RegionTable`: ``labels`` (ny, nx), ``classes``
         {label: RegionClass(name, mu_static, mu_kinetic, sticky, deformable)}, per-cell
-        ``mu_static`` / ``mu_kinetic`` (ny, nx), ``deformable_mask``
+        ``mu_static`` / ``mu_kinetic`` (ny, nx), ``deformable_mask``, ``soil_modulus``
+        [N/m³] / ``soil_damping`` [N·s/m³] (ny, nx), 0 on rigid ground
     :ivar spheres: :class:`~.spheres.SphereModel`: one sphere per sample (k = i·nx + j),
         ``centers`` (ny·nx, 3) [m], ``radius`` [m], ``valid`` (ny·nx,), ``max_gap_m``
-    :ivar particles: :class:`~.particles.ParticleNetwork`: the deformable spheres as
-        particles (rest positions, masses, anchors, edges)
     :ivar obstacles: tuple of :class:`~.obstacles.Obstacle` (shape, footprint (k, 2),
         height above the terrain [m], base_z, disc ``cover``)
     :ivar occupancy: (ny, nx) bool: obstacle footprints ∪ traversability mask
     """
 
     def __init__(self, grid: ElevationGrid, regions: RegionTable, spheres: SphereModel,
-                 particles: ParticleNetwork, obstacles: tuple[Obstacle, ...],
+                 obstacles: tuple[Obstacle, ...],
                  blocked: np.ndarray, occupancy: np.ndarray, config: TerrainConfig):
         self.grid = grid
         self.regions = regions
         self.spheres = spheres
-        self.particles = particles
         self.obstacles = obstacles
         self._blocked = blocked          # traversability mask ∪ unknown samples (no obstacles)
         self.occupancy = occupancy
@@ -129,7 +126,6 @@ class Terrain:
                           float(np.nanmax(self.grid.elevation))),
             'regions': {k: (c.name, n) for (k, c), n in
                         zip(self.regions.classes.items(), self.regions.cell_counts().values())},
-            'particles': len(self.particles), 'edges': self.particles.n_edges,
             'obstacles': len(self.obstacles),
             'sphere_radius_m': self.spheres.radius, 'max_gap_m': self.spheres.max_gap_m,
             'cover_overhead': [ob.cover.area_overhead for ob in self.obstacles],
@@ -176,9 +172,8 @@ def build_terrain(elevation, resolution: float, origin=(0.0, 0.0), *, labels=Non
         raise TerrainError('elevation: every sample is unknown (NaN)')
     if default is None:
         default = RegionClass('default', config.mu_static, config.mu_kinetic)
-    regions = RegionTable(labels, classes, default, grid.shape)
+    regions = RegionTable(labels, classes, default, grid.shape, grid.resolution)
     spheres = build_spheres(grid, config.sphere_radius, config.gap_oversample)
-    particles = build_particles(regions, spheres, grid.resolution)
     if isinstance(obstacles, (str, bytes)) or not hasattr(obstacles, '__iter__'):
         raise TerrainError(f'obstacles: expected a list, got {obstacles!r}')
     obs = tuple(ob if isinstance(ob, Obstacle) else
@@ -197,4 +192,4 @@ def build_terrain(elevation, resolution: float, origin=(0.0, 0.0), *, labels=Non
         occupancy[box] |= points_in_polygon(pts, ob.footprint)
     blocked.setflags(write=False)
     occupancy.setflags(write=False)
-    return Terrain(grid, regions, spheres, particles, obs, blocked, occupancy, config)
+    return Terrain(grid, regions, spheres, obs, blocked, occupancy, config)

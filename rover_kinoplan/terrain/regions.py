@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import math
 import numbers
+import warnings
 from dataclasses import dataclass
 from typing import Any, Mapping
 
@@ -21,16 +22,15 @@ DEFAULT_LABEL = 0
 
 @dataclass(frozen=True)
 class Deformable:
-    """Visco-elastic soil of a deformable region.
+    """Visco-elastic soil of a deformable region, per unit area (a Winkler bed of
+    Kelvin–Voigt columns: pressure p = k_s·z + c_s·ż, docs/DESIGN.md §4).
 
-    :param stiffness: spring constant k of each particle's anchor and of its connectors [N/m]
-    :param damping: damper constant c of the same springs [N*s/m]
-    :param particle_mass: mass of one particle (one per grid sample) [kg]
+    :param modulus: soil modulus k_s: pressure per sinkage [N/m³]
+    :param damping: soil damping c_s: pressure per sinking speed [N·s/m³]
     """
 
-    stiffness: float
+    modulus: float
     damping: float
-    particle_mass: float
 
 
 @dataclass(frozen=True)
@@ -57,7 +57,40 @@ class RegionClass:
 
 
 _CLASS_KEYS = {'name', 'mu_static', 'mu_kinetic', 'sticky', 'deformable'}
-_DEFORM_KEYS = ('stiffness', 'damping', 'particle_mass')
+_DEFORM_KEYS = ('modulus', 'damping')
+#: the retired per-particle form (stiffness [N/m], damping [N·s/m] per grid sample)
+_LEGACY_DEFORM_KEYS = ('stiffness', 'damping', 'particle_mass')
+
+
+def _deformable(deform: Mapping[str, Any], where: str, resolution: float | None) -> Deformable:
+    """Validate a ``deformable`` mapping; the retired per-particle form is converted."""
+    keys = set(map(str, deform))
+    legacy = 'modulus' not in keys and keys & {'stiffness', 'particle_mass'}
+    expected = _LEGACY_DEFORM_KEYS if legacy else _DEFORM_KEYS
+    unknown = sorted(keys - set(expected))
+    if unknown:
+        raise TerrainError(f'{where}.deformable: unknown key {unknown[0]!r} '
+                           f'(known: {", ".join(_DEFORM_KEYS)})')
+    missing = [k for k in expected if k not in deform]
+    if missing:
+        raise TerrainError(f'{where}.deformable: missing {missing[0]}')
+    vals = {k: _number(f'{where}.deformable.{k}', deform[k], positive=(k != 'damping'))
+            for k in expected}
+    if not legacy:
+        return Deformable(vals['modulus'], vals['damping'])
+    if resolution is None:
+        raise TerrainError(f'{where}.deformable: the per-particle form {{stiffness, damping, '
+                           'particle_mass}} needs the grid resolution; give {modulus, damping} '
+                           'per unit area instead')
+    # one particle stood for one sample, i.e. an area r² of soil
+    area = resolution * resolution
+    soil = Deformable(vals['stiffness'] / area, vals['damping'] / area)
+    warnings.warn(f'{where}.deformable: {{stiffness, damping, particle_mass}} per particle is '
+                  f'retired; read as modulus = stiffness / r² = {soil.modulus:.6g} N/m³ and '
+                  f'damping = {soil.damping:.6g} N·s/m³ at r = {resolution:g} m '
+                  '(particle_mass is ignored); write {modulus, damping} instead',
+                  FutureWarning, stacklevel=2)
+    return soil
 
 
 def _number(where: str, value: Any, *, positive: bool = False) -> float:
@@ -70,13 +103,16 @@ def _number(where: str, value: Any, *, positive: bool = False) -> float:
     return v
 
 
-def region_class(spec: Mapping[str, Any] | RegionClass, where: str, name: str) -> RegionClass:
+def region_class(spec: Mapping[str, Any] | RegionClass, where: str, name: str,
+                 resolution: float | None = None) -> RegionClass:
     """Validate one class specification.
 
     :param spec: mapping with ``mu_static``, ``mu_kinetic`` and optional ``name``, ``sticky``,
-        ``deformable: {stiffness, damping, particle_mass}``; or a ready :class:`RegionClass`
+        ``deformable: {modulus [N/m³], damping [N·s/m³]}``; or a ready :class:`RegionClass`
     :param where: prefix of error messages, e.g. ``regions.classes.2``
     :param name: name used when ``spec`` has none
+    :param resolution: grid spacing [m]; converts the retired per-particle ``deformable``
+        form ``{stiffness [N/m], damping [N·s/m], particle_mass}`` (with a FutureWarning)
     :return: the class
     :raises TerrainError: on unknown keys or bad values
     """
@@ -102,16 +138,12 @@ def region_class(spec: Mapping[str, Any] | RegionClass, where: str, name: str) -
         raise TerrainError(f'{where}.sticky: expected true/false, got {sticky!r}')
     deform = spec.get('deformable')
     if deform is not None:
-        if not isinstance(deform, Mapping):
+        if isinstance(deform, Deformable):
+            pass
+        elif not isinstance(deform, Mapping):
             raise TerrainError(f'{where}.deformable: expected a mapping, got {deform!r}')
-        unknown = sorted(set(map(str, deform)) - set(_DEFORM_KEYS))
-        if unknown:
-            raise TerrainError(f'{where}.deformable: unknown key {unknown[0]!r}')
-        missing = [k for k in _DEFORM_KEYS if k not in deform]
-        if missing:
-            raise TerrainError(f'{where}.deformable: missing {missing[0]}')
-        deform = Deformable(*(_number(f'{where}.deformable.{k}', deform[k],
-                                      positive=(k != 'damping')) for k in _DEFORM_KEYS))
+        else:
+            deform = _deformable(deform, where, resolution)
     return RegionClass(str(spec.get('name', name)), mu_s, mu_k, sticky, deform)
 
 
@@ -122,10 +154,12 @@ class RegionTable:
     :param classes: ``{label: RegionClass or mapping}`` for labels != 0
     :param default: class of label 0 (a mapping or RegionClass)
     :param shape: grid shape (ny, nx) the labels must have
+    :param resolution: grid spacing [m] (converts retired ``deformable`` forms)
     :raises TerrainError: on a shape mismatch, a negative or undefined label
     """
 
-    def __init__(self, labels, classes, default: RegionClass, shape: tuple[int, int]):
+    def __init__(self, labels, classes, default: RegionClass, shape: tuple[int, int],
+                 resolution: float | None = None):
         if labels is None:
             labels = np.zeros(shape, dtype=np.int32)
         labels = np.asarray(labels)
@@ -135,7 +169,7 @@ class RegionTable:
             raise TerrainError(f'regions.labels: shape {labels.shape} differs from elevation shape '
                                f'{tuple(shape)}')
         table: dict[int, RegionClass] = {DEFAULT_LABEL: region_class(default, 'regions.default',
-                                                                     'default')}
+                                                                     'default', resolution)}
         for key, spec in (classes or {}).items():
             try:
                 label = int(key)
@@ -144,7 +178,8 @@ class RegionTable:
             if label <= 0 or label > np.iinfo(np.int32).max:
                 raise TerrainError(f'regions.classes: label {label} must be a positive integer '
                                    '(0 is the default class)')
-            table[label] = region_class(spec, f'regions.classes.{label}', f'class{label}')
+            table[label] = region_class(spec, f'regions.classes.{label}', f'class{label}',
+                                        resolution)
         present = np.unique(labels)
         undefined = [int(v) for v in present if int(v) not in table]
         if undefined:
@@ -159,8 +194,12 @@ class RegionTable:
         self.mu_kinetic = pick(lambda c: c.mu_kinetic).astype(np.float64)
         self.sticky = pick(lambda c: c.sticky).astype(bool)
         self.deformable_mask = pick(lambda c: c.deformable is not None).astype(bool)
+        self.soil_modulus = pick(lambda c: c.deformable.modulus if c.deformable else 0.0
+                                 ).astype(np.float64)
+        self.soil_damping = pick(lambda c: c.deformable.damping if c.deformable else 0.0
+                                 ).astype(np.float64)
         for arr in (self.labels, self.mu_static, self.mu_kinetic, self.sticky,
-                    self.deformable_mask):
+                    self.deformable_mask, self.soil_modulus, self.soil_damping):
             arr.setflags(write=False)
 
     @property

@@ -9,7 +9,7 @@ from rover_kinoplan.errors import KinoplanError
 
 #: the keys every bench physics row has (docs/DESIGN.md §7)
 KEYS = ['bench', 'case', 'steps_per_s', 'real_time_factor', 'cold_start_s', 'warm_start_s',
-        'state_bytes', 'scenario', 'runs', 'sim_seconds', 'active_particles']
+        'state_bytes', 'scenario', 'runs', 'sim_seconds']
 MUJOCO_KEYS = ['grid_resolution_m', 'mujoco_steps_per_s', 'ratio_to_mujoco', 'mujoco_version']
 
 
@@ -27,7 +27,7 @@ def test_rigid_flat_row_has_the_design_keys_and_the_mujoco_columns(no_fresh_proc
     assert list(row) == KEYS + MUJOCO_KEYS
     assert row['bench'] == 'physics' and row['case'] == 'rigid_flat' and row['runs'] == 1
     assert row['scenario'] is None and row['grid_resolution_m'] == 0.1
-    assert row['sim_seconds'] == bench.SIM_SECONDS and row['active_particles'] == 0
+    assert row['sim_seconds'] == bench.SIM_SECONDS
     assert row['steps_per_s'] > 0 and row['mujoco_steps_per_s'] > 0
     assert row['ratio_to_mujoco'] == pytest.approx(
         row['steps_per_s'] / row['mujoco_steps_per_s'], rel=1e-2)

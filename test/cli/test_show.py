@@ -39,7 +39,7 @@ def test_show_bad_scenario_is_one_line_exit_1(tmp_path, capsys):
 
 
 @pytest.mark.parametrize('name', ['sand_crossing'])
-def test_show_summary_lists_particles(capsys, name):
+def test_show_summary_lists_the_soil(capsys, name):
     assert main(['show', name]) == 0
     text = capsys.readouterr().out
-    assert 'particles' in text and 'deformable' in text and 'k=30000 N/m' in text
+    assert 'deformable' in text and 'k_s=3e+06 N/m^3 c_s=80000 N*s/m^3' in text

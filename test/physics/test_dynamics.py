@@ -34,46 +34,103 @@ def _system_velocity(model, s):
     return p / m.total_mass
 
 
-def test_b_frictionless_incline_slides_at_g_sin_alpha(model):
-    """(b) On μ = 0 the braked rover slides down with a = g·sin α (no friction, ±5 %).
+@pytest.mark.parametrize('res', [0.05, 0.1])
+def test_b_frictionless_incline_slides_at_g_sin_alpha(model, res):
+    """(b) On μ = 0 the braked rover slides down with a = g·sin α at 5, 10 and 20° (±2 %).
 
-    The acceleration is fitted to x(t) of C_A over 1.5 s after settling.
+    The acceleration is fitted to x(t) of C_A over 1.5 s after settling.  The contact sees the
+    smooth bilinear surface, so a plane is a plane at any grid and nothing drags.
     """
     results = {}
-    for alpha in (5.0, 10.0):
-        packed = incline(alpha, mu_s=0.0, mu_k=0.0, sticky=False, size=(10.0, 3.0))
-        s = init(model, packed, Pose2D(8.5, 1.5, 0.0), settle_time=0.3)
+    for alpha in (5.0, 10.0, 20.0):
+        packed = incline(alpha, mu_s=0.0, mu_k=0.0, sticky=False, size=(14.0, 3.0), res=res)
+        s = init(model, packed, Pose2D(12.5, 1.5, 0.0), settle_time=0.3)
         r = rollout(model, packed, s, np.zeros((150, 6)), brake=True, check=False)
-        a = -_fit_acceleration(r.log[:, 0], r.log[:, 1])
+        a = -_fit_acceleration(r.log[:, 0], r.log[:, 1]) / math.cos(math.radians(alpha))
         pred = G * math.sin(math.radians(alpha))
         results[alpha] = (r.log, a, pred)
-        print(f'(b) mu=0 incline {alpha:.0f} deg: a = {a:.4f} m/s^2 vs g sin(alpha) = '
-              f'{pred:.4f} m/s^2 ({100 * (a / pred - 1):+.2f} %)')
-        assert a == pytest.approx(pred, rel=0.05)
+        print(f'(b) grid {res} m, mu=0 incline {alpha:.0f} deg: a = {a:.4f} m/s^2 vs '
+              f'g sin(alpha) = {pred:.4f} m/s^2 ({100 * (a / pred - 1):+.2f} %)')
+        assert a == pytest.approx(pred, rel=0.02)
     d = plot_dir()
     if d is not None:
         import matplotlib.pyplot as plt
         fig, ax = plt.subplots(figsize=(6, 3.5))
         for alpha, (log, a, pred) in results.items():
             t = log[:, 0]
-            ax.plot(t, log[0, 1] - log[:, 1], label=f'{alpha:.0f} deg: simulated')
+            ax.plot(t, (log[0, 1] - log[:, 1]) / math.cos(math.radians(alpha)),
+                    label=f'{alpha:.0f} deg: simulated')
             ax.plot(t, 0.5 * pred * t ** 2, 'k--', lw=0.8)
         ax.plot([], [], 'k--', lw=0.8, label='g sin(alpha) t^2 / 2')
         ax.set_xlabel('t [s]')
-        ax.set_ylabel('distance slid [m]')
-        ax.set_title('(b) braked rover on a frictionless incline')
+        ax.set_ylabel('distance slid along the slope [m]')
+        ax.set_title(f'(b) braked rover on a frictionless incline, grid {res} m')
         ax.legend(fontsize=8)
         fig.tight_layout()
-        fig.savefig(d / 'b_frictionless_slide.png', dpi=110)
+        fig.savefig(d / f'b_frictionless_slide_{res}.png', dpi=110)
         plt.close(fig)
+
+
+@pytest.mark.parametrize('res', [0.05, 0.1])
+def test_b_kinetic_slide_accelerates_at_g_sin_minus_mu_k_cos(model, res):
+    """(b) Braked on 4° steeper than atan μ_s (μ_s = 0.5, μ_k = 0.375) the rover slides with
+    a = g·(sin θ − μ_k·cos θ) (±3 %), fitted over 1 s once the slip exceeds 3 Stribeck speeds
+    (where μ(v) is μ_k to 1e-4)."""
+    mu_s, mu_k = 0.5, 0.375
+    theta = math.degrees(math.atan(mu_s)) + 4.0
+    packed = incline(theta, mu_s=mu_s, mu_k=mu_k, size=(22.0, 3.0), res=res)
+    s = init(model, packed, Pose2D(20.5, 1.5, 0.0), settle_time=0.3)
+    v_min = 3.0 * model.physics.stribeck_speed
+    for _ in range(300):
+        rollout(model, packed, s, np.zeros((1, 6)), brake=True, check=False, record=False)
+        if -_system_velocity(model, s)[0] / math.cos(math.radians(theta)) > v_min:
+            break
+    t, v = [], []
+    for _ in range(100):
+        rollout(model, packed, s, np.zeros((1, 6)), brake=True, check=False, record=False)
+        t.append(s.t)
+        v.append(-_system_velocity(model, s)[0] / math.cos(math.radians(theta)))
+    a = float(np.polyfit(t, v, 1)[0])
+    th = math.radians(theta)
+    pred = G * (math.sin(th) - mu_k * math.cos(th))
+    print(f'(b) grid {res} m, incline {theta:.2f} deg, mu_s {mu_s}, mu_k {mu_k}: sliding '
+          f'a = {a:.4f} m/s^2 vs g (sin - mu_k cos) = {pred:.4f} ({100 * (a / pred - 1):+.2f} %)'
+          f', speed {v[0]:.2f} .. {v[-1]:.2f} m/s')
+    assert a == pytest.approx(pred, rel=0.03)
+
+
+@pytest.mark.parametrize('res', [0.05, 0.1])
+def test_c_flat_drive_and_coasting_match_the_closed_form(model, res):
+    """(c) u = 2 N·m on every wheel for 5 s on flat rigid ground: speed a·t within 3 %, a =
+    2·n_a·u/R / (M + 2·n_a·I_y/R²) (rolling without slip, no drag: the smooth surface has no
+    bumps to climb).  Then, rolling freely at 0.5 m/s, the rover decelerates < 0.01 m/s² over
+    2 s."""
+    rv = model.rover
+    packed = incline(0.0, size=(22.0, 4.0), res=res)
+    s = init(model, packed, Pose2D(2.0, 2.0, 0.0))
+    u, T = 2.0, 5.0
+    rollout(model, packed, s, np.full((int(T / 0.01), 6), u), check=False, record=False)
+    nw = 2 * rv.n_axles
+    a = nw * u / rv.wheel_radius / (rv.total_mass + nw * rv.wheel_inertia / rv.wheel_radius ** 2)
+    v5 = _system_velocity(model, s)[0]
+    print(f'(c) grid {res} m, u={u} N*m for {T} s: v = {v5:.4f} m/s vs a t = {a * T:.4f} m/s '
+          f'({100 * (v5 / (a * T) - 1):+.3f} %)')
+    assert v5 == pytest.approx(a * T, rel=0.03)
+    s = init(model, packed, Pose2D(2.0, 2.0, 0.0))
+    while _system_velocity(model, s)[0] < 0.5:
+        rollout(model, packed, s, np.full((1, 6), u), check=False, record=False)
+    v0 = _system_velocity(model, s)[0]
+    rollout(model, packed, s, np.zeros((200, 6)), check=False, record=False)
+    decel = (v0 - _system_velocity(model, s)[0]) / 2.0
+    print(f'(c) grid {res} m, coasting from {v0:.3f} m/s: deceleration {decel:.5f} m/s^2')
+    assert abs(decel) < 0.01
 
 
 def test_b_frictionless_flat_wheels_spin_without_translation(model):
     """(b) On flat μ = 0 ground torques spin the wheels (θ̇ = u·t/I_y) but move nothing.
 
     With traction the same torques would carry the rover ≈ 1.4 m in that second; without it
-    only the motor reaction rocks the chassis, and the rover settles within the sub-millimetre
-    relief of the sphere envelope: the centre of mass must stay within 1 cm.
+    only the motor reaction rocks the chassis: the centre of mass must stay within 1 cm.
     """
     packed = incline(0.0, mu_s=0.0, mu_k=0.0, sticky=False, size=(4.0, 3.0), res=0.025)
     s = init(model, packed, Pose2D(2.0, 1.5, 0.0))

@@ -11,38 +11,45 @@ from rover_kinoplan.physics import build_model, init, rollout
 from rover_kinoplan.types import Pose2D
 
 
-def _slides(model, mu, deg, hold_s=2.0):
-    """Park braked on an incline of ``deg``; True when C_A moves more than 5 cm in ``hold_s``."""
-    packed = incline(deg, mu_s=mu, mu_k=mu, size=(3.0, 2.2), res=0.025)
-    s = init(model, packed, Pose2D(1.5, 1.1, 0.0))
-    p0 = s.position
-    rollout(model, packed, s, np.zeros((int(hold_s / 0.01), 6)), brake=True, check=False,
-            record=False)
-    return float(np.linalg.norm(s.position - p0)) > 0.05
+def _slides(model, mu_s, mu_k, deg, res):
+    """Park braked on an incline of ``deg`` [°] (grid ``res`` [m]); True when C_A keeps moving:
+    more than 5 mm between 1 s and 2 s after :func:`~rover_kinoplan.physics.init` (a wheel
+    may micro-slip while the chassis hands its load over; the rover slides only when it keeps
+    going)."""
+    packed = incline(deg, mu_s=mu_s, mu_k=mu_k, size=(8.0, 3.0), res=res)
+    s = init(model, packed, Pose2D(6.0, 1.5, 0.0))
+    rollout(model, packed, s, np.zeros((100, 6)), brake=True, check=False, record=False)
+    p1 = s.position
+    rollout(model, packed, s, np.zeros((100, 6)), brake=True, check=False, record=False)
+    return float(np.linalg.norm(s.position - p1)) > 0.005
 
 
-@pytest.mark.parametrize('mu', [0.4, 0.7])
-def test_a_parking_threshold_is_atan_mu(model, mu):
-    """(a) Braked on a plane the rover holds iff tan α < μ_s (rigid-body statics, μ_k = μ_s).
+@pytest.mark.parametrize('res', [0.05, 0.1])
+@pytest.mark.parametrize('mu', [0.3, 0.5, 0.7])
+def test_a_braked_onset_is_tan_mu_static_with_lower_kinetic_friction(model, mu, res):
+    """(a) Braked on a plane with μ_k = 0.75·μ_s the rover holds iff tan α < μ_s (rigid-body
+    statics: static friction holds, whatever μ_k), tan of the onset within 3 % of μ_s.
 
-    The threshold is found by bisection to 0.1° between atan(μ) ∓ 3°.  A locked wheel resting
-    between two tangent spheres of the terrain model interlocks slightly: the contact normals
-    tilt by up to (r/2)/(R + r_s) (1.6° at the 0.025 m grid used here), which can only raise the
-    threshold above atan(μ).
+    The onset is bisected to 0.05° between atan(μ_s) ∓ 3°.  With μ_k < μ_s the compliant
+    chassis matters: it does not share the slope load exactly by wheel load, so one wheel
+    reaches its cone first; the elastic–plastic friction lets it micro-slip near μ_s and the
+    rover as a whole still breaks away at the rigid-body onset (docs/DESIGN.md §4).
     """
+    mu_k = 0.75 * mu
     pred = math.degrees(math.atan(mu))
     lo, hi = pred - 3.0, pred + 3.0
-    assert not _slides(model, mu, lo) and _slides(model, mu, hi)
-    while hi - lo > 0.1:
+    assert not _slides(model, mu, mu_k, lo, res) and _slides(model, mu, mu_k, hi, res)
+    while hi - lo > 0.05:
         mid = 0.5 * (lo + hi)
-        if _slides(model, mu, mid):
+        if _slides(model, mu, mu_k, mid, res):
             hi = mid
         else:
             lo = mid
     thr = 0.5 * (lo + hi)
-    print(f'(a) mu_s={mu}: threshold {thr:.2f} deg vs atan(mu) {pred:.2f} deg '
-          f'(error {thr - pred:+.2f} deg, tolerance 1.5)')
-    assert abs(thr - pred) <= 1.5
+    err = math.tan(math.radians(thr)) / mu - 1.0
+    print(f'(a) grid {res} m, mu_s={mu}, mu_k={mu_k:.3f}: onset {thr:.2f} deg vs atan(mu_s) '
+          f'{pred:.2f} deg; tan(onset)/mu_s - 1 = {100 * err:+.2f} % (tolerance 3 %)')
+    assert abs(err) <= 0.03
 
 
 def test_d_flat_loads_sum_to_weight_and_are_balanced(model, flat):
@@ -87,37 +94,39 @@ def test_d_incline_load_shift_matches_statics(model):
     assert shift == pytest.approx(shift_pred, rel=0.20)
 
 
-def test_g_roll_bound_on_cross_slopes():
-    """(g) Static tip-over on a cross slope: tan β_tip = (d/2) / h_G (rigid rover, sticky ground
-    μ = 2.5 so it tips before sliding).  The roll bound is raised to 1.2 rad so that only a
-    tip-over can exceed it: 5° steeper than β_tip it is reported violated, 8° gentler not.
-    The actual tip-over angle is then bisected (0.25°): the compliant chassis (axle roll and
-    suspension springs) lets the body lean downhill, so it tips at or below β_tip.
+@pytest.mark.parametrize('res', [0.05, 0.1])
+def test_g_static_tip_over_on_cross_slopes(res):
+    """(g) Static tip-over on a cross slope at the rigid-body limit tan β_tip = (d/2) / h_G
+    (sticky ground μ = 2.5, so it tips before sliding), within 1.5°.  The roll bound is raised
+    to 1.2 rad so that only a tip-over can exceed it: 5° steeper than β_tip it is reported
+    violated, 8° gentler not; the tip-over angle is then bisected to 0.25°.  (The compliant
+    chassis lets the body lean a little downhill; on the smooth surface contact that costs
+    less than the tolerance.)
     """
     model = build_model(RoverConfig(roll_max=1.2))
     tip = math.degrees(math.atan(model.rover.track / 2.0 / com_height(model)))
 
     def park(beta):
-        packed = incline(beta, cross=True, mu_s=2.5, mu_k=2.5, size=(4.0, 6.0))
+        packed = incline(beta, cross=True, mu_s=2.5, mu_k=2.5, size=(4.0, 6.0), res=res)
         s = init(model, packed, Pose2D(2.0, 3.0, 0.0), settle_time=0.5)
         return rollout(model, packed, s, np.zeros((200, 6)), brake=True, check=True, stop=False)
     out = {}
     for beta in (tip - 8.0, tip + 5.0):
         r = out[beta] = park(beta)
         roll = r.violations.get('roll')
-        print(f'(g) cross slope {beta:.1f} deg (static tip-over {tip:.1f} deg): max |roll| '
-              f'{np.degrees(np.abs(r.log[:, 5]).max()):.1f} deg, roll violation '
+        print(f'(g) grid {res} m, cross slope {beta:.1f} deg (static tip-over {tip:.1f} deg): '
+              f'max |roll| {np.degrees(np.abs(r.log[:, 5]).max()):.1f} deg, roll violation '
               f'{"at t=%.3f s" % roll.t if roll else "none"}')
     gentle, steep = out[tip - 8.0], out[tip + 5.0]
     assert 'roll' not in gentle.violations
     assert 'roll' in steep.violations
-    # the compliant chassis leans downhill, so it can only tip at or below the rigid angle
     lo, hi = tip - 8.0, tip + 5.0
     while hi - lo > 0.25:
         mid = 0.5 * (lo + hi)
         lo, hi = (lo, mid) if 'roll' in park(mid).violations else (mid, hi)
-    print(f'(g) measured tip-over angle {0.5 * (lo + hi):.2f} deg vs rigid statics {tip:.2f} deg')
-    assert 0.5 * (lo + hi) <= tip + 0.5
+    print(f'(g) grid {res} m: measured tip-over angle {0.5 * (lo + hi):.2f} deg vs rigid '
+          f'statics {tip:.2f} deg')
+    assert abs(0.5 * (lo + hi) - tip) <= 1.5
     d = plot_dir()
     if d is not None:
         import matplotlib.pyplot as plt
@@ -131,5 +140,5 @@ def test_g_roll_bound_on_cross_slopes():
         ax.set_title(f'(g) tip-over (static prediction {tip:.1f} deg)')
         ax.legend(fontsize=8)
         fig.tight_layout()
-        fig.savefig(d / 'g_tipover.png', dpi=110)
+        fig.savefig(d / f'g_tipover_{res}.png', dpi=110)
         plt.close(fig)

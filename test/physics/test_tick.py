@@ -63,7 +63,7 @@ def _settled(model, flat):
 
 def _work(model, flat, tyf):
     from rover_kinoplan.physics.timestep import make_work, no_violations
-    return make_work(model.P, flat.arrays, no_violations(), np.zeros(4), tyf)
+    return make_work(model.P, no_violations(), np.zeros(4), tyf)
 
 
 def test_a_tick_is_its_steps_with_the_filter_and_slip_means_of_those_steps(model, flat):

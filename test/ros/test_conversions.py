@@ -198,6 +198,10 @@ def test_property_fields_become_region_classes():
     np.testing.assert_allclose(t.regions.mu_static, mu)
     np.testing.assert_allclose(t.regions.mu_kinetic, 0.75 * mu)
     assert t.regions.deformable_mask[:3].all() and not t.regions.deformable_mask[3:].any()
+    # per-cell stiffness [N/m] and damping [N*s/m] stand for a cell area r^2 of soil
+    np.testing.assert_allclose(t.regions.soil_modulus[:3], 3.0e4 / 0.1 ** 2)
+    np.testing.assert_allclose(t.regions.soil_damping[:3], 800.0 / 0.1 ** 2)
+    assert (t.regions.soil_modulus[3:] == 0).all()
 
 
 def _cloud(**change):

@@ -126,11 +126,10 @@ def test_sand_on_the_direct_route_and_crossable(loaded):
     s = loaded['sand_crossing']
     t = s.terrain
     sand = t.regions.classes[2]
-    assert (sand.deformable.stiffness, sand.deformable.damping,
-            sand.deformable.particle_mass) == (3.0e4, 800.0, 2.0)
+    assert (sand.deformable.modulus, sand.deformable.damping) == (3.0e6, 8.0e4)
     i, j = cells(t, *segment(s.start, s.goal))
     assert t.regions.deformable_mask[i, j].sum() >= 30           # >= 3 m of sand on the line
-    assert len(t.particles) == t.regions.deformable_mask.sum()
+    assert (t.regions.soil_modulus[t.regions.deformable_mask] == 3.0e6).all()
     assert reachable(t, forbidden_of(t), s.start, s.goal)        # sand itself is allowed
 
 

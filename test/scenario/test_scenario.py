@@ -22,8 +22,8 @@ def base_doc():
                         'default': {'mu_static': 0.8, 'mu_kinetic': 0.6},
                         'classes': {1: {'name': 'ice', 'mu_static': 0.0, 'mu_kinetic': 0.0},
                                     2: {'name': 'sand', 'mu_static': 0.6, 'mu_kinetic': 0.5,
-                                        'deformable': {'stiffness': 3.0e4, 'damping': 800.0,
-                                                       'particle_mass': 2.0}}}}},
+                                        'deformable': {'modulus': 3.0e6,
+                                                       'damping': 8.0e4}}}}},
         'obstacles': [{'shape': 'cylinder', 'center': [3.5, 3.0], 'radius': 0.3, 'height': 1.0},
                       {'shape': 'box', 'center': [2.0, 4.0], 'size': [0.4, 0.6], 'yaw': 0.3,
                        'height': 0.8},
@@ -62,7 +62,8 @@ def test_valid_file_loads_with_relative_paths(scen, tmp_path, monkeypatch):
     assert g.shape == (NY, NX) and g.origin == (1.0, 2.0)
     assert g.height(1.0 + 0.1 * 7, 2.0 + 0.1 * 4) == pytest.approx(0.07 + 0.08, abs=1e-6)
     assert s.terrain.regions.mu_static[7, 7] == 0.0
-    assert len(s.terrain.particles) == 25
+    assert s.terrain.regions.deformable_mask.sum() == 25
+    assert s.terrain.regions.classes[2].deformable.modulus == 3.0e6
     assert [o.shape for o in s.terrain.obstacles] == ['cylinder', 'box', 'polygon']
     assert s.config.rover.v_max == 0.4 and s.config.planner.subgoal_retries == 3
     assert (s.start.x, s.start.y, s.start.theta) == (1.5, 2.5, 0.0)

@@ -55,7 +55,6 @@ class CloudLimits:
     :param frame: required header.frame_id
     :param bin_resolution: bin size of unorganised clouds [m]
     :param max_cells: largest accepted grid [-]
-    :param particle_mass: particle mass of deformable cells [kg]
     :param mu_static: static friction where the cloud has no ``mu_static`` field [-]
     :param mu_kinetic: kinetic friction where the cloud has no ``mu_kinetic`` field [-]
     :param max_classes: most distinct property combinations (region classes) [-]
@@ -64,7 +63,6 @@ class CloudLimits:
     frame: str
     bin_resolution: float
     max_cells: int
-    particle_mass: float = 2.0
     mu_static: float = 0.8
     mu_kinetic: float = 0.6
     max_classes: int = 256
@@ -212,7 +210,8 @@ def _unorganised(msg: PointCloud2, fields: dict, limits: CloudLimits) -> CloudGr
                    organised=False)
 
 
-def _regions(props: dict[str, np.ndarray], known: np.ndarray, limits: CloudLimits):
+def _regions(props: dict[str, np.ndarray], known: np.ndarray, limits: CloudLimits,
+             resolution: float):
     """Turn per-cell property fields into labels + classes for build_terrain."""
     if not props:
         return None, {}
@@ -241,9 +240,10 @@ def _regions(props: dict[str, np.ndarray], known: np.ndarray, limits: CloudLimit
         name = f'region{int(v["region"])}' if 'region' in v else f'cloud{n}'
         spec = {'name': name, 'mu_static': mu_s, 'mu_kinetic': mu_k}
         if v.get('stiffness', 0.0) > 0:
-            spec['deformable'] = {'stiffness': v['stiffness'],
-                                  'damping': v.get('damping', 0.0),
-                                  'particle_mass': limits.particle_mass}
+            # the fields are per cell: a cell stands for an area r² of soil
+            area = resolution * resolution
+            spec['deformable'] = {'modulus': v['stiffness'] / area,
+                                  'damping': v.get('damping', 0.0) / area}
         classes[n] = spec
     return labels, classes
 
@@ -254,7 +254,7 @@ def _finish(z, r, origin, props, msg, limits, *, organised) -> CloudGrid:
     known = np.isfinite(z)
     if not known.any():
         raise TerrainError('terrain cloud: every z is NaN (no known cell)')
-    labels, classes = _regions(props, known, limits)
+    labels, classes = _regions(props, known, limits, r)
     return CloudGrid(np.ascontiguousarray(z), r, (float(origin[0]), float(origin[1])),
                          labels, classes, (int(msg.header.stamp.sec),
                                            int(msg.header.stamp.nanosec)), organised)

@@ -1,4 +1,4 @@
-"""Sphere model fidelity, regions and particle networks (docs/DESIGN.md §3)."""
+"""Sphere model fidelity and regions with their soil (docs/DESIGN.md §3)."""
 
 import math
 
@@ -10,7 +10,7 @@ from rover_kinoplan.errors import TerrainError
 from rover_kinoplan.terrain import build_terrain
 
 SAND = {'name': 'sand', 'mu_static': 0.6, 'mu_kinetic': 0.5,
-        'deformable': {'stiffness': 3.0e4, 'damping': 800.0, 'particle_mass': 2.0}}
+        'deformable': {'modulus': 3.0e6, 'damping': 8.0e4}}
 
 
 def plane(a, b, ny=30, nx=40, res=0.1):
@@ -86,39 +86,42 @@ def test_region_arrays_and_errors():
                       classes={1: {'mu_static': 0.2, 'mu_kinetic': 0.1, 'colour': 3}, 2: SAND})
 
 
-def test_particle_network_of_a_rectangular_patch():
-    a, b = 5, 4                               # patch of 5 rows x 4 columns of sand
+def test_soil_properties_per_sample():
+    """Every sample of a deformable class carries its modulus and damping per unit area; rigid
+    samples carry 0."""
     labels = np.zeros((12, 14), dtype=np.int32)
-    labels[3:3 + a, 6:6 + b] = 1
+    labels[3:8, 6:10] = 1
     t = build_terrain(np.full((12, 14), 0.2), 0.1, labels=labels, classes={1: SAND})
-    pn = t.particles
-    assert len(pn) == a * b
-    axial = a * (b - 1) + b * (a - 1)
-    diag = 2 * (a - 1) * (b - 1)
-    assert pn.n_edges == axial + diag
-    assert np.sort(pn.edge_rest) == pytest.approx(np.r_[np.full(axial, 0.1),
-                                                        np.full(diag, 0.1 * math.sqrt(2))])
-    assert pn.mass == pytest.approx(np.full(a * b, 2.0))
-    assert pn.anchor_stiffness == pytest.approx(np.full(a * b, 3.0e4))
-    assert pn.anchor_damping == pytest.approx(np.full(a * b, 800.0))
-    k_of_len = dict(zip(np.round(pn.edge_rest, 6), pn.edge_stiffness))
-    assert k_of_len[0.1] == pytest.approx(3.0e4)
-    assert k_of_len[round(0.1 * math.sqrt(2), 6)] == pytest.approx(3.0e4 / math.sqrt(2))
-    # particles sit on the sphere centres; the map back and forth is consistent
-    assert pn.rest == pytest.approx(t.spheres.centers[pn.sphere_index])
-    assert (pn.particle_of_sphere[pn.sphere_index] == np.arange(a * b)).all()
-    assert (pn.particle_of_sphere >= 0).sum() == a * b
-    rows, cols = np.divmod(pn.sphere_index, 14)
-    assert rows.min() == 3 and rows.max() == 7 and cols.min() == 6 and cols.max() == 9
+    r = t.regions
+    assert r.soil_modulus[labels == 1] == pytest.approx(np.full(20, 3.0e6))
+    assert r.soil_damping[labels == 1] == pytest.approx(np.full(20, 8.0e4))
+    assert (r.soil_modulus[labels == 0] == 0).all() and (r.soil_damping[labels == 0] == 0).all()
+    assert (r.deformable_mask == (labels == 1)).all()
 
 
-def test_no_edges_between_different_deformable_classes():
-    labels = np.zeros((6, 6), dtype=np.int32)
-    labels[:, :3] = 1
-    labels[:, 3:] = 2
-    mud = dict(SAND, name='mud')
-    t = build_terrain(np.zeros((6, 6)), 0.1, labels=labels, classes={1: SAND, 2: mud})
-    pn = t.particles
-    cols = pn.sphere_index[pn.edges] % 6
-    assert ((cols < 3).all(axis=1) | (cols >= 3).all(axis=1)).all()
-    assert pn.n_edges == 2 * (6 * 2 + 3 * 5 + 2 * 5 * 2)
+@pytest.mark.parametrize('res', [0.05, 0.1])
+def test_retired_per_particle_soil_is_converted_by_the_cell_area(res):
+    """The retired form {stiffness [N/m], damping [N·s/m], particle_mass} meant one particle per
+    sample, an area r² of soil: it loads as modulus = stiffness / r², damping = damping / r²,
+    with a FutureWarning that names the new values."""
+    old = dict(SAND, deformable={'stiffness': 3.0e4, 'damping': 800.0, 'particle_mass': 2.0})
+    labels = np.ones((6, 6), dtype=np.int32)
+    with pytest.warns(FutureWarning, match='modulus = stiffness / r'):
+        t = build_terrain(np.zeros((6, 6)), res, labels=labels, classes={1: old})
+    soil = t.regions.classes[1].deformable
+    assert soil.modulus == pytest.approx(3.0e4 / res ** 2)
+    assert soil.damping == pytest.approx(800.0 / res ** 2)
+
+
+@pytest.mark.parametrize('deformable, message', [
+    ({'modulus': 3e6}, 'missing damping'),
+    ({'modulus': 0.0, 'damping': 1.0}, 'positive'),
+    ({'modulus': 3e6, 'damping': -1.0}, 'non-negative'),
+    ({'modulus': 3e6, 'damping': 1.0, 'particle_mass': 2.0}, "unknown key 'particle_mass'"),
+    ({'stiffness': 3e4, 'damping': 800.0}, 'missing particle_mass'),
+])
+def test_bad_soil_is_rejected(deformable, message):
+    labels = np.ones((4, 4), dtype=np.int32)
+    with pytest.raises(TerrainError, match=message):
+        build_terrain(np.zeros((4, 4)), 0.1, labels=labels,
+                      classes={1: dict(SAND, deformable=deformable)})
