@@ -82,3 +82,32 @@ class RoverConfig:
     def total_mass(self) -> float:
         """Body plus all axles [kg]."""
         return self.body_mass + self.n_axles * self.axle_mass
+
+    # Rigid-body model of docs/DESIGN.md §4 — the one definition, used by physics/model.py
+    # (the kernels' parameter vector) and config/stability.py (the stable-step estimate).
+    @property
+    def body_inertia(self) -> tuple[float, float, float]:
+        """Principal inertia (I_xx, I_yy, I_zz) of the body, a solid box [kg*m^2]."""
+        m, lb, wb, hb = self.body_mass, self.body_length, self.body_width, self.body_height
+        return (m * (wb ** 2 + hb ** 2) / 12.0, m * (lb ** 2 + hb ** 2) / 12.0,
+                m * (lb ** 2 + wb ** 2) / 12.0)
+
+    @property
+    def axle_inertia(self) -> tuple[float, float, float]:
+        """Principal inertia (I_xx, I_yy, I_zz) of one axle [kg*m^2]: its two wheels as point
+        masses at ±track/2 plus a disc-like spread R/2 about every axis (the wheels' spin
+        inertia ``wheel_inertia`` is a degree of freedom of its own)."""
+        m, R, d = self.axle_mass, self.wheel_radius, self.track
+        return (m * (d * d / 4.0 + R * R / 4.0), m * R * R / 4.0,
+                m * (d * d / 4.0 + R * R / 4.0))
+
+    @property
+    def axle_x(self) -> tuple[float, ...]:
+        """Body-frame x of each axle centre, front first [m] (the body centre is midway)."""
+        na = self.n_axles
+        return tuple(((na - 1) / 2.0 - a) * self.axle_spacing for a in range(na))
+
+    @property
+    def axle_z(self) -> float:
+        """Body-frame z of the axle centres [m] (negative: below the body centre)."""
+        return -(self.body_clearance + self.body_height / 2.0)

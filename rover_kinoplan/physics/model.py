@@ -9,7 +9,8 @@
   (x_a, 0, −(body_clearance + body_height/2)), x_a = ((n_a − 1)/2 − a)·axle_spacing, a = 0 front;
 - body inertia: solid box; axle inertia: its two wheels as point masses at ±track/2 plus a
   disc-like spread R/2 about every axis (I_xx = I_zz = m_a (d²/4 + R²/4), I_yy = m_a R²/4) —
-  the wheels' own spin inertia ``wheel_inertia`` is a separate degree of freedom;
+  the wheels' own spin inertia ``wheel_inertia`` is a separate degree of freedom (both
+  inertias and the axle positions are ``RoverConfig`` properties, the one definition);
 - pivot preload m_b·g/n_a (the body weight share, so the design attitude is at rest).
 """
 
@@ -92,13 +93,12 @@ def build_model(rover: RoverConfig | None = None,
     g = physics.gravity
     mb, ma, R, d = rover.body_mass, rover.axle_mass, rover.wheel_radius, rover.track
     lb, wb, hb = rover.body_length, rover.body_width, rover.body_height
+    (bxx, byy, bzz), (axx, ayy, azz) = rover.body_inertia, rover.axle_inertia
     vals = {
         'N_AXLES': na, 'N_WHEELS': 2 * na, 'DT': physics.dt, 'G': g,
-        'BODY_M': mb, 'BODY_IXX': mb * (wb ** 2 + hb ** 2) / 12.0,
-        'BODY_IYY': mb * (lb ** 2 + hb ** 2) / 12.0, 'BODY_IZZ': mb * (lb ** 2 + wb ** 2) / 12.0,
-        'AXLE_M': ma, 'AXLE_IXX': ma * (d * d / 4.0 + R * R / 4.0), 'AXLE_IYY': ma * R * R / 4.0,
-        'AXLE_IZZ': ma * (d * d / 4.0 + R * R / 4.0),
-        'AXLE_Z': -(rover.body_clearance + hb / 2.0), 'HALF_TRACK': d / 2.0,
+        'BODY_M': mb, 'BODY_IXX': bxx, 'BODY_IYY': byy, 'BODY_IZZ': bzz,
+        'AXLE_M': ma, 'AXLE_IXX': axx, 'AXLE_IYY': ayy, 'AXLE_IZZ': azz,
+        'AXLE_Z': rover.axle_z, 'HALF_TRACK': d / 2.0,
         'WHEEL_R': R, 'WHEEL_I': rover.wheel_inertia,
         'K_CONTACT': physics.contact_stiffness, 'C_CONTACT': physics.contact_damping,
         'K_STICKY': physics.sticky_stiffness, 'C_STICKY': physics.sticky_damping,
@@ -127,6 +127,6 @@ def build_model(rover: RoverConfig | None = None,
                 XI_SIZE=sizes['xi'])
     for name, v in vals.items():
         P[getattr(L, 'P_' + name)] = float(v)
-    for a in range(na):
-        P[L.P_AXLE_X + a] = ((na - 1) / 2.0 - a) * rover.axle_spacing
+    for a, xa in enumerate(rover.axle_x):
+        P[L.P_AXLE_X + a] = xa
     return RoverModel(P, rover, physics, sizes)
