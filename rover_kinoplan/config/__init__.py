@@ -17,6 +17,7 @@ from rover_kinoplan.config.planner import PlannerConfig
 from rover_kinoplan.config.rover import RoverConfig
 from rover_kinoplan.config.schema import (as_dict, check_value, fields_of, from_mapping,
                                           range_text)
+from rover_kinoplan.config.stability import check_stable_step, stable_step_estimate
 from rover_kinoplan.config.terrain import TerrainConfig
 from rover_kinoplan.errors import ConfigError
 
@@ -48,7 +49,8 @@ class KinoplanConfig:
         :param data: nested overrides; unknown sections or keys are errors
         :param base: config whose values are kept where ``data`` says nothing
         :return: the validated config
-        :raises ConfigError: naming the offending ``section.key``
+        :raises ConfigError: naming the offending ``section.key``, or a rover/physics pair the
+            physics step cannot integrate stably (:mod:`.stability`)
         """
         data = data or {}
         if not isinstance(data, Mapping):
@@ -60,6 +62,8 @@ class KinoplanConfig:
         base = base or cls()
         parts = {name: from_mapping(sec, data.get(name), name, getattr(base, name))
                  for name, sec in SECTIONS.items()}
+        # cross-section: the physics step must integrate this rover's springs stably
+        check_stable_step(parts['rover'], parts['physics'])
         return cls(**parts)
 
     def with_overrides(self, **sections: Mapping[str, Any]) -> 'KinoplanConfig':
@@ -111,4 +115,5 @@ def params_yaml(node_name: str = 'rover_kinoplan') -> str:
 
 __all__ = ['KinoplanConfig', 'SECTIONS', 'RoverConfig', 'PhysicsConfig', 'TerrainConfig',
            'PlannerConfig', 'NodeConfig', 'iter_fields', 'params_yaml', 'check_value',
-           'from_mapping', 'fields_of', 'range_text', 'as_dict', 'ConfigError']
+           'from_mapping', 'fields_of', 'range_text', 'as_dict', 'ConfigError',
+           'check_stable_step', 'stable_step_estimate']

@@ -10,7 +10,8 @@
 - body inertia: solid box; axle inertia: its two wheels as point masses at ±track/2 plus a
   disc-like spread R/2 about every axis (I_xx = I_zz = m_a (d²/4 + R²/4), I_yy = m_a R²/4) —
   the wheels' own spin inertia ``wheel_inertia`` is a separate degree of freedom (both
-  inertias and the axle positions are ``RoverConfig`` properties, the one definition);
+  inertias and the axle positions are ``RoverConfig`` properties, which the stable-step
+  estimate of ``config/stability.py`` uses too);
 - pivot preload m_b·g/n_a (the body weight share, so the design attitude is at rest).
 """
 
@@ -22,6 +23,7 @@ import numpy as np
 
 from rover_kinoplan.config.physics import PhysicsConfig
 from rover_kinoplan.config.rover import RoverConfig
+from rover_kinoplan.config.stability import check_stable_step
 from rover_kinoplan.physics import layout as L
 
 
@@ -77,17 +79,24 @@ class RoverModel:
 
 
 def build_model(rover: RoverConfig | None = None,
-                physics: PhysicsConfig | None = None) -> RoverModel:
+                physics: PhysicsConfig | None = None, *,
+                check_step: bool = True) -> RoverModel:
     """Pack the rover and physics parameters for the kernels.
 
     :param rover: rover section (default rover of docs/DESIGN.md §4 when None)
     :param physics: physics section (defaults when None)
+    :param check_step: reject a combination whose springs ``physics.dt`` cannot integrate
+        stably (:func:`rover_kinoplan.config.stability.check_stable_step`); False only for
+        experiments on the instability itself (``test/physics/stability_repro.py``)
     :return: the static model
+    :raises ConfigError: on an inconsistent or (with ``check_step``) unstable configuration
     """
     rover = rover or RoverConfig()
     physics = physics or PhysicsConfig()
     rover.validate()
     physics.validate()
+    if check_step:
+        check_stable_step(rover, physics)
     na = rover.n_axles
     P = np.zeros(L.P_SIZE)
     g = physics.gravity
