@@ -88,9 +88,10 @@ def rollout(model, packed, state: RoverState, torques, *, check: bool = True,
     :param state: the state (advanced in place)
     :param torques: (k, 2·n_a) torques per control tick [N·m]
     :param check: evaluate the constraints after every step (slip on its control-tick mean,
-        after every tick)
+        after every tick); ``numerical`` is judged either way
     :param record: fill :attr:`Rollout.log`
-    :param stop: return at the first violation (only with ``check``)
+    :param stop: return at the first violation (without ``check`` only ``numerical``, a
+        non-finite rigid-body state, is judged: once per control tick, never silently)
     :param brake: None keeps the state's brake flags; else a bool or (2·n_a,) bools set before
         simulating (a braked wheel is held at zero rate and its torque ignored; the flags stay
         set in the state)
@@ -201,13 +202,18 @@ def init(model, packed, pose, *, settle_time: float | None = None) -> RoverState
     :param pose: :class:`~rover_kinoplan.types.Pose2D` (or anything with x, y, theta)
     :param settle_time: simulated settling time [s]
     :return: the settled state
+    :raises KinoplanError: (INVALID_REQUEST) when the settling diverges (``numerical``)
     """
     state = place(model, packed, pose)
     T = model.physics.settle_time if settle_time is None else float(settle_time)
     ticks = int(round(T / model.physics.control_dt))
     if ticks > 0:
-        rollout(model, packed, state, np.zeros((ticks, model.n_wheels)), check=False,
-                record=False, brake=True)
+        r = rollout(model, packed, state, np.zeros((ticks, model.n_wheels)), check=False,
+                    record=False, brake=True)
+        if r.violation is not None:     # only 'numerical' is judged unchecked
+            raise KinoplanError(f'init: the settling simulation diverged ({r.violation}); '
+                                'the physics springs are too stiff for physics.dt',
+                                ErrorCode.INVALID_REQUEST)
     zero_velocities(state)
     state.xs[L.S_T] = 0.0
     state.xi[L.I_GRACE_L] = 0

@@ -4,9 +4,15 @@ Evaluated in :data:`NAMES` order after every physics step; each constraint's fir
 (time, value, limit) is recorded in a ``viol`` array (N_VIOLATIONS, 3), t < 0 = none yet.
 Notes on the chosen measures:
 
+- ``numerical``: the rigid-body state (position, quaternion, velocities of the body and of
+  every axle) holds a NaN or an infinity, i.e. the explicit integration diverged; value = the
+  number of non-finite slots, limit 0.  Judged first: a non-finite state makes every other
+  measure meaningless, so they are not evaluated on it (its code is numbered last only so that
+  the older codes keep their numbers).  Unlike the others it is judged with ``check`` off too,
+  once per control tick (:func:`~.tick.control_tick`); a configuration the step cannot
+  integrate is rejected before that (:mod:`rover_kinoplan.config.stability`).
 - ``off_map``: a wheel centre or the body centre lies outside the grid, or on a cell with an
-  unknown (NaN) sample among its four corners; value = 1.  A non-finite body height is
-  reported as ``off_map`` too (value NaN).
+  unknown (NaN) sample among its four corners; value = 1.
 - ``collision``: body box vs terrain spheres and obstacle discs (compiled, exact for spheres;
   :meth:`CollisionWorld.box_distance` is the slower fcl cross-check); value = clearance [m].
 - ``contact_left``/``contact_right``: no wheel of that side in contact for longer than the
@@ -45,7 +51,8 @@ from rover_kinoplan.physics.layout import (B_OMEGA, B_PITCH, B_ROLL, B_V, I_GRAC
                                            SPI_VALID, T_NX, T_NY, T_RES, T_X0, T_Y0,
                                            V_COLLISION, V_CONTACT_L, V_CONTACT_R, V_OFF_MAP,
                                            V_PITCH, V_ROLL, V_SLIP_LAT, V_SLIP_LONG, V_SPEED,
-                                           V_TORQUE, V_YAW_RATE, VIOLATION_NAMES, W_CONTACT,
+                                           V_NUMERICAL, V_TORQUE, V_YAW_RATE,
+                                           VIOLATION_NAMES, W_CONTACT,
                                            W_SIZE, W_SLIP_LAT, W_SLIP_LONG)
 from rover_kinoplan.physics.obstacle_contact import body_clearance
 from rover_kinoplan.physics.rigid import quat_to_rot
@@ -75,6 +82,33 @@ def known_at(ter, x, y):
 
 
 @njit(cache=True, inline='always')
+def nonfinite_count(P, xs):
+    """Number of NaN or infinite slots of the rigid bodies (body and axles) in ``xs``.
+
+    About 52 comparisons: a few percent of a physics step.  A non-finite position, quaternion
+    or velocity stays non-finite under the semi-implicit update, so a check once per control
+    tick misses nothing (it only reports up to one tick late).
+    """
+    n = 0
+    for k in range(S_BODY, S_AXLE + RB * int(P[P_N_AXLES])):
+        if not math.isfinite(xs[k]):
+            n += 1
+    return n
+
+
+@njit(cache=True, inline='always')
+def record_numerical(P, xs, viol):
+    """Record ``numerical`` when the rigid-body state is not finite.
+
+    :return: V_NUMERICAL when it is not finite, else −1
+    """
+    bad = nonfinite_count(P, xs)
+    if bad == 0:
+        return -1
+    return _record(viol, V_NUMERICAL, xs[S_T], float(bad), 0.0, -1)
+
+
+@njit(cache=True, inline='always')
 def _record(viol, code, t, value, limit, first):
     if viol[code, 0] < 0.0:
         viol[code, 0] = t
@@ -93,10 +127,13 @@ def eval_constraints(P, ter, xs, xi, u, rot, viol):
     :param rot: (n_a + 1, 3, 3) body rotation (current) and axle rotations (at most one step
         old: only used to locate the wheels for the map test)
     :param viol: (N_VIOLATIONS, 3) first (t, value, limit) per constraint, t < 0 = none yet
-    :return: the lowest violated code now, or −1
+    :return: V_NUMERICAL for a non-finite state (nothing else judged), else the lowest
+        violated code now, or −1
     """
     t = xs[S_T]
     na = int(P[P_N_AXLES])
+    if record_numerical(P, xs, viol) >= 0:
+        return V_NUMERICAL      # diverged: nothing else can be judged on this state
     first = -1
     ob = int(P[P_OFF_BOUT])
     # off map
@@ -150,8 +187,6 @@ def eval_constraints(P, ter, xs, xi, u, rot, viol):
             umax = u[w]
     if abs(umax) > P[P_U_MAX] * (1.0 + 1e-9):
         first = _record(viol, V_TORQUE, t, umax, P[P_U_MAX], first)
-    if math.isnan(xs[S_BODY + RB_P + 2]):
-        first = _record(viol, V_OFF_MAP, t, math.nan, 0.0, first)
     return first
 
 

@@ -158,10 +158,12 @@ OB_TOP, OB_FIRST, OB_COUNT, OB_POLY, OB_NPOLY = 3, 4, 5, 6, 7
 OB_SIZE = 8
 
 # ---- violation codes (order = evaluation order) ------------------------------------------
+# 'numerical' (a non-finite state) is judged before the others but numbered last, so that the
+# older codes keep their numbers
 VIOLATION_NAMES = ('off_map', 'collision', 'roll', 'pitch', 'contact_left', 'contact_right',
-                   'speed', 'yaw_rate', 'slip_long', 'slip_lat', 'torque')
+                   'speed', 'yaw_rate', 'slip_long', 'slip_lat', 'torque', 'numerical')
 V_OFF_MAP, V_COLLISION, V_ROLL, V_PITCH, V_CONTACT_L, V_CONTACT_R, V_SPEED, V_YAW_RATE, \
-    V_SLIP_LONG, V_SLIP_LAT, V_TORQUE = range(len(VIOLATION_NAMES))
+    V_SLIP_LONG, V_SLIP_LAT, V_TORQUE, V_NUMERICAL = range(len(VIOLATION_NAMES))
 N_VIOLATIONS = len(VIOLATION_NAMES)
 
 

@@ -14,8 +14,8 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
-from rover_kinoplan.physics.constraints import eval_constraints, slip_accumulate, \
-    tick_slip_check
+from rover_kinoplan.physics.constraints import eval_constraints, record_numerical, \
+    slip_accumulate, tick_slip_check
 from rover_kinoplan.physics.layout import (P_N_AXLES, P_OFF_WOUT, P_STEPS_PER_TICK, S_T,
                                            W_SIZE, W_TY)
 from rover_kinoplan.physics.timestep import (LIM_SLIP_LAT, LIM_SLIP_LONG, LIM_TY_GAIN, log_row,
@@ -32,17 +32,19 @@ def control_tick(P, ter, work, xs, xi, u, check, stop):
     (gain ``work.limits[LIM_TY_GAIN]``; the planner's inverse dynamics reads it), then with
     ``check`` the per-step constraints (first violations into ``work.viol``) and the slip sums.
     At the end of the tick, with ``check``: each wheel's mean longitudinal slip into
-    ``work.tick_slip_long`` and the tick-mean slip bounds ``work.limits[LIM_SLIP_*]``.
+    ``work.tick_slip_long`` and the tick-mean slip bounds ``work.limits[LIM_SLIP_*]``; without
+    ``check``: only ``numerical`` (a non-finite rigid-body state, recorded in ``work.viol``),
+    so that a diverged simulation is never silent.
 
     :param P: model parameters
     :param ter: the packed terrain
     :param work: the loop's :class:`~.timestep.Work`
     :param xs: float state; ``xi`` int state
     :param u: (2·n_a,) wheel torques [N·m]
-    :param check: evaluate the constraints
+    :param check: evaluate the constraints (``numerical`` is judged either way)
     :param stop: return at the first violating step (the tick is then cut short)
     :return: the code of a constraint violated during this tick (the first per-step one,
-        else a slip bound), or −1
+        else a slip bound; without ``check`` only V_NUMERICAL), or −1
     """
     nsub = int(P[P_STEPS_PER_TICK])
     ow = int(P[P_OFF_WOUT])
@@ -61,6 +63,10 @@ def control_tick(P, ter, work, xs, xi, u, check, stop):
                     return first
                 if code < 0:
                     code = first
+    if not check:
+        # a diverged state is reported even unchecked: once per tick (it cannot recover, see
+        # constraints.nonfinite_count), for well under 1 % of the tick's cost
+        return record_numerical(P, xs, work.viol)
     if check:
         acc = work.acc
         for w in range(2 * int(P[P_N_AXLES])):
@@ -77,8 +83,8 @@ def rollout_kernel(P, ter, xs, xi, U, check, stop, log, viol, peak):
     """Simulate ``U.shape[0]`` control ticks (zero-order hold) in place.
 
     :param U: (k, 2·n_a) torques per control tick [N·m]
-    :param check: evaluate the constraints (see :func:`control_tick`)
-    :param stop: return at the first violation
+    :param check: evaluate the constraints (see :func:`control_tick`; ``numerical`` always)
+    :param stop: return at the first violation (without ``check``: at a ``numerical`` one)
     :param log: (k+1, 15) rows in ``TRAJECTORY_COLUMNS`` order, written (or shape (0, 15)
         for none): the state at the start of every tick with its torques, then the final
         state with zero torques

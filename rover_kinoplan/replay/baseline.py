@@ -112,9 +112,9 @@ def drive_baseline(scenario, *, max_time: float | None = None) -> dict:
             for name, v in violations_from(work.viol).items():
                 viols.setdefault(name, v.as_dict())
             ty_lowpass[:] = state.terrain_torque
-            if 'off_map' in viols:
+            if 'off_map' in viols or 'numerical' in viols:
                 break
-        if state.t >= budget or 'off_map' in viols:
+        if state.t >= budget or 'off_map' in viols or 'numerical' in viols:
             break
     x, y, _, yaw, _, _ = state.pose()
     final = Pose2D(x, y, yaw)
