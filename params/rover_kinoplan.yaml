@@ -28,7 +28,7 @@ rover_kinoplan:
       contact_stiffness: 200000.0  # penalty stiffness of wheel-terrain contact [N/m] [100, 100000000]
       contact_damping: 2000.0  # penalty damping of wheel-terrain contact [N*s/m] [0, 1000000]
       sticky_stiffness: 100000.0  # tangential spring of a sticky contact at the nominal wheel load (scales with the normal load) [N/m] [100, 100000000]
-      sticky_damping: 1000.0  # tangential damping of a sticky contact at the nominal wheel load (scales with the normal load) [N*s/m] [0, 1000000]
+      sticky_damping: 500.0  # tangential damping of a sticky contact at the nominal wheel load (scales with the normal load) [N*s/m] [0, 1000000]
       slip_long_max: 0.15  # bound on longitudinal wheel slip velocity [m/s] (0, 10]
       slip_lat_max: 0.15  # bound on lateral wheel slip velocity [m/s] (0, 10]
       settle_time: 1.5  # simulated time used to settle the rover at a pose [s] [0, 30]

@@ -24,7 +24,7 @@ class PhysicsConfig:
     sticky_stiffness: float = param(1.0e5, 'N/m', 'tangential spring of a sticky contact at '
                                     'the nominal wheel load (scales with the normal load)',
                                     lo=1e2, hi=1e8)
-    sticky_damping: float = param(1.0e3, 'N*s/m', 'tangential damping of a sticky contact at '
+    sticky_damping: float = param(500.0, 'N*s/m', 'tangential damping of a sticky contact at '
                                   'the nominal wheel load (scales with the normal load)',
                                   lo=0.0, hi=1e6)
     slip_long_max: float = param(0.15, 'm/s', 'bound on longitudinal wheel slip velocity',

@@ -88,9 +88,10 @@ def rollout(model, packed, state: RoverState, torques, *, check: bool = True,
     :param state: the state (advanced in place)
     :param torques: (k, 2·n_a) torques per control tick [N·m]
     :param check: evaluate the constraints after every step (slip on its control-tick mean,
-        after every tick)
+        after every tick); ``numerical`` is judged either way
     :param record: fill :attr:`Rollout.log`
-    :param stop: return at the first violation (only with ``check``)
+    :param stop: return at the first violation (without ``check`` only ``numerical``, a
+        non-finite rigid-body state, is judged: once per control tick, never silently)
     :param brake: None keeps the state's brake flags; else a bool or (2·n_a,) bools set before
         simulating (a braked wheel is held at zero rate and its torque ignored; the flags stay
         set in the state)
@@ -192,10 +193,10 @@ def place(model, packed, pose) -> RoverState:
                                                         int(round(float(j)))])
                 zs.append(h + (R - static_sinkage(model, ks)) / max(abs(n[2]), 0.2))
             centres.append((x + c * ax_, y + s * ax_, 0.5 * (zs[0] + zs[1])))
-            rolls[a] = math.asin(max(-1.0, min(1.0, (zs[0] - zs[1]) / rv.track)))
+            rolls[a] = math.atan2(zs[0] - zs[1], 2.0 * lat)
         centres = np.array(centres)
-        span = model.axle_x[0] - model.axle_x[-1]
-        pitch = -math.asin(max(-1.0, min(1.0, (centres[0, 2] - centres[-1, 2]) / span)))
+        span = (model.axle_x[0] - model.axle_x[-1]) * math.cos(pitch)
+        pitch = -math.atan2(centres[0, 2] - centres[-1, 2], span)
     roll = float(np.mean(rolls))
     set_quat_from_euler(xs, L.S_BODY, th, roll, pitch)
     Rb = rotation_matrix(xs[L.S_BODY + L.RB_Q:L.S_BODY + L.RB_Q + 4])
@@ -226,14 +227,30 @@ def zero_velocities(state: RoverState) -> None:
     xs[bo + L.B_OMEGA] = 0.0
 
 
+def _kinetic_energy(model, state: RoverState) -> float:
+    """Kinetic energy of body and axles [J] (rotation with the mean principal inertia)."""
+    xs, rv = state.xs, model.rover
+    P = model.P
+    out = 0.0
+    for o, m, inertia in [(L.S_BODY, rv.body_mass, P[L.P_BODY_IXX:L.P_BODY_IZZ + 1])] + [
+            (L.S_AXLE + L.RB * a, rv.axle_mass, P[L.P_AXLE_IXX:L.P_AXLE_IZZ + 1])
+            for a in range(model.n_axles)]:
+        v = xs[o + L.RB_V:o + L.RB_V + 3]
+        w = xs[o + L.RB_W:o + L.RB_W + 3]
+        out += 0.5 * m * float(v @ v) + 0.5 * float(np.mean(inertia)) * float(w @ w)
+    return out
+
+
 def init(model, packed, pose, *, settle_time: float | None = None) -> RoverState:
     """Settle the rover on the terrain at ``pose`` = (x, y, θ) into a full resting state.
 
     The rover is placed on the surface (:func:`place`) and simulated with all wheels braked
     for ``settle_time`` (default ``physics.settle_time``): the first two thirds with the
-    sticky contacts held (no break-away, so the settling transient cannot start a slide), the
-    last third with the Coulomb cone enforced — a rover that cannot stand at the pose starts
-    to slide there.  Then every residual velocity is zeroed, the clock reset to 0 and the
+    sticky contacts held (no break-away, so the settling transient cannot start a slide) and
+    kinetic damping (every velocity is zeroed after a control tick in which the kinetic
+    energy fell: the rover walks down to its static equilibrium without overshooting it), the
+    last third free, with the Coulomb cone enforced — a rover that cannot stand at the pose
+    starts to slide or tip there.  Then every residual velocity is zeroed, the clock reset to 0 and the
     brakes released.  Sticky contacts keep their anchors.
 
     :param model: :class:`~.model.RoverModel`
@@ -241,16 +258,31 @@ def init(model, packed, pose, *, settle_time: float | None = None) -> RoverState
     :param pose: :class:`~rover_kinoplan.types.Pose2D` (or anything with x, y, theta)
     :param settle_time: simulated settling time [s]
     :return: the settled state
+    :raises KinoplanError: (INVALID_REQUEST) when the settling diverges (``numerical``)
     """
     state = place(model, packed, pose)
     T = model.physics.settle_time if settle_time is None else float(settle_time)
     ticks = int(round(T / model.physics.control_dt))
     held = (2 * ticks) // 3
-    for n, hold in ((held, 1), (ticks - held, 0)):
-        state.xi[L.I_HOLD] = hold
-        if n > 0:
-            rollout(model, packed, state, np.zeros((n, model.n_wheels)), check=False,
-                    record=False, brake=True)
+    zero = np.zeros((1, model.n_wheels))
+    energy = 0.0
+    for k in range(ticks):
+        state.xi[L.I_HOLD] = 1 if k < held else 0
+        r = rollout(model, packed, state, zero, check=False, record=False, brake=True)
+        if r.violation is not None:     # only 'numerical' is judged unchecked
+            raise KinoplanError(f'init: the settling simulation diverged ({r.violation}); '
+                                'the physics springs are too stiff for physics.dt',
+                                ErrorCode.INVALID_REQUEST)
+        if k < held:
+            # kinetic damping: once the kinetic energy has passed a peak, the rover is at
+            # its lowest point of that swing; restarting from rest there walks it down to
+            # the static equilibrium without the overshoot (which could tip a rover that
+            # stands, near its tip-over limit)
+            e = _kinetic_energy(model, state)
+            if e < energy:
+                zero_velocities(state)
+                e = 0.0
+            energy = e
     zero_velocities(state)
     state.xs[L.S_T] = 0.0
     state.xi[L.I_GRACE_L] = 0

@@ -40,8 +40,8 @@ area, so the same soil sinks the same under the same load at any grid.
   back inside.  The cone follows a Stribeck curve over the slip speed v: μ(v) = μ_k +
   (μ_s − μ_k)·exp(−(v/v_s)²), v_s = ``physics.stribeck_speed`` — μ_s at the onset, μ_k in
   a developed slide.  Stiffness and damping scale with the normal load, k_t =
-  k_ref·N/N_ref (N_ref = M g / n_wheels, k_ref = ``physics.sticky_stiffness``), so that the
-  wheels share a tangential load in proportion to their loads.  Both choices set the onset of
+  k_ref·min(N/N_ref, 2) (N_ref = M g / n_wheels, k_ref = ``physics.sticky_stiffness``), so
+  that the wheels share a tangential load in proportion to their loads.  Both choices set the onset of
   a slide on an incline: the compliant chassis still does not share the load exactly by
   wheel load, so one wheel reaches its cone before the rover does; it micro-slips near μ_s,
   hands load over and sticks again, and the rover as a whole breaks away at the rigid-body
@@ -75,6 +75,9 @@ _GX = (-0.9324695142031521, -0.6612093864662645, -0.2386191860831969,
 _GW = (0.1713244923791704, 0.3607615730481386, 0.4679139345726910,
        0.4679139345726910, 0.3607615730481386, 0.1713244923791704)
 CONTACT_ITERATIONS = 3
+#: the sticky stiffness follows the wheel load up to this many nominal loads (a stiffer spring
+#: would need a smaller step: config/stability.py estimates it at this load)
+STICKY_LOAD_MAX = 2.0
 
 
 @njit(cache=True, inline='always')
@@ -266,7 +269,7 @@ def wheel_contact(P, ter, xs, xi, w, R, F, T, dt):
         s0 -= sn * mx
         s1 -= sn * my
         s2 -= sn * mz
-        load = N / P[P_N_REF]
+        load = min(N / P[P_N_REF], STICKY_LOAD_MAX)
         kt = P[P_K_STICKY] * load
         ct = P[P_C_STICKY] * load
         # elastic–plastic: the spring sticks while its force is inside the cone; beyond it

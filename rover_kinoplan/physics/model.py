@@ -9,7 +9,9 @@
   (x_a, 0, −(body_clearance + body_height/2)), x_a = ((n_a − 1)/2 − a)·axle_spacing, a = 0 front;
 - body inertia: solid box; axle inertia: its two wheels as point masses at ±track/2 plus a
   disc-like spread R/2 about every axis (I_xx = I_zz = m_a (d²/4 + R²/4), I_yy = m_a R²/4) —
-  the wheels' own spin inertia ``wheel_inertia`` is a separate degree of freedom;
+  the wheels' own spin inertia ``wheel_inertia`` is a separate degree of freedom (both
+  inertias and the axle positions are ``RoverConfig`` properties, which the stable-step
+  estimate of ``config/stability.py`` uses too);
 - pivot preload m_b·g/n_a (the body weight share, so the design attitude is at rest);
 - nominal wheel load N_ref = M·g / (2·n_a), the reference of the load-proportional sticky
   stiffness (:mod:`.contact`).
@@ -23,6 +25,7 @@ import numpy as np
 
 from rover_kinoplan.config.physics import PhysicsConfig
 from rover_kinoplan.config.rover import RoverConfig
+from rover_kinoplan.config.stability import check_stable_step
 from rover_kinoplan.physics import layout as L
 
 
@@ -78,29 +81,35 @@ class RoverModel:
 
 
 def build_model(rover: RoverConfig | None = None,
-                physics: PhysicsConfig | None = None) -> RoverModel:
+                physics: PhysicsConfig | None = None, *,
+                check_step: bool = True) -> RoverModel:
     """Pack the rover and physics parameters for the kernels.
 
     :param rover: rover section (default rover of docs/DESIGN.md §4 when None)
     :param physics: physics section (defaults when None)
+    :param check_step: reject a combination whose springs ``physics.dt`` cannot integrate
+        stably (:func:`rover_kinoplan.config.stability.check_stable_step`); False only for
+        experiments on the instability itself (``test/physics/stability_repro.py``)
     :return: the static model
+    :raises ConfigError: on an inconsistent or (with ``check_step``) unstable configuration
     """
     rover = rover or RoverConfig()
     physics = physics or PhysicsConfig()
     rover.validate()
     physics.validate()
+    if check_step:
+        check_stable_step(rover, physics)
     na = rover.n_axles
     P = np.zeros(L.P_SIZE)
     g = physics.gravity
     mb, ma, R, d = rover.body_mass, rover.axle_mass, rover.wheel_radius, rover.track
     lb, wb, hb = rover.body_length, rover.body_width, rover.body_height
+    (bxx, byy, bzz), (axx, ayy, azz) = rover.body_inertia, rover.axle_inertia
     vals = {
         'N_AXLES': na, 'N_WHEELS': 2 * na, 'DT': physics.dt, 'G': g,
-        'BODY_M': mb, 'BODY_IXX': mb * (wb ** 2 + hb ** 2) / 12.0,
-        'BODY_IYY': mb * (lb ** 2 + hb ** 2) / 12.0, 'BODY_IZZ': mb * (lb ** 2 + wb ** 2) / 12.0,
-        'AXLE_M': ma, 'AXLE_IXX': ma * (d * d / 4.0 + R * R / 4.0), 'AXLE_IYY': ma * R * R / 4.0,
-        'AXLE_IZZ': ma * (d * d / 4.0 + R * R / 4.0),
-        'AXLE_Z': -(rover.body_clearance + hb / 2.0), 'HALF_TRACK': d / 2.0,
+        'BODY_M': mb, 'BODY_IXX': bxx, 'BODY_IYY': byy, 'BODY_IZZ': bzz,
+        'AXLE_M': ma, 'AXLE_IXX': axx, 'AXLE_IYY': ayy, 'AXLE_IZZ': azz,
+        'AXLE_Z': rover.axle_z, 'HALF_TRACK': d / 2.0,
         'WHEEL_R': R, 'WHEEL_I': rover.wheel_inertia, 'WHEEL_W': rover.wheel_width,
         'K_CONTACT': physics.contact_stiffness, 'C_CONTACT': physics.contact_damping,
         'K_STICKY': physics.sticky_stiffness, 'C_STICKY': physics.sticky_damping,
@@ -128,6 +137,6 @@ def build_model(rover: RoverConfig | None = None,
                 XI_SIZE=sizes['xi'])
     for name, v in vals.items():
         P[getattr(L, 'P_' + name)] = float(v)
-    for a in range(na):
-        P[L.P_AXLE_X + a] = ((na - 1) / 2.0 - a) * rover.axle_spacing
+    for a, xa in enumerate(rover.axle_x):
+        P[L.P_AXLE_X + a] = xa
     return RoverModel(P, rover, physics, sizes)

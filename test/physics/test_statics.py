@@ -94,21 +94,44 @@ def test_d_incline_load_shift_matches_statics(model):
     assert shift == pytest.approx(shift_pred, rel=0.20)
 
 
+def _compliant_tip_angle(model):
+    """The static tip-over angle of the compliant chassis [°] (docs/DESIGN.md §4).
+
+    On a cross slope β the body leans φ further downhill on the n_a axle roll springs,
+    n_a·k_roll·φ = m_b·g·h_b·sin(β + φ) (h_b: body centre of mass above the axle centres),
+    shifting the centre of mass (m_b/M)·h_b·sin φ downhill; and the preloaded suspension
+    (n_a vertical pivot springs k_v, preload m_b·g) extends by m_b·g·(1 − cos β)/(n_a·k_v)
+    as the weight along the body z axis drops, raising it by m_b/M of that.  The rover tips
+    when tan β = (d/2 − shift) / h_G(β).  Solved by fixed-point iteration.
+    """
+    rv, ph = model.rover, model.physics
+    g, M, mb, na = ph.gravity, rv.total_mass, rv.body_mass, rv.n_axles
+    hb = -model.axle_z
+    beta = math.atan(rv.track / 2.0 / com_height(model))
+    for _ in range(100):
+        phi = 0.0
+        for _ in range(50):
+            phi = mb * g * hb * math.sin(beta + phi) / (na * ph.roll_stiffness)
+        shift = mb / M * hb * math.sin(phi)
+        rise = mb / M * mb * g * (1.0 - math.cos(beta)) / (na * ph.pivot_stiffness_v)
+        beta = math.atan((rv.track / 2.0 - shift) / (com_height(model) + rise))
+    return math.degrees(beta)
+
+
 @pytest.mark.parametrize('res', [0.05, 0.1])
 def test_g_static_tip_over_on_cross_slopes(res):
-    """(g) Static tip-over on a cross slope at the rigid-body limit tan β_tip = (d/2) / h_G
-    (sticky ground μ = 2.5, so it tips before sliding), within 1.5°.  The roll bound is raised
-    to 1.2 rad so that only a tip-over can exceed it: 5° steeper than β_tip it is reported
-    violated, 8° gentler not; the tip-over angle is then bisected to 0.25°.  (The compliant
-    chassis lets the body lean a little downhill; on the smooth surface contact that costs
-    less than the tolerance.)
+    """(g) Static tip-over on a cross slope within 1.5° of the rigid-body limit tan β_tip =
+    (d/2) / h_G and within 0.5° of the compliant-chassis prediction (:func:`_compliant_tip_angle`;
+    sticky ground μ = 2.5, so it tips before sliding).  The roll bound is raised to 1.2 rad so
+    that only a tip-over can exceed it: 5° steeper than β_tip it is reported violated, 8°
+    gentler not; the tip-over angle is then bisected to 0.25°.
     """
     model = build_model(RoverConfig(roll_max=1.2))
     tip = math.degrees(math.atan(model.rover.track / 2.0 / com_height(model)))
 
     def park(beta):
         packed = incline(beta, cross=True, mu_s=2.5, mu_k=2.5, size=(4.0, 6.0), res=res)
-        s = init(model, packed, Pose2D(2.0, 3.0, 0.0), settle_time=0.5)
+        s = init(model, packed, Pose2D(2.0, 3.0, 0.0), settle_time=1.0)
         return rollout(model, packed, s, np.zeros((200, 6)), brake=True, check=True, stop=False)
     out = {}
     for beta in (tip - 8.0, tip + 5.0):
@@ -124,9 +147,12 @@ def test_g_static_tip_over_on_cross_slopes(res):
     while hi - lo > 0.25:
         mid = 0.5 * (lo + hi)
         lo, hi = (lo, mid) if 'roll' in park(mid).violations else (mid, hi)
-    print(f'(g) grid {res} m: measured tip-over angle {0.5 * (lo + hi):.2f} deg vs rigid '
-          f'statics {tip:.2f} deg')
-    assert abs(0.5 * (lo + hi) - tip) <= 1.5
+    measured = 0.5 * (lo + hi)
+    compliant = _compliant_tip_angle(model)
+    print(f'(g) grid {res} m: measured tip-over angle {measured:.2f} deg vs rigid statics '
+          f'{tip:.2f} deg and the compliant-chassis prediction {compliant:.2f} deg')
+    assert abs(measured - tip) <= 1.5
+    assert abs(measured - compliant) <= 0.5
     d = plot_dir()
     if d is not None:
         import matplotlib.pyplot as plt
