@@ -92,6 +92,7 @@ rover_kinoplan:
       speed_gain_i: 20.0  # integral gain of the body-speed tracking torque [N*m/m] [0, 10000]
       yaw_gain: 50.0  # proportional gain of the yaw-rate tracking torque (right wheels +, left wheels -) [N*m*s/rad] [0, 10000]
       yaw_gain_i: 100.0  # integral gain of the yaw-rate tracking torque [N*m/rad] [0, 10000]
+      clearance_margin: 0.05  # the search keeps the body box this far from the terrain spheres and obstacle discs (the collision constraint of a replay checks 0) [m] [0, 1]
       constraint_margin: 0.8  # the search checks slip velocities, roll and pitch against this fraction of their bounds [-] [0.1, 1]
       torque_slew_rate: 1000.0  # largest change rate of a planned wheel torque [N*m/s] [1, 1000000]
       subgoal_retries: 1  # times a neighbourhood whose sub-goal was not reached may be tried again from another parent [-] [0, 100]

@@ -85,6 +85,9 @@ class PlannerConfig:
                             'torque (right wheels +, left wheels -)', lo=0.0, hi=1e4)
     yaw_gain_i: float = param(100.0, 'N*m/rad', 'integral gain of the yaw-rate tracking torque',
                               lo=0.0, hi=1e4)
+    clearance_margin: float = param(0.05, 'm', 'the search keeps the body box this far from the '
+                                    'terrain spheres and obstacle discs (the collision '
+                                    'constraint of a replay checks 0)', lo=0.0, hi=1.0)
     constraint_margin: float = param(0.8, '-', 'the search checks slip velocities, roll and '
                                      'pitch against this fraction of their bounds',
                                      lo=0.1, hi=1.0)

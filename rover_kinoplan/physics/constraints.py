@@ -14,7 +14,8 @@ Notes on the chosen measures:
 - ``off_map``: a wheel centre or the body centre lies outside the grid, or on a cell with an
   unknown (NaN) sample among its four corners; value = 1.
 - ``collision``: body box vs terrain spheres and obstacle discs (compiled, exact for spheres;
-  :meth:`CollisionWorld.box_distance` is the slower fcl cross-check); value = clearance [m].
+  :meth:`CollisionWorld.box_distance` is the slower fcl cross-check); value = clearance [m],
+  bound ``P_CLEAR_MIN`` (0 m for the true model, ``planner.clearance_margin`` in the search).
 - ``contact_left``/``contact_right``: no wheel of that side in contact for longer than the
   grace period ``physics.contact_grace`` (wheels bounce off small bumps); value = time [s].
 - ``speed``: |v| ≤ V_max + ``physics.speed_tolerance``; ``yaw_rate``: |θ̇| ≤ θ̇_max·(1 +
@@ -46,7 +47,8 @@ from rover_kinoplan.errors import KinoplanError
 from rover_kinoplan.physics.layout import (B_OMEGA, B_PITCH, B_ROLL, B_V, I_GRACE_L,
                                            I_GRACE_R, N_VIOLATIONS, P_DT, P_GRACE_STEPS,
                                            P_HALF_TRACK, P_N_AXLES, P_OFF_BOUT, P_OFF_WOUT,
-                                           P_PITCH_MAX, P_ROLL_MAX, P_U_MAX, P_V_MAX, P_V_TOL,
+                                           P_CLEAR_MIN, P_PITCH_MAX, P_ROLL_MAX,
+                                           P_U_MAX, P_V_MAX, P_V_TOL,
                                            P_YAW_RATE_MAX, RB, RB_P, S_AXLE, S_BODY, S_T,
                                            SPI_VALID, T_NX, T_NY, T_RES, T_X0, T_Y0,
                                            V_COLLISION, V_CONTACT_L, V_CONTACT_R, V_OFF_MAP,
@@ -148,9 +150,9 @@ def eval_constraints(P, ter, xs, xi, u, rot, viol):
                 ok = False
     if not ok:
         first = _record(viol, V_OFF_MAP, t, 1.0, 0.0, first)
-    clear = body_clearance(P, ter, xs, Rb, 0.0)
-    if clear < 0.0:
-        first = _record(viol, V_COLLISION, t, clear, 0.0, first)
+    clear = body_clearance(P, ter, xs, Rb, P[P_CLEAR_MIN])
+    if clear < P[P_CLEAR_MIN]:
+        first = _record(viol, V_COLLISION, t, clear, P[P_CLEAR_MIN], first)
     roll = xs[ob + B_ROLL]
     if abs(roll) > P[P_ROLL_MAX]:
         first = _record(viol, V_ROLL, t, roll, P[P_ROLL_MAX], first)

@@ -94,7 +94,8 @@ P_OFF_BOUT = 56         # xs offset: body outputs (B_*)
 P_XS_SIZE = 57          # length of xs
 P_XI_SIZE = 58          # length of xi
 P_WHEEL_W = 59          # wheel width b [m] (soil footprint)
-P_AXLE_X = 60           # body-frame x of axle a's pivot [m] at P_AXLE_X + a, a = 0 (front) ...
+P_CLEAR_MIN = 60        # body clearance bound of the collision constraint [m] (0; > 0 in search)
+P_AXLE_X = 61           # body-frame x of axle a's pivot [m] at P_AXLE_X + a, a = 0 (front) ...
 P_SIZE = P_AXLE_X + MAX_AXLES
 
 # ---- float state xs --------------------------------------------------------------------

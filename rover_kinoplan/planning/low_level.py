@@ -100,10 +100,16 @@ class PhysicsLocalPlanner:
 
     def _priority(self, s, g: np.ndarray) -> float:
         length = motion.closeness_of(self.params, s, g)
+        pc = self.config.planner
         # velocity mismatch as a distance: how far the rover drives while correcting it at
         # the nominal acceleration — keeps cells that also match the desired velocity
-        return length + abs(s.v - g[motion.G_V]) * max(abs(s.v), abs(g[motion.G_V])) / \
-            self.config.planner.accel_max
+        v_cost = abs(s.v - g[motion.G_V]) * max(abs(s.v), abs(g[motion.G_V])) / pc.accel_max
+        # yaw-rate mismatch the same way: the heading still turned while correcting it at the
+        # nominal yaw acceleration, as the arc ρ_min·Δθ — a cell that matches the speed but
+        # still turns would otherwise win, and carry its turn into the next sub-goal
+        w_cost = self.params[motion.M_RHO] * abs(s.omega - g[motion.G_W]) * \
+            max(abs(s.omega), abs(g[motion.G_W])) / pc.yaw_accel_max
+        return length + v_cost + w_cost
 
     def connect(self, state, sg: SubGoal, should_stop) -> LocalResult | None:
         """Search a feasible trajectory from ``state`` into V(sg.q) with sg's velocity.

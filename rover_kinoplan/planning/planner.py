@@ -29,6 +29,7 @@ from rover_kinoplan.planning.budget import Budget
 from rover_kinoplan.planning.freespace import FreeSpace
 from rover_kinoplan.planning.high_level import HighLevelSearch
 from rover_kinoplan.planning import motion
+from rover_kinoplan.physics.layout import P_CLEAR_MIN
 from rover_kinoplan.planning.low_level import BranchState, PhysicsLocalPlanner, state_row
 from rover_kinoplan.planning.progress import PlanProgress
 from rover_kinoplan.planning.ompl_adapter import curve_space
@@ -236,7 +237,8 @@ def _search_model(config: KinoplanConfig):
     """The model the search simulates with: the same dynamics, tightened constraint bounds.
 
     Slip (tick mean, checked in :mod:`.motion` with the margin) and attitude bounds are
-    scaled by ``planner.constraint_margin`` (speed and yaw rate keep theirs: the reference
+    scaled by ``planner.constraint_margin``, and the body must keep ``planner.clearance_margin``
+    from terrain and obstacles (a node that ends grazing a wall leaves no motion out of it) (speed and yaw rate keep theirs: the reference
     profile already stays below them)
     (the bounds only enter the constraint checks, never the dynamics, so a planned
     trajectory is reproduced exactly by the true model).  Why: an open-loop replay with
@@ -247,7 +249,10 @@ def _search_model(config: KinoplanConfig):
     k = config.planner.constraint_margin
     rv = config.rover
     rover = dataclasses.replace(rv, roll_max=rv.roll_max * k, pitch_max=rv.pitch_max * k)
-    return physics.build_model(rover, config.physics)
+    model = physics.build_model(rover, config.physics)
+    P = model.P.copy()
+    P[P_CLEAR_MIN] = config.planner.clearance_margin
+    return dataclasses.replace(model, P=P)
 
 
 def _tree(out) -> dict:
