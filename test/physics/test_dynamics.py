@@ -103,13 +103,23 @@ def test_b_kinetic_slide_accelerates_at_g_sin_minus_mu_k_cos(model, res):
 def test_c_flat_drive_and_coasting_match_the_closed_form(model, res):
     """(c) u = 2 N·m on every wheel for 5 s on flat rigid ground: speed a·t within 3 %, a =
     2·n_a·u/R / (M + 2·n_a·I_y/R²) (rolling without slip, no drag: the smooth surface has no
-    bumps to climb).  Then, rolling freely at 0.5 m/s, the rover decelerates < 0.01 m/s² over
+    bumps to climb), the total wheel load within 1 % of the weight over the last second.  Then, rolling freely at 0.5 m/s, the rover decelerates < 0.01 m/s² over
     2 s."""
     rv = model.rover
     packed = incline(0.0, size=(22.0, 4.0), res=res)
     s = init(model, packed, Pose2D(2.0, 2.0, 0.0))
     u, T = 2.0, 5.0
-    rollout(model, packed, s, np.full((int(T / 0.01), 6), u), check=False, record=False)
+    rollout(model, packed, s, np.full((int(T / 0.01) - 100, 6), u), check=False, record=False)
+    loads = []
+    for _ in range(100):            # the last second, at 2.3-2.9 m/s
+        rollout(model, packed, s, np.full((1, 6), u), check=False, record=False)
+        loads.append(s.normal_force.sum())
+    weight = rv.total_mass * model.physics.gravity
+    print(f'(c) grid {res} m: total wheel load over the last second {min(loads):.2f} .. '
+          f'{max(loads):.2f} N (weight {weight:.2f} N)')
+    # the smooth surface has no bumps: the load does not swing (on the sphere envelope it
+    # swung 206-2062 N at 2.6 m/s)
+    assert max(loads) <= 1.01 * weight and min(loads) >= 0.99 * weight
     nw = 2 * rv.n_axles
     a = nw * u / rv.wheel_radius / (rv.total_mass + nw * rv.wheel_inertia / rv.wheel_radius ** 2)
     v5 = _system_velocity(model, s)[0]
