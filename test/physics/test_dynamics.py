@@ -219,3 +219,36 @@ def test_h_bitwise_determinism(model, flat):
     runs.append((r.log.tobytes(), c.xs.tobytes(), c.xi.tobytes()))
     print(f'(h) three runs of {len(U)} ticks: identical = {runs[0] == runs[1] == runs[2]}')
     assert runs[0] == runs[1] == runs[2]
+
+
+def test_h_first_order_convergence_in_dt():
+    """(h) Semi-implicit Euler is first order: driving over a wavy surface (5 cm, 2 m
+    wavelength, 0.05 m grid) for 2 s with a changing torque, the position error against a
+    δt = 1/16 ms reference halves with δt (observed order 0.8–1.3 between 1, 0.5 and
+    0.25 ms).  Every run starts from the same settled state, carried over with
+    :func:`~rover_kinoplan.physics.rebase`."""
+    from rover_kinoplan.config import PhysicsConfig
+    from rover_kinoplan.physics import build_model, pack_terrain, rebase
+    from rover_kinoplan.terrain import build_terrain
+    res = 0.05
+    x = np.arange(int(12.0 / res) + 1) * res
+    el = np.tile(0.05 * np.sin(2 * np.pi * x / 2.0), (int(4.0 / res) + 1, 1))
+    packed = pack_terrain(build_terrain(el, res))
+    models = {dt: build_model(physics=PhysicsConfig(dt=dt)) for dt in
+              (1e-3, 5e-4, 2.5e-4, 6.25e-5)}
+    start = init(models[6.25e-5], packed, Pose2D(2.0, 2.0, 0.0))
+    t = np.arange(200) * 0.01
+    U = np.repeat((4.0 + 3.0 * np.sin(2.0 * np.pi * t / 1.5))[:, None], 6, axis=1)
+    end = {}
+    for dt, m in models.items():
+        s = rebase(start, m)
+        rollout(m, packed, s, U, check=False, record=False)
+        end[dt] = s.position
+    dts = (1e-3, 5e-4, 2.5e-4)
+    err = [float(np.linalg.norm(end[dt] - end[6.25e-5])) for dt in dts]
+    # the least-squares slope of log(error) over log(δt): stick/slip switching makes the
+    # order between two single steps noisy, the slope over the three is the integrator's
+    order = float(np.polyfit(np.log(dts), np.log(err), 1)[0])
+    steps = ', '.join(f'{dt * 1000:g} ms {e * 1000:.4f} mm' for dt, e in zip(dts, err))
+    print(f'(h) position error after 2 s against dt = 1/16 ms: {steps}; order {order:.2f}')
+    assert 0.8 <= order <= 1.3
