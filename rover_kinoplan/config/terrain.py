@@ -9,7 +9,7 @@ from rover_kinoplan.config.schema import param
 
 @dataclass(frozen=True)
 class TerrainConfig:
-    """How an elevation grid is turned into the sphere model and particle networks."""
+    """How an elevation grid is turned into the sphere model, and the default friction."""
 
     sphere_radius: float = param(0.25, 'm', 'radius of the terrain spheres (one per sample, '
                                  'tangent below the surface)', lo=0.01, hi=5.0)

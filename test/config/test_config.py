@@ -88,3 +88,17 @@ def test_a_retired_key_of_an_older_file_is_ignored_with_a_warning():
     assert not hasattr(cfg.planner, 'seed')
     with pytest.raises(ConfigError, match="unknown key 'sead'"):
         KinoplanConfig.from_dict({'planner': {'sead': 3}})
+
+
+@pytest.mark.parametrize('section, key, value', [
+    ('physics', 'particle_capacity', 256), ('physics', 'particle_wake_force', 1.0),
+    ('physics', 'particle_rest_disp', 1e-3), ('physics', 'particle_rest_speed', 0.02),
+    ('physics', 'stick_speed', 0.01), ('node', 'particle_mass', 2.0)])
+def test_retired_soil_and_friction_keys_still_load(section, key, value):
+    """The particle soil and the re-stick speed are gone (issue 12): files that set their keys
+    still load, with a FutureWarning that names the key, and the rest of the file applies."""
+    other = {'physics': ('settle_time', 1.0), 'node': ('progress_rate', 4.0)}[section]
+    with pytest.warns(FutureWarning, match=f'{section}.{key} is ignored'):
+        cfg = KinoplanConfig.from_dict({section: {key: value, other[0]: other[1]}})
+    assert not hasattr(getattr(cfg, section), key)
+    assert getattr(getattr(cfg, section), other[0]) == other[1]
