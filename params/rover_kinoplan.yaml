@@ -1,7 +1,8 @@
 # rover_kinoplan parameters: generated from rover_kinoplan/config (the schema).
 # Regenerate with `python -m rover_kinoplan.config > params/rover_kinoplan.yaml`.
 # Each comment: meaning [unit] range.
-rover_kinoplan:
+# /** applies to the node under any name (also after -r __node:=NAME).
+/**:
   ros__parameters:
     rover:
       n_axles: 3  # number of wheeled axles (2 wheels each) [-] [2, 4]
@@ -64,7 +65,7 @@ rover_kinoplan:
       max_iterations: 100000  # bound on high-level expansions [-] [1, 10000000]
       h_xy: 0.5  # neighbourhood radius h_xy of a high-level node [m] [0.01, 10]
       h_theta: 0.35  # neighbourhood half-width h_theta in yaw [rad] [0.01, 3.2]
-      delta_T: 3.0  # period Delta_T of one high-level extreme motion [s] [0.1, 60]
+      delta_t: 3.0  # period Delta_T of one high-level extreme motion (formerly planner.delta_T) [s] [0.1, 60]
       goal_tolerance_xy: 0.5  # goal reached within this distance [m] (0, 10]
       goal_tolerance_theta: 0.35  # goal reached within this yaw error [rad] (0, 3.2]
       goal_margin: 0.6  # the search aims for this fraction of the goal tolerances, so that a replay that drifts a little still ends inside them [-] [0.05, 1]

@@ -23,6 +23,8 @@ import time
 import numpy as np
 import yaml
 
+from rover_kinoplan.config import PARAMS_FILE_NODE
+
 PACKAGE = 'rover_kinoplan'
 
 
@@ -120,9 +122,9 @@ def run(out: pathlib.Path, prefix: pathlib.Path, timeout: float,
     if not params.is_file():
         raise DemoError(f'{params} not found: install the package into {prefix} first')
     data = yaml.safe_load(params.read_text())
-    name = data[PACKAGE]['ros__parameters']['node']['default_scenario']
+    name = data[PARAMS_FILE_NODE]['ros__parameters']['node']['default_scenario']
     if time_limit is not None:
-        data[PACKAGE]['ros__parameters']['planner']['time_limit'] = float(time_limit)
+        data[PARAMS_FILE_NODE]['ros__parameters']['planner']['time_limit'] = float(time_limit)
         params = out / 'params.yaml'
         params.write_text(yaml.safe_dump(data))
     scenario = load_scenario(name)

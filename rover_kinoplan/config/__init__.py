@@ -31,6 +31,17 @@ SECTIONS: dict[str, type] = {
 }
 
 
+def check_cross_section(rover: RoverConfig, planner: PlannerConfig) -> None:
+    """Constraints between the rover and planner sections that no single range expresses.
+
+    :raises ConfigError: one line naming both keys and their values
+    """
+    if planner.nominal_speed > rover.v_max:
+        raise ConfigError(f'planner.nominal_speed: {planner.nominal_speed:g} m/s exceeds '
+                          f'rover.v_max {rover.v_max:g} m/s (every high-level motion would '
+                          'violate the speed bound)')
+
+
 @dataclass(frozen=True)
 class KinoplanConfig:
     """All sections together."""
@@ -49,8 +60,9 @@ class KinoplanConfig:
         :param data: nested overrides; unknown sections or keys are errors
         :param base: config whose values are kept where ``data`` says nothing
         :return: the validated config
-        :raises ConfigError: naming the offending ``section.key``, or a rover/physics pair the
-            physics step cannot integrate stably (:mod:`.stability`)
+        :raises ConfigError: naming the offending ``section.key``, a rover/physics pair the
+            physics step cannot integrate stably (:mod:`.stability`), or a rover/planner pair
+            :func:`check_cross_section` rejects (``planner.nominal_speed`` > ``rover.v_max``)
         """
         data = data or {}
         if not isinstance(data, Mapping):
@@ -64,6 +76,7 @@ class KinoplanConfig:
                  for name, sec in SECTIONS.items()}
         # cross-section: the physics step must integrate this rover's springs stably
         check_stable_step(parts['rover'], parts['physics'])
+        check_cross_section(parts['rover'], parts['planner'])
         return cls(**parts)
 
     def with_overrides(self, **sections: Mapping[str, Any]) -> 'KinoplanConfig':
@@ -93,15 +106,21 @@ def _yaml_scalar(v: Any) -> str:
     return str(v)
 
 
-def params_yaml(node_name: str = 'rover_kinoplan') -> str:
+#: the node key of the shipped params file: the wildcard, so that the file still applies when
+#: the node is renamed (``--ros-args -r __node:=other``) or put in a namespace
+PARAMS_FILE_NODE = '/**'
+
+
+def params_yaml(node_name: str = PARAMS_FILE_NODE) -> str:
     """Render the defaults as a ROS params file with one comment per key.
 
-    :param node_name: the node the file applies to
+    :param node_name: the node key the file applies to (default ``/**``: any node name)
     :return: YAML text (``node: ros__parameters: section: key: value  # comment``)
     """
     lines = ['# rover_kinoplan parameters: generated from rover_kinoplan/config (the schema).',
              '# Regenerate with `python -m rover_kinoplan.config > params/rover_kinoplan.yaml`.',
              '# Each comment: meaning [unit] range.',
+             '# /** applies to the node under any name (also after -r __node:=NAME).',
              f'{node_name}:', '  ros__parameters:']
     for name, sec in SECTIONS.items():
         lines.append(f'    {name}:')
@@ -116,4 +135,5 @@ def params_yaml(node_name: str = 'rover_kinoplan') -> str:
 __all__ = ['KinoplanConfig', 'SECTIONS', 'RoverConfig', 'PhysicsConfig', 'TerrainConfig',
            'PlannerConfig', 'NodeConfig', 'iter_fields', 'params_yaml', 'check_value',
            'from_mapping', 'fields_of', 'range_text', 'as_dict', 'ConfigError',
-           'check_stable_step', 'stable_step_estimate']
+           'check_stable_step', 'stable_step_estimate', 'check_cross_section',
+           'PARAMS_FILE_NODE']

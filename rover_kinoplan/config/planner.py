@@ -19,8 +19,8 @@ class PlannerConfig:
                         hi=10.0)
     h_theta: float = param(0.35, 'rad', 'neighbourhood half-width h_theta in yaw', lo=0.01,
                            hi=3.2)
-    delta_T: float = param(3.0, 's', 'period Delta_T of one high-level extreme motion',
-                           lo=0.1, hi=60.0)
+    delta_t: float = param(3.0, 's', 'period Delta_T of one high-level extreme motion '
+                           '(formerly planner.delta_T)', lo=0.1, hi=60.0)
     goal_tolerance_xy: float = param(0.5, 'm', 'goal reached within this distance', lo=0.0,
                                      hi=10.0, lo_open=True)
     goal_tolerance_theta: float = param(0.35, 'rad', 'goal reached within this yaw error',
@@ -103,3 +103,8 @@ class PlannerConfig:
                                 'metre of cross-track error and m/s of speed', lo=0.0, hi=100.0)
     track_gain_theta: float = param(1.0, '1/s', 'closed-loop replay: yaw-rate correction per '
                                     'radian of heading error (sine)', lo=0.0, hi=20.0)
+
+    @property
+    def delta_T(self) -> float:
+        """The period of one high-level motion under its former name (``delta_t``) [s]."""
+        return self.delta_t

@@ -114,6 +114,15 @@ RETIRED = {'planner': {'seed': 'planning is deterministic, nothing random to see
                                       '(see physics.stribeck_speed)'},
            'node': {'particle_mass': _NO_PARTICLES}}
 
+#: keys renamed in the schema, ``{section: {old: new}}``: files that carry the old name still
+#: load (the value goes to the new key) with a FutureWarning; both names at once is an error
+RENAMED = {'planner': {'delta_T': 'delta_t'}}
+
+
+def renamed_key(section: str, key: str) -> str | None:
+    """The current name of a renamed key of ``section``, or None when ``key`` is not one."""
+    return RENAMED.get(section, {}).get(key)
+
 
 def from_mapping(cls, data: Mapping[str, Any] | None, section: str, base=None):
     """Build a config dataclass from a mapping of overrides, validating every key.
@@ -135,6 +144,14 @@ def from_mapping(cls, data: Mapping[str, Any] | None, section: str, base=None):
         warnings.warn(f'{section}.{key} is ignored: {RETIRED[section][key]}', FutureWarning,
                       stacklevel=3)
     data = {k: v for k, v in data.items() if str(k) not in RETIRED.get(section, {})}
+    for old, new in RENAMED.get(section, {}).items():
+        if old in data:
+            if new in data:
+                raise ConfigError(f'{section}.{old}: renamed to {section}.{new}; give only '
+                                  f'{section}.{new}')
+            warnings.warn(f'{section}.{old} is renamed to {section}.{new}; the old name still '
+                          'works but will be removed', FutureWarning, stacklevel=3)
+            data = {(new if k == old else k): v for k, v in data.items()}
     unknown = sorted(set(map(str, data)) - set(known))
     if unknown:
         raise ConfigError(f'{section}: unknown key {unknown[0]!r} (known: {", ".join(known)})')

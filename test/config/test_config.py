@@ -27,7 +27,7 @@ def test_every_field_has_unit_description_and_valid_default():
 def test_params_file_matches_schema_exactly():
     text = (ROOT / 'params' / 'rover_kinoplan.yaml').read_text()
     assert text == params_yaml(), 'params/rover_kinoplan.yaml is stale: run `make params`'
-    doc = yaml.safe_load(text)['rover_kinoplan']['ros__parameters']
+    doc = yaml.safe_load(text)['/**']['ros__parameters']
     assert set(doc) == set(SECTIONS)
     for section, f in iter_fields():
         assert doc[section][f.name] == f.default
@@ -102,3 +102,48 @@ def test_retired_soil_and_friction_keys_still_load(section, key, value):
         cfg = KinoplanConfig.from_dict({section: {key: value, other[0]: other[1]}})
     assert not hasattr(getattr(cfg, section), key)
     assert getattr(getattr(cfg, section), other[0]) == other[1]
+
+
+def test_nominal_speed_above_v_max_is_rejected_naming_both_keys():
+    """Issue 15 item 7: nominal_speed 2.0 with v_max 0.5 made every plan fail with 208."""
+    with pytest.raises(ConfigError) as exc:
+        KinoplanConfig.from_dict({'planner': {'nominal_speed': 2.0}})
+    msg = exc.value.message
+    assert 'planner.nominal_speed' in msg and 'rover.v_max' in msg and '\n' not in msg
+    assert exc.value.code is ErrorCode.INVALID_REQUEST
+    # the same check on a change of the other side, and on overrides of a base config
+    with pytest.raises(ConfigError, match='planner.nominal_speed'):
+        KinoplanConfig().with_overrides(rover={'v_max': 0.3})
+    cfg = KinoplanConfig.from_dict({'planner': {'nominal_speed': 0.5}})   # equal is fine
+    assert cfg.planner.nominal_speed == cfg.rover.v_max
+
+
+def test_delta_T_is_renamed_delta_t_and_the_old_name_still_loads():
+    """Issue 15 item 8: the only parameter name with a capital is now ``planner.delta_t``."""
+    assert KinoplanConfig().planner.delta_t == 3.0
+    with pytest.warns(FutureWarning, match='planner.delta_T is renamed to planner.delta_t'):
+        cfg = KinoplanConfig.from_dict({'planner': {'delta_T': 2.0}})
+    assert cfg.planner.delta_t == 2.0 and cfg.planner.delta_T == 2.0   # read alias for code
+    with pytest.raises(ConfigError, match='renamed to planner.delta_t'):
+        KinoplanConfig.from_dict({'planner': {'delta_T': 2.0, 'delta_t': 2.0}})
+    names = [f'{s}.{f.name}' for s, f in iter_fields()]
+    assert 'planner.delta_t' in names and all(n == n.lower() for n in names)
+
+
+def test_a_scenario_file_with_the_old_delta_T_still_loads(tmp_path):
+    import numpy as np
+    from rover_kinoplan.scenario import load_scenario
+    np.save(tmp_path / 'elev.npy', np.zeros((40, 40)))
+    spec = {'version': 1, 'terrain': {'elevation': 'elev.npy', 'resolution': 0.1},
+            'planner': {'delta_T': 2.5},
+            'start': {'x': 1.5, 'y': 2.0, 'theta': 0.0}, 'goal': {'x': 2.5, 'y': 2.0, 'theta': 0.0}}
+    (tmp_path / 's.yaml').write_text(yaml.safe_dump(spec))
+    with pytest.warns(FutureWarning, match='delta_T'):
+        sc = load_scenario(tmp_path / 's.yaml')
+    assert sc.config.planner.delta_t == 2.5
+
+
+def test_params_file_uses_the_wildcard_node_key():
+    """Issue 15 item 8: ``rover_kinoplan:`` stopped applying after ``-r __node:=other``."""
+    doc = yaml.safe_load((ROOT / 'params' / 'rover_kinoplan.yaml').read_text())
+    assert list(doc) == ['/**']

@@ -97,7 +97,7 @@ def _params(installed_prefix, tmp_path, **changes):
     data = yaml.safe_load(shipped.read_text())
     for key, value in changes.items():
         section, name = key.split('__')
-        data['rover_kinoplan']['ros__parameters'][section][name] = value
+        data['/**']['ros__parameters'][section][name] = value
     p = tmp_path / 'params.yaml'
     p.write_text(yaml.safe_dump(data))
     return p
