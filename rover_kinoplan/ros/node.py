@@ -72,7 +72,8 @@ class PlannerNode(Node):
                        'last_message': 'no request yet', 'requests': 0}
         self.terrain = TerrainSource(lambda: self._config, self._log)
         self._create_interfaces()
-        params.install_callbacks(self, lambda: self._config, self._set_config)
+        params.install_callbacks(self, lambda: self._config, self._set_config,
+                                 snapshot=self.terrain.peek)
         self.terrain.start_default()
 
     # -- set-up -------------------------------------------------------------------------------
@@ -209,7 +210,7 @@ class PlannerNode(Node):
 
     def _plan(self, rid: int, t0: float, req, response) -> None:
         snap = self.terrain.current()
-        config = snap.planning_config(self._config)
+        config = snap.planning_config(self._config, params.explicit(self))
         planner = self._planner(snap, config)
         self._cancel.clear()
         self._progress_info = {}

@@ -43,19 +43,30 @@ class TerrainSnapshot:
     start: object = None
     goal: object = None
 
-    def planning_config(self, node_config: KinoplanConfig) -> KinoplanConfig:
+    def planning_config(self, node_config: KinoplanConfig,
+                        explicit: frozenset[str] = frozenset()) -> KinoplanConfig:
         """The configuration a plan on this terrain uses.
 
         A built-in scenario brings its own rover/physics/terrain/planner sections (as
-        ``rover-kinoplan plan NAME`` uses them); the node's budget (``planner.time_limit``,
-        ``max_iterations``) and its whole ``node`` section still apply.  Received maps use
-        the node's parameters.
+        ``rover-kinoplan plan NAME`` uses them); on top of them apply the node's budget
+        (``planner.time_limit``, ``max_iterations``), its whole ``node`` section and every
+        ``rover.*``, ``physics.*`` and ``planner.*`` parameter named in ``explicit`` (the
+        parameters the user set: :func:`rover_kinoplan.ros.params.explicit`).  The
+        ``terrain`` section stays the scenario's: it shaped the terrain model when the
+        scenario was loaded.  Received maps use the node's parameters.
+
+        :raises ConfigError: when the scenario's settings and the set parameters together
+            break a cross-field constraint
         """
         if self.scenario_config is None:
             return node_config
         p = node_config.planner
-        cfg = self.scenario_config.with_overrides(
-            planner={'time_limit': p.time_limit, 'max_iterations': p.max_iterations})
+        over: dict = {'planner': {'time_limit': p.time_limit, 'max_iterations': p.max_iterations}}
+        for name in explicit:
+            section, _, key = name.partition('.')
+            if section in ('rover', 'physics', 'planner'):
+                over.setdefault(section, {})[key] = getattr(getattr(node_config, section), key)
+        cfg = self.scenario_config.with_overrides(**over)
         return dataclasses.replace(cfg, node=node_config.node)
 
 
