@@ -103,8 +103,3 @@ class PlannerConfig:
                                 'metre of cross-track error and m/s of speed', lo=0.0, hi=100.0)
     track_gain_theta: float = param(1.0, '1/s', 'closed-loop replay: yaw-rate correction per '
                                     'radian of heading error (sine)', lo=0.0, hi=20.0)
-
-    @property
-    def delta_T(self) -> float:
-        """The period of one high-level motion under its former name (``delta_t``) [s]."""
-        return self.delta_t

@@ -162,7 +162,7 @@ class Planner:
         pc = self.config.planner
         return HighLevelSearch(
             local, self.free.pose_free, rs.length,
-            rho=self.config.rover.rho_min, motion_length=pc.nominal_speed * pc.delta_T,
+            rho=self.config.rover.rho_min, motion_length=pc.nominal_speed * pc.delta_t,
             speed=pc.nominal_speed, h_xy=pc.h_xy, h_theta=pc.h_theta,
             goal_tol_xy=tol_xy * pc.goal_margin,
             goal_tol_theta=pc.goal_tolerance_theta * pc.goal_margin,
