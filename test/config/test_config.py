@@ -123,7 +123,7 @@ def test_delta_T_is_renamed_delta_t_and_the_old_name_still_loads():
     assert KinoplanConfig().planner.delta_t == 3.0
     with pytest.warns(FutureWarning, match='planner.delta_T is renamed to planner.delta_t'):
         cfg = KinoplanConfig.from_dict({'planner': {'delta_T': 2.0}})
-    assert cfg.planner.delta_t == 2.0 and cfg.planner.delta_T == 2.0   # read alias for code
+    assert cfg.planner.delta_t == 2.0 and not hasattr(cfg.planner, 'delta_T')
     with pytest.raises(ConfigError, match='renamed to planner.delta_t'):
         KinoplanConfig.from_dict({'planner': {'delta_T': 2.0, 'delta_t': 2.0}})
     names = [f'{s}.{f.name}' for s, f in iter_fields()]
