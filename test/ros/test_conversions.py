@@ -1,6 +1,7 @@
 """Round trips of every message conversion, and the decoders' validation (no node needed)."""
 
 import math
+import re
 
 import numpy as np
 import pytest
@@ -246,8 +247,199 @@ BAD_CLOUDS = {
     'too many cells': (lambda: cv.grid_to_cloud(np.zeros((1001, 1001)), 0.1), 'exceed'),
     'all NaN': (lambda: cv.grid_to_cloud(np.full((5, 5), np.nan), 0.1), 'every z is NaN'),
     'non-finite x/y': (_nan_xy, 'non-finite values in x/y'),
-    'zero resolution': (lambda: cv.grid_to_cloud(_ramp(), 0.0), 'resolution must be finite'),
+    'zero resolution': (lambda: cv.grid_to_cloud(_ramp(), 0.0), 'resolution'),
 }
+
+
+def _grid_map_cloud(res, mask, origin=(1.0, -2.0), roll=0, seed=0):
+    """A cloud as grid_map's ``GridMapRosConverter::toPointCloud`` writes it: height 1, one
+    point per valid cell only, at the cell centre (k + 0.5) res from the map's corner, a
+    ``variance`` layer as an extra field, points in the map's storage order (column-major
+    from the max-x/max-y corner), rotated by the circular buffer's start index.
+
+    :return: (message, expected (ny, nx) elevation with NaN at invalid cells)
+    """
+    ny, nx = mask.shape
+    ii, jj = np.mgrid[0:ny, 0:nx]
+    z = 0.3 * np.sin(ii / 3.0) + 0.02 * jj + 0.001 * ii * jj     # no symmetry to hide a flip
+    x = origin[0] + (jj + 0.5) * res
+    y = origin[1] + (ii + 0.5) * res
+    order = np.arange(ny * nx).reshape(ny, nx)[::-1, ::-1].T.ravel()   # grid_map's layout
+    order = np.roll(order, roll)
+    keep = order[mask.ravel()[order]]
+    pts = np.column_stack([x.ravel()[keep], y.ravel()[keep], z.ravel()[keep]])
+    var = np.random.default_rng(seed).uniform(0.0, 0.01, len(keep))
+    msg = cv.points_to_cloud(pts, extra={'variance': var})
+    want = np.where(mask, z.astype(np.float32).astype(np.float64), np.nan)
+    return msg, want
+
+
+def _irregular_mask(ny, nx, seed):
+    rng = np.random.default_rng(seed)
+    mask = rng.uniform(size=(ny, nx)) < 0.7
+    mask[:, 0] = mask[0, :] = mask[-1, :] = mask[:, -1] = False     # invalid border too
+    mask[ny // 2, 1] = mask[1, nx // 2] = mask[-2, nx // 3] = mask[ny // 3, -2] = True
+    mask[ny // 3: ny // 2, nx // 3: nx // 2] = False                 # a hole
+    return mask
+
+
+@pytest.mark.parametrize('res,roll', [(0.05, 0), (0.05, 137), (0.1, 0), (0.1, 391)])
+def test_grid_map_style_cloud_keeps_every_cell(res, roll):
+    """Unorganised cell centres at (k + 0.5) res: each point becomes its own cell with its
+    exact height, at the cloud's own spacing (not node.terrain_resolution) and offset."""
+    mask = _irregular_mask(23, 31, seed=int(res * 100) + roll)
+    msg, want = _grid_map_cloud(res, mask, roll=roll)
+    assert msg.height == 1 and [f.name for f in msg.fields] == ['x', 'y', 'z', 'variance']
+    limits = cv.CloudLimits(frame='map', bin_resolution=0.1, max_cells=1_000_000)
+    out = cv.cloud_to_arrays(msg, limits)
+    # every valid cell known, with its exact (float32) height; nothing else known
+    known = np.isfinite(out.elevation)
+    assert known.sum() == mask.sum()
+    assert out.resolution == pytest.approx(res, rel=1e-6)
+    # sample [0, 0] is the centre of the first column/row holding a valid cell
+    assert out.origin == pytest.approx((1.0 + 1.5 * res, -2.0 + 1.5 * res), abs=1e-6)
+    sub = want[1:-1, 1:-1]
+    assert out.elevation.shape == sub.shape
+    np.testing.assert_array_equal(known, mask[1:-1, 1:-1])
+    np.testing.assert_array_equal(out.elevation[known], sub[known])
+    assert not out.organised and out.lattice and out.labels is None   # variance ignored
+
+
+def test_grid_map_style_cloud_far_from_the_origin():
+    """Float32 rounding of coordinates 300 m out still counts as on the lattice."""
+    mask = _irregular_mask(40, 50, seed=4)
+    msg, want = _grid_map_cloud(0.05, mask, origin=(312.4, -287.65), roll=11)
+    out = cv.cloud_to_arrays(msg, LIMITS)
+    assert np.isfinite(out.elevation).sum() == mask.sum()
+    assert out.resolution == pytest.approx(0.05, rel=1e-5)
+    np.testing.assert_array_equal(np.isfinite(out.elevation), mask[1:-1, 1:-1])
+    np.testing.assert_array_equal(out.elevation[mask[1:-1, 1:-1]],
+                                  want[1:-1, 1:-1][mask[1:-1, 1:-1]])
+    assert out.lattice
+
+
+@pytest.mark.parametrize('shift', [(0.3, 0.0), (0.0, 0.37), (0.3, 0.37), (0.0, 0.005)])
+def test_off_lattice_clouds_are_binned(shift):
+    """Points off a square lattice (every other column or row shifted by 0.3 or 0.37 of the
+    spacing, or by 5 x the tolerance) are binned at node.terrain_resolution as before."""
+    ii, jj = np.mgrid[0:20, 0:30]
+    x = (jj + 0.5) * 0.05 + shift[0] * 0.05 * (jj % 2)
+    y = (ii + 0.5) * 0.05 + shift[1] * 0.05 * (ii % 2)
+    pts = np.column_stack([x.ravel(), y.ravel(), 0.1 * x.ravel()])
+    out = cv.cloud_to_arrays(cv.points_to_cloud(pts), LIMITS)
+    assert not getattr(out, 'lattice', False) and out.resolution == 0.1
+
+
+def test_rectangular_and_sparse_lattices_are_binned():
+    # 0.05 m along x, 0.1 m along y: not a square lattice (a 0.05 m one with every other row
+    # empty would make stripes of unknown cells)
+    ii, jj = np.mgrid[0:10, 0:20]
+    pts = np.column_stack([0.05 * jj.ravel(), 0.1 * ii.ravel(), np.zeros(200)])
+    out = cv.cloud_to_arrays(cv.points_to_cloud(pts), LIMITS)
+    assert not getattr(out, 'lattice', False) and out.resolution == 0.1
+    # points quantised to 1 cm but far sparser than that (under LATTICE_MIN_FILL)
+    rng = np.random.default_rng(3)
+    xy = np.round(rng.uniform(0, 2, size=(2000, 2)), 2)
+    out = cv.cloud_to_arrays(cv.points_to_cloud(np.column_stack([xy, xy[:, 0]])), LIMITS)
+    assert not getattr(out, 'lattice', False) and out.resolution == 0.1
+    # the same points shifted half a cell, as the issue compares: on the lattice, every cell
+    mask = _irregular_mask(12, 14, seed=9)
+    msg, _ = _grid_map_cloud(0.1, mask, origin=(0.05, 0.05))
+    out = cv.cloud_to_arrays(msg, LIMITS)
+    assert np.isfinite(out.elevation).sum() == mask.sum()
+
+
+def _points(x, y, z=0.0):
+    return cv.points_to_cloud(np.array([[x, y, z], [x + 0.1, y + 0.1, z]]))
+
+
+def _occupancy(resolution=0.2, origin=(0.0, 0.0)):
+    return cv.mask_to_occupancy(np.zeros((4, 5), dtype=bool), resolution, origin)
+
+
+def _z(value):
+    z = _ramp()
+    z[3, 4] = value
+    return cv.grid_to_cloud(z, 0.1)
+
+
+#: extreme values (plain text expected in the message): TerrainError naming the field and the bound, never an internal error
+EXTREME = {
+    'organised x = +3e38': (lambda: cv.grid_to_cloud(_ramp(), 0.1, (3e38, 0.0)),
+                            '|x| = 3e+38 m exceeds the bound 1e+06 m'),
+    'organised x = -3e38': (lambda: cv.grid_to_cloud(_ramp(), 0.1, (-3e38, 0.0)),
+                            '|x| = 3e+38 m exceeds the bound 1e+06 m'),
+    'organised y = 2e6': (lambda: cv.grid_to_cloud(_ramp(), 0.1, (0.0, 2e6)),
+                          '|y| = 2e+06 m exceeds the bound 1e+06 m'),
+    'organised x = 1e300': (lambda: cv.grid_to_cloud(_ramp(), 0.1, (1e300, 0.0)),
+                            'non-finite values in x/y'),     # float32 on the wire: inf
+    'organised z = 1e300': (lambda: _z(1e300), 'z contains +-inf'),
+    'organised z = 3e38': (lambda: _z(3e38), '|z| = 3e+38 m exceeds the bound 1e+06 m'),
+    'organised resolution 1e-30': (lambda: cv.grid_to_cloud(_ramp(), 1e-30),
+                                   'lattice resolution (x) 1e-30 m must be finite and within '
+                                   '[0.001, 100] m'),
+    'organised resolution 1e30': (lambda: cv.grid_to_cloud(_ramp(), 1e30),
+                                  'lattice resolution (x) 1e+30 m must be finite and within '
+                                  '[0.001, 100] m'),
+    'unorganised x = +3e38': (lambda: _points(3e38, 0.0), '|x| = 3e+38 m exceeds the bound'),
+    'unorganised x = -3e38': (lambda: _points(-3e38, 0.0), '|x| = 3e+38 m exceeds the bound'),
+    'unorganised y = 1e300': (lambda: _points(0.0, 1e300), 'non-finite values in x/y'),
+    'unorganised z = 3e38': (lambda: _points(0.0, 0.0, 3e38),
+                             '|z| = 3e+38 m exceeds the bound 1e+06 m'),
+    # points 1e-30 apart bin into a single 0.1 m cell
+    'unorganised spacing 1e-30': (
+        lambda: cv.points_to_cloud(np.column_stack([np.arange(9) % 3 * 1e-30,
+                                                    np.arange(9) // 3 * 1e-30, np.zeros(9)])),
+        'binning at 0.1 m gives 1 x 1 cells, need at least 2 x 2'),
+    'unorganised spacing 1e30': (
+        lambda: cv.points_to_cloud(np.column_stack([np.arange(9) % 3 * 1e30,
+                                                    np.arange(9) // 3 * 1e30, np.zeros(9)])),
+        '|x| = 2e+30 m exceeds the bound 1e+06 m'),
+}
+
+
+@pytest.mark.parametrize('case', sorted(EXTREME))
+def test_extreme_cloud_values_rejected_with_one_short_line(case):
+    make, text = EXTREME[case]
+    with pytest.raises(TerrainError, match=re.escape(text)) as info:
+        cv.cloud_to_arrays(make(), LIMITS)
+    m = info.value.message
+    assert '\n' not in m and len(m) < 200 and 'internal' not in m
+    assert m.startswith('terrain cloud: ')
+
+
+@pytest.mark.parametrize('change,text', [
+    ({'resolution': 1e-30}, r'info.resolution 1e-30 m must be finite and within \[0.001, 100\] m'),
+    ({'resolution': 1e30}, r'info.resolution 1e\+30 m must be finite and within \[0.001, 100\] m'),
+    ({'resolution': 5e-4}, r'info.resolution 0.0005 m must be finite'),
+    ({'resolution': float('inf')}, r'info.resolution inf m must be finite'),
+    ({'origin': (1e300, 0.0)}, r'\|info.origin.position.x\| = 1e\+300 m exceeds the bound 1e\+06 m'),
+    ({'origin': (0.0, -3e38)}, r'\|info.origin.position.y\| = 3e\+38 m exceeds the bound 1e\+06 m'),
+])
+def test_extreme_occupancy_grid_rejected_with_one_short_line(change, text):
+    with pytest.raises(TerrainError, match=text) as info:
+        cv.occupancy_to_mask(_occupancy(**change), 'map', 10_000)
+    m = info.value.message
+    assert '\n' not in m and len(m) < 200 and m.startswith('traversability grid: ')
+
+
+def test_bounds_themselves_are_accepted():
+    lo, hi = 1e-3, 100.0                    # the documented range (docs/DESIGN.md §6.4)
+    assert cv.cloud.RESOLUTION_RANGE == (lo, hi) and cv.cloud.COORD_LIMIT == 1e6
+    for r in (lo, hi):
+        m = cv.occupancy_to_mask(_occupancy(r, (1e6, -1e6)), 'map', 10_000)
+        assert m.resolution == pytest.approx(r, rel=1e-6)
+    out = cv.cloud_to_arrays(cv.grid_to_cloud(np.full((3, 3), -1e6), 100.0, (-1e5, 2e5)),
+                             LIMITS)
+    assert out.resolution == pytest.approx(100.0) and out.elevation.min() == -1e6
+    for r in (lo, hi):          # spacings measured on float32 points, a little off the bound
+        out = cv.cloud_to_arrays(cv.grid_to_cloud(_ramp(), r, (0.5, -0.25)), LIMITS)
+        assert out.resolution == pytest.approx(r, rel=1e-3)
+        mask = _irregular_mask(12, 14, seed=2)
+        msg, want = _grid_map_cloud(r, mask, origin=(0.5, -0.25))
+        out = cv.cloud_to_arrays(msg, LIMITS)
+        assert out.lattice and out.resolution == pytest.approx(r, rel=1e-3)
+        assert np.isfinite(out.elevation).sum() == mask.sum()
 
 
 @pytest.mark.parametrize('case', sorted(BAD_CLOUDS))

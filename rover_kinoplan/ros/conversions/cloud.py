@@ -20,6 +20,18 @@ from rover_kinoplan.errors import TerrainError
 REQUIRED_FIELDS = ('x', 'y', 'z')
 OPTIONAL_FIELDS = ('mu_static', 'mu_kinetic', 'stiffness', 'damping', 'region')
 
+#: largest accepted |x|, |y|, |z| of a terrain point and |x|, |y| of a grid origin [m]
+#: (float32 still resolves 6 cm there; a planetary or UTM map is published in a local frame)
+COORD_LIMIT = 1.0e6
+#: accepted cell sizes of terrain clouds and traversability grids [m]
+RESOLUTION_RANGE = (1.0e-3, 100.0)
+#: an unorganised point lies on a detected lattice when it is within this fraction of the
+#: spacing of a lattice node (plus float32 rounding of its coordinates)
+LATTICE_TOL = 1.0e-3
+#: a detected lattice is used only when at least this fraction of its bounding box carries
+#: points (sparser clouds, e.g. sensor data quantised to millimetres, are binned)
+LATTICE_MIN_FILL = 0.1
+
 
 @dataclass
 class CloudGrid:
@@ -32,6 +44,8 @@ class CloudGrid:
     :param classes: ``{label: {name, mu_static, mu_kinetic, deformable?}}`` for ``labels``
     :param stamp: header stamp ``(sec, nanosec)`` of the message
     :param organised: True when decoded by the organised-grid fast path
+    :param lattice: True when an unorganised cloud's points lay on a regular lattice, whose
+        spacing and offset became the grid (False: binned at the node's bin size)
     """
 
     elevation: np.ndarray
@@ -41,6 +55,7 @@ class CloudGrid:
     classes: dict = field(default_factory=dict)
     stamp: tuple[int, int] = (0, 0)
     organised: bool = True
+    lattice: bool = False
 
     @property
     def cells(self) -> int:
@@ -78,6 +93,32 @@ def check_frame(frame_id: str, frame: str, what: str) -> None:
     if frame_id != frame:
         raise TerrainError(f'{what}: frame_id {frame_id!r} differs from the global frame '
                            f'{frame!r}')
+
+
+def check_bound(what: str, name: str, values) -> None:
+    """Reject finite values beyond :data:`COORD_LIMIT` (NaNs are left to the caller).
+
+    :raises TerrainError: naming ``what``, the field and the bound
+    """
+    v = np.abs(np.asarray(values, dtype=np.float64))
+    with np.errstate(invalid='ignore'):
+        big = v[v > COORD_LIMIT]
+    if big.size:
+        raise TerrainError(f'{what}: |{name}| = {float(big.max()):.6g} m exceeds the bound '
+                           f'{COORD_LIMIT:.6g} m')
+
+
+def check_resolution(what: str, name: str, r: float) -> None:
+    """Reject a cell size that is not finite or lies outside :data:`RESOLUTION_RANGE` (by more
+    than the float32 rounding of a spacing measured on the points, ``LATTICE_TOL``).
+
+    :raises TerrainError: naming ``what``, ``name`` and the range
+    """
+    lo, hi = RESOLUTION_RANGE
+    slack = 1.0 + LATTICE_TOL               # a spacing measured on float32 coordinates
+    if not (math.isfinite(r) and lo / slack <= r <= hi * slack):
+        raise TerrainError(f'{what}: {name} {float(r):.6g} m must be finite and within '
+                           f'[{lo:.6g}, {hi:.6g}] m')
 
 
 def _fields(msg: PointCloud2) -> dict[str, PointField]:
@@ -151,11 +192,12 @@ def _organised(msg: PointCloud2, fields: dict, limits: CloudLimits) -> CloudGrid
     arrays = {k: _column(msg, f) for k, f in fields.items() if k not in ('x', 'y')}
     x, y, arrays = _orient(x, y, arrays)
     ny, nx = x.shape
-    r = (x[0, -1] - x[0, 0]) / (nx - 1)
-    ry = (y[-1, 0] - y[0, 0]) / (ny - 1)
-    if not (math.isfinite(r) and r > 0 and math.isfinite(ry) and ry > 0):
-        raise TerrainError(f'terrain cloud: lattice resolution must be finite and > 0, got '
-                           f'{r!r} (x) / {ry!r} (y)')
+    r = float(x[0, -1] - x[0, 0]) / (nx - 1)
+    ry = float(y[-1, 0] - y[0, 0]) / (ny - 1)
+    if r > RESOLUTION_RANGE[1]:         # too coarse: say so before the coordinates it causes
+        check_resolution('terrain cloud', 'lattice resolution (x)', r)
+    _check_xy(x, y)                     # e.g. +-3e38 collapses the spacing to 0 in float32
+    check_resolution('terrain cloud', 'lattice resolution (x)', r)
     # float32 coordinates: allow their rounding plus 1 % of a cell
     tol = 0.01 * r + 4e-7 * max(float(np.abs(x).max()), float(np.abs(y).max()), 1.0)
     if abs(ry - r) > tol:
@@ -171,22 +213,94 @@ def _organised(msg: PointCloud2, fields: dict, limits: CloudLimits) -> CloudGrid
     return _finish(z, float(r), (x0, y0), props, msg, limits, organised=True)
 
 
+def _check_xy(x: np.ndarray, y: np.ndarray) -> None:
+    if not (np.isfinite(x).all() and np.isfinite(y).all()):
+        raise TerrainError('terrain cloud: non-finite values in x/y')
+    check_bound('terrain cloud', 'x', x)
+    check_bound('terrain cloud', 'y', y)
+
+
+def _nodes(v: np.ndarray, eps: float) -> np.ndarray:
+    """Sorted distinct values of ``v``, values closer than ``eps`` merged (their mean)."""
+    u = np.unique(v)
+    if u.size < 2:
+        return u
+    lab = np.concatenate(([0], np.cumsum(np.diff(u) > eps)))
+    return np.bincount(lab, weights=u) / np.bincount(lab)
+
+
+def _lattice(x: np.ndarray, y: np.ndarray, max_cells: int):
+    """Spacing and offset of the square lattice the points lie on, or None.
+
+    The spacing is the smallest gap between distinct x coordinates, which must equal that of
+    the y coordinates (square cells), refined by least squares over the lattice indices of
+    both axes; every point must then lie within
+    ``LATTICE_TOL`` x spacing (plus float32 rounding) of a node, the spacing within
+    :data:`RESOLUTION_RANGE`, the lattice's bounding box within ``max_cells`` and at least
+    :data:`LATTICE_MIN_FILL` of it occupied.  grid_map's ``toPointCloud`` output (cell
+    centres at (k + 0.5) r from the map's corner, valid cells only) is such a cloud.
+
+    :return: ``(r, ox, oy)``: spacing [m] and world (x, y) of lattice node [0, 0] [m]
+    """
+    # float32 coordinates: a few units in the last place of the largest one
+    eps = 4e-7 * max(float(np.abs(x).max()), float(np.abs(y).max()), 1.0)
+    cx, cy = _nodes(x, eps), _nodes(y, eps)
+    if cx.size < 2 or cy.size < 2:
+        return None
+    rx, ry = float(np.diff(cx).min()), float(np.diff(cy).min())
+    r = min(rx, ry)
+    lo, hi = RESOLUTION_RANGE[0] / (1 + LATTICE_TOL), RESOLUTION_RANGE[1] * (1 + LATTICE_TOL)
+    if not lo <= r <= hi or eps > 0.01 * r:
+        return None
+    if abs(rx - ry) > 2 * (LATTICE_TOL * r + eps):      # rectangular cells: bin them
+        return None
+    for _ in range(2):          # indices from the current spacing, then refit the spacing
+        kx, ky = np.rint((cx - cx[0]) / r), np.rint((cy - cy[0]) / r)
+        dkx, dky = kx - kx.mean(), ky - ky.mean()
+        den = float(dkx @ dkx + dky @ dky)
+        r = float(dkx @ (cx - cx.mean()) + dky @ (cy - cy.mean())) / den
+        if not lo <= r <= hi:
+            return None
+    ox, oy = float(np.mean(cx - kx * r)), float(np.mean(cy - ky * r))
+    tol = LATTICE_TOL * r + eps
+    j, i = np.rint((x - ox) / r), np.rint((y - oy) / r)
+    if np.abs(x - (ox + j * r)).max() > tol or np.abs(y - (oy + i * r)).max() > tol:
+        return None
+    if j.min() < 0 or i.min() < 0:
+        return None
+    nx, ny = int(j.max()) + 1, int(i.max()) + 1
+    if nx * ny > max_cells:
+        return None
+    filled = np.count_nonzero(np.bincount(i.astype(np.int64) * nx + j.astype(np.int64),
+                                          minlength=nx * ny))
+    if filled < LATTICE_MIN_FILL * nx * ny:
+        return None
+    return r, ox, oy
+
+
 def _unorganised(msg: PointCloud2, fields: dict, limits: CloudLimits) -> CloudGrid:
     x = _column(msg, fields['x']).astype(np.float64).ravel()
     y = _column(msg, fields['y']).astype(np.float64).ravel()
-    if not (np.isfinite(x).all() and np.isfinite(y).all()):
-        raise TerrainError('terrain cloud: non-finite values in x/y')
-    r = limits.bin_resolution
-    if not (math.isfinite(r) and r > 0):
-        raise TerrainError(f'terrain cloud: bin resolution must be finite and > 0, got {r!r}')
-    ox = math.floor(x.min() / r + 0.5) * r
-    oy = math.floor(y.min() / r + 0.5) * r
+    _check_xy(x, y)
+    found = _lattice(x, y, limits.max_cells)
+    if found is not None:           # every point in its own cell, at the sender's spacing
+        r, ox, oy = found
+    else:
+        r = float(limits.bin_resolution)
+        check_resolution('terrain cloud', 'bin resolution node.terrain_resolution', r)
+        ox = math.floor(x.min() / r + 0.5) * r
+        oy = math.floor(y.min() / r + 0.5) * r
     j = np.rint((x - ox) / r).astype(np.int64)
     i = np.rint((y - oy) / r).astype(np.int64)
     nx, ny = int(j.max()) + 1, int(i.max()) + 1
     if nx * ny > limits.max_cells:
-        raise TerrainError(f'terrain cloud: binning at {r} m gives {ny} x {nx} = {nx * ny} '
-                           f'cells, more than node.max_terrain_cells = {limits.max_cells}')
+        raise TerrainError(f'terrain cloud: binning at {r:.6g} m gives {ny} x {nx} = '
+                           f'{nx * ny} cells, more than node.max_terrain_cells = '
+                           f'{limits.max_cells}')
+    if nx < 2 or ny < 2:
+        raise TerrainError(f'terrain cloud: binning at {r:.6g} m gives {ny} x {nx} cells, '
+                           f'need at least 2 x 2 (points span {float(np.ptp(x)):.6g} m in x, '
+                           f'{float(np.ptp(y)):.6g} m in y)')
     flat = i * nx + j
     z = _column(msg, fields['z']).astype(np.float64).ravel()
     ok = np.isfinite(z)
@@ -206,8 +320,10 @@ def _unorganised(msg: PointCloud2, fields: dict, limits: CloudLimits) -> CloudGr
                 out = np.bincount(flat[ok], weights=v[ok], minlength=nx * ny) / count
             props[k] = out.reshape(ny, nx)
     zc[count == 0] = np.nan
-    return _finish(zc.reshape(ny, nx), float(r), (ox, oy), props, msg, limits,
-                   organised=False)
+    out = _finish(zc.reshape(ny, nx), float(r), (ox, oy), props, msg, limits,
+                  organised=False)
+    out.lattice = found is not None
+    return out
 
 
 def _regions(props: dict[str, np.ndarray], known: np.ndarray, limits: CloudLimits,
@@ -254,6 +370,7 @@ def _finish(z, r, origin, props, msg, limits, *, organised) -> CloudGrid:
     known = np.isfinite(z)
     if not known.any():
         raise TerrainError('terrain cloud: every z is NaN (no known cell)')
+    check_bound('terrain cloud', 'z', z[known])
     labels, classes = _regions(props, known, limits, r)
     return CloudGrid(np.ascontiguousarray(z), r, (float(origin[0]), float(origin[1])),
                          labels, classes, (int(msg.header.stamp.sec),
@@ -264,8 +381,12 @@ def cloud_to_arrays(msg: PointCloud2, limits: CloudLimits) -> CloudGrid:
     """Decode and validate a terrain cloud.
 
     Organised clouds (height > 1 and width > 1) must be a regular lattice in x, y; any
-    row/column order is accepted.  Otherwise the points are binned at
-    ``limits.bin_resolution`` (mean z, mean properties, largest region label per cell).
+    row/column order is accepted.  Unorganised clouds whose points lie on a regular square
+    lattice (:func:`_lattice`, e.g. grid_map's ``toPointCloud``) take that lattice as the
+    grid; other clouds are binned at ``limits.bin_resolution`` (mean z, mean properties,
+    largest region label per cell).  Coordinates must be finite with magnitude at most
+    :data:`COORD_LIMIT`, cell sizes within :data:`RESOLUTION_RANGE`; fields other than x, y,
+    z and the property fields (``variance``, ``rgb``, ...) are ignored.
 
     :param msg: the message
     :param limits: frame, resolution and size limits
@@ -273,10 +394,16 @@ def cloud_to_arrays(msg: PointCloud2, limits: CloudLimits) -> CloudGrid:
     :raises TerrainError: one line naming the problem
     """
     check_frame(msg.header.frame_id, limits.frame, 'terrain cloud')
-    fields = _layout(msg, limits.max_cells)
-    if msg.height > 1 and msg.width > 1:
-        return _organised(msg, fields, limits)
-    return _unorganised(msg, fields, limits)
+    try:
+        fields = _layout(msg, limits.max_cells)
+        if msg.height > 1 and msg.width > 1:
+            return _organised(msg, fields, limits)
+        return _unorganised(msg, fields, limits)
+    except (ValueError, OverflowError, FloatingPointError, IndexError) as exc:
+        # a message the checks above did not foresee: still one line, never an internal error
+        text = str(exc).splitlines()[0][:100] if str(exc) else ''
+        raise TerrainError(f'terrain cloud: malformed data ({type(exc).__name__}: '
+                           f'{text})') from None
 
 
 def grid_to_cloud(elevation: np.ndarray, resolution: float, origin=(0.0, 0.0), *,
@@ -326,8 +453,9 @@ def _pack(planes: dict[str, np.ndarray], frame: str, stamp) -> PointCloud2:
     h, w = planes['x'].shape
     dtype = np.dtype({'names': names, 'formats': ['<f4'] * len(names)})
     rec = np.empty((h, w), dtype=dtype)
-    for k in names:
-        rec[k] = planes[k]
+    with np.errstate(over='ignore'):        # values beyond float32 become inf, as on the wire
+        for k in names:
+            rec[k] = planes[k]
     msg = PointCloud2()
     msg.header.frame_id = frame
     msg.header.stamp.sec, msg.header.stamp.nanosec = int(stamp[0]), int(stamp[1])

@@ -13,7 +13,7 @@ import numpy as np
 from nav_msgs.msg import MapMetaData, OccupancyGrid
 
 from rover_kinoplan.errors import TerrainError
-from rover_kinoplan.ros.conversions.cloud import check_frame
+from rover_kinoplan.ros.conversions.cloud import check_bound, check_frame, check_resolution
 
 #: occupancy value marking an obstacle (nav_msgs convention)
 OBSTACLE = 100
@@ -51,13 +51,15 @@ class OccupancyMask:
 def occupancy_to_mask(msg: OccupancyGrid, frame: str, max_cells: int) -> OccupancyMask:
     """Decode and validate a traversability grid (100 = obstacle, -1 unknown, 0..99 free).
 
+    The resolution must lie within :data:`~.cloud.RESOLUTION_RANGE`, the origin within
+    :data:`~.cloud.COORD_LIMIT` of zero.
+
     :raises TerrainError: one line naming the problem
     """
     check_frame(msg.header.frame_id, frame, 'traversability grid')
     info = msg.info
     r = float(info.resolution)
-    if not (math.isfinite(r) and r > 0):
-        raise TerrainError(f'traversability grid: resolution must be finite and > 0, got {r!r}')
+    check_resolution('traversability grid', 'info.resolution', r)
     if info.width == 0 or info.height == 0:
         raise TerrainError(f'traversability grid: zero size ({info.height} x {info.width})')
     if info.width * info.height > max_cells:
@@ -70,6 +72,8 @@ def occupancy_to_mask(msg: OccupancyGrid, frame: str, max_cells: int) -> Occupan
     vals = (o.position.x, o.position.y, o.orientation.z, o.orientation.w)
     if not all(math.isfinite(v) for v in vals):
         raise TerrainError('traversability grid: non-finite origin')
+    check_bound('traversability grid', 'info.origin.position.x', o.position.x)
+    check_bound('traversability grid', 'info.origin.position.y', o.position.y)
     if abs(o.orientation.x) > 1e-6 or abs(o.orientation.y) > 1e-6 or \
             abs(o.orientation.z) > 1e-6 or abs(abs(o.orientation.w) - 1.0) > 1e-6:
         raise TerrainError('traversability grid: rotated origins are not supported '
