@@ -10,7 +10,8 @@ from sensor_msgs.msg import PointCloud2
 
 from test.ros.harness import NS, Harness, rss_mb
 from rover_kinoplan.ros import conversions as cv
-from test.ros.test_conversions import BAD_CLOUDS, _ramp
+from test.ros.test_conversions import (BAD_CLOUDS, EXTREME, _grid_map_cloud,
+                                      _irregular_mask, _occupancy, _ramp)
 
 pytestmark = pytest.mark.timeout(180)
 
@@ -57,6 +58,47 @@ def test_rejected_cloud_keeps_previous_terrain(h, case):
             if v['rejected_maps'] == rejected + 1:
                 return v
     assert h.wait_for(published, 5.0, '/diagnostics with the rejection')
+
+
+def test_grid_map_style_cloud_arrives_cell_for_cell(h):
+    """An unorganised cloud of grid_map cell centres ((k + 0.5) r, valid cells only, a
+    ``variance`` field, rotated point order) becomes the terrain at its own 0.05 m spacing with
+    every cell known and its exact height (node.terrain_resolution is 0.1 m)."""
+    mask = _irregular_mask(30, 40, seed=5)
+    msg, want = _grid_map_cloud(0.05, mask, origin=(2.0, 1.0), roll=57)
+    assert h.send_terrain(msg)
+    g = h.node.terrain.current().terrain.grid
+    assert g.resolution == pytest.approx(0.05, rel=1e-6)
+    assert g.origin == pytest.approx((2.075, 1.075), abs=1e-6)
+    known = np.isfinite(g.elevation)
+    assert known.sum() == mask.sum()
+    np.testing.assert_array_equal(known, mask[1:-1, 1:-1])
+    np.testing.assert_array_equal(g.elevation[known], want[1:-1, 1:-1][known])
+
+
+@pytest.mark.parametrize('case', ['organised x = +3e38', 'unorganised x = -3e38',
+                                  'organised resolution 1e-30', 'organised resolution 1e30',
+                                  'unorganised spacing 1e-30'])
+def test_extreme_cloud_rejected_with_its_reason(h, case):
+    """Through the node: the reason reaches last_rejection as one short line, never as an
+    internal error, and the previous terrain stays."""
+    before = _good(h)
+    make, text = EXTREME[case]
+    assert not h.send_terrain(make())
+    assert h.node.terrain.current() is before
+    last = h.node.diagnostics_values()['last_rejection']
+    assert last.startswith('terrain cloud rejected: terrain cloud: ') and text in last
+    assert 'internal error' not in last and '\n' not in last and len(last) < 230
+
+
+@pytest.mark.parametrize('resolution', [1e-30, 1e30])
+def test_extreme_traversability_resolution_rejected(h, resolution):
+    keep = _good(h)
+    assert not h.send_traversability(_occupancy(resolution))
+    assert h.node.terrain.current() is keep
+    last = h.node.diagnostics_values()['last_rejection']
+    assert f'info.resolution {resolution:.6g} m must be finite and within [0.001, 100] m' in last
+    assert 'internal error' not in last and len(last) < 230
 
 
 def test_traversability_grid_blocks_cells(h):
