@@ -65,6 +65,47 @@ class Planner:
     def _on_map(self, p: Pose2D) -> bool:
         return bool(self.terrain.grid.contains(p.x, p.y)) and bool(self.terrain.is_known(p.x, p.y))
 
+    def _footprint_on_map(self, p: Pose2D) -> bool:
+        """Whether the rover footprint at ``p`` lies on the known map: every footprint disc's
+        centre and its four extreme points (± radius along x and y)."""
+        c, s = math.cos(p.theta), math.sin(p.theta)
+        r = self.free.radius
+        for o in self.free.offsets:
+            x, y = p.x + o * c, p.y + o * s
+            for dx, dy in ((0.0, 0.0), (r, 0.0), (-r, 0.0), (0.0, r), (0.0, -r)):
+                if not (bool(self.terrain.grid.contains(x + dx, y + dy))
+                        and bool(self.terrain.is_known(x + dx, y + dy))):
+                    return False
+        return True
+
+    def relax_goal(self, goal: Pose2D, tolerance: float) -> Pose2D | None:
+        """The nearest goal within ``tolerance`` whose footprint is free (nav_msgs/GetPlan's
+        tolerance: how far an obstructed goal may move in x and y; the heading is kept).
+
+        Candidates lie on rings around the goal, one grid resolution apart (at most 64 rings:
+        the search spans the tolerance, capped at 64 resolutions), 8 directions on the first
+        ring and more on the outer ones, nearest first.
+
+        :param goal: the requested goal
+        :param tolerance: largest displacement [m], ≥ 0
+        :return: ``goal`` itself when its footprint is free, the nearest free candidate, or
+            None when there is none within the tolerance
+        """
+        if self._footprint_ok(goal):
+            return goal
+        step = self.terrain.grid.resolution
+        rings = min(64, int(math.floor(tolerance / step)))
+        for k in range(1, rings + 1):
+            radius = k * step
+            n = 8 * k
+            for m in range(n):
+                a = 2.0 * math.pi * m / n
+                q = Pose2D(goal.x + radius * math.cos(a), goal.y + radius * math.sin(a),
+                           goal.theta)
+                if self._on_map(q) and self._footprint_ok(q):
+                    return q
+        return None
+
     def validate(self, start: Pose2D, goal: Pose2D) -> tuple[PlannerStatus, str] | None:
         """Check a request before any search.
 
@@ -82,9 +123,15 @@ class Planner:
             return PlannerStatus.GOAL_OUTSIDE_MAP, \
                 f'goal ({goal.x:.2f}, {goal.y:.2f}) is outside the known map'
         if not self._footprint_ok(start):
+            if not self._footprint_on_map(start):
+                return PlannerStatus.START_OUTSIDE_MAP, \
+                    f'start ({start.x:.2f}, {start.y:.2f}): rover footprint leaves the known map'
             return PlannerStatus.INVALID_START, \
                 f'start ({start.x:.2f}, {start.y:.2f}): rover footprint is occupied'
         if not self._footprint_ok(goal):
+            if not self._footprint_on_map(goal):
+                return PlannerStatus.GOAL_OUTSIDE_MAP, \
+                    f'goal ({goal.x:.2f}, {goal.y:.2f}): rover footprint leaves the known map'
             return PlannerStatus.INVALID_GOAL, \
                 f'goal ({goal.x:.2f}, {goal.y:.2f}): rover footprint is occupied'
         return None

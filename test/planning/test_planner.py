@@ -1,5 +1,6 @@
 """Planner facade on small terrains: success, edge cases, limits, determinism."""
 
+import math
 import time
 
 import numpy as np
@@ -67,6 +68,9 @@ def test_start_equals_goal_is_trivial_success(flat_terrain, config):
     (Pose2D(float('nan'), 3.0, 0.0), Pose2D(5.0, 3.0, 0.0), PlannerStatus.INVALID_REQUEST),
     (Pose2D(4.5, 3.0, 0.0), Pose2D(2.0, 3.0, 0.0), PlannerStatus.INVALID_START),
     (Pose2D(2.0, 3.0, 0.0), Pose2D(4.5, 3.0, 0.0), PlannerStatus.INVALID_GOAL),
+    # centre on the map (8.9 m of 9 m), footprint past its edge: outside, not occupied
+    (Pose2D(2.0, 3.0, 0.0), Pose2D(8.9, 3.0, 0.0), PlannerStatus.GOAL_OUTSIDE_MAP),
+    (Pose2D(0.1, 3.0, 0.0), Pose2D(5.0, 3.0, 0.0), PlannerStatus.START_OUTSIDE_MAP),
 ])
 def test_invalid_requests(config, start, goal, status):
     ter = flat(obstacles=[{'shape': 'cylinder', 'center': [4.5, 3.0], 'radius': 0.4,
@@ -75,6 +79,28 @@ def test_invalid_requests(config, start, goal, status):
     assert res.status is status
     assert res.message and '\n' not in res.message
     assert res.error_code == status.error_code and len(res.trajectory) == 0
+
+
+def test_relax_goal_is_the_nearest_free_goal_within_the_tolerance(config):
+    """nav_msgs/GetPlan's tolerance: an obstructed goal moves to the nearest pose (same
+    heading) whose footprint is free, never farther than the tolerance; a free goal stays."""
+    ter = flat(obstacles=[{'shape': 'cylinder', 'center': [4.5, 3.0], 'radius': 0.4,
+                           'height': 1.0}])
+    pl = Planner(ter, config)
+    free = Pose2D(2.0, 3.0, 0.3)
+    assert pl.relax_goal(free, 0.0) is free and pl.relax_goal(free, 5.0) is free
+    blocked = Pose2D(4.5, 3.0, 0.0)
+    assert pl.relax_goal(blocked, 0.3) is None           # the footprint needs more room
+    q = pl.relax_goal(blocked, 2.0)
+    assert q is not None and q.theta == blocked.theta
+    moved = math.hypot(q.x - blocked.x, q.y - blocked.y)
+    assert moved <= 2.0 and pl.validate(free, q) is None
+    # nearest: no free candidate on the rings inside the one it came from
+    inner = Pose2D(blocked.x + (moved - 0.1) * (q.x - blocked.x) / moved,
+                   blocked.y + (moved - 0.1) * (q.y - blocked.y) / moved, 0.0)
+    assert pl.validate(free, inner) is not None
+    # a huge tolerance is capped at 64 rings: still an answer, found on the rings
+    assert pl.relax_goal(blocked, 1e30) == q
 
 
 def test_enclosed_goal_fails_at_once(config):
