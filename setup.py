@@ -29,7 +29,6 @@ setup(
     maintainer_email='dev@rover-kinoplan.invalid',
     description='Kinodynamic motion planner for all-terrain wheeled rovers (ROS 2 Jazzy).',
     license='Apache-2.0',
-    tests_require=['pytest'],
     entry_points={
         'console_scripts': [
             'rover-kinoplan = rover_kinoplan.cli:main',

@@ -58,8 +58,10 @@ def pip_install(prefix: pathlib.Path, workdir: pathlib.Path) -> dict:
     :return: ``{'prefix', 'env', 'planner_node'}``
     """
     src = copy_source(workdir / 'src')
+    # --ignore-installed: otherwise pip first uninstalls the venv's editable install (make venv)
     subprocess.run([sys.executable, '-m', 'pip', 'install', '--quiet', '--no-deps',
-                    '--no-build-isolation', '--prefix', str(prefix), str(src)],
+                    '--no-build-isolation', '--ignore-installed', '--prefix', str(prefix),
+                    str(src)],
                    check=True, capture_output=True, text=True, timeout=300)
     return {'prefix': prefix, 'env': prefix_env(prefix),
             'planner_node': prefix / 'lib' / 'rover_kinoplan' / 'planner_node'}
