@@ -18,6 +18,8 @@ from rover_kinoplan.types import TRAJECTORY_COLUMNS, PlanResult, Pose2D
 #: keys of ``result.json``, in file order (docs/DESIGN.md §6)
 RESULT_KEYS = ('status', 'error_code', 'error_msg', 'planning_time_s', 'trajectory_duration_s',
                'path_length_m', 'goal_reached', 'final_pose', 'stats')
+#: keys that follow :data:`RESULT_KEYS` when the writer knows them (readers accept their absence)
+OPTIONAL_RESULT_KEYS = ('compile_time_s',)
 
 
 def goal_reached(pose: Pose2D | None, goal: Pose2D, tol_xy: float, tol_theta: float) -> bool:
@@ -50,9 +52,16 @@ def result_dict(result: PlanResult, tol_xy: float, tol_theta: float) -> dict:
     }
 
 
-def write_result_json(path, result: PlanResult, tol_xy: float, tol_theta: float) -> dict:
-    """Write ``result.json``; return the written object."""
+def write_result_json(path, result: PlanResult, tol_xy: float, tol_theta: float, *,
+                      compile_time_s: float | None = None) -> dict:
+    """Write ``result.json``; return the written object.
+
+    :param compile_time_s: wall time of compiling or loading the kernels before the planning
+        clock started [s]; written as the last key ``compile_time_s`` when given
+    """
     obj = result_dict(result, tol_xy, tol_theta)
+    if compile_time_s is not None:
+        obj['compile_time_s'] = float(compile_time_s)
     pathlib.Path(path).write_text(json.dumps(obj, indent=2) + '\n')
     return obj
 

@@ -1,6 +1,8 @@
 """``rover-kinoplan plan SCENARIO --out DIR [--time-limit S]`` (docs/DESIGN.md §6).
 
-Writes ``DIR/result.json``, ``DIR/trajectory.csv`` and ``DIR/plan.png``.  Exit 0 on success,
+Writes ``DIR/result.json``, ``DIR/trajectory.csv`` and ``DIR/plan.png``.  The numba kernels are
+compiled (first run, ~30 s) or loaded before the planning clock starts; that time is
+``compile_time_s`` in ``result.json``, not part of ``planning_time_s``.  Exit 0 on success,
 2 when no plan was found (no valid path, time limit, canceled), 1 on bad input (one line on
 stderr).  Progress lines (sub-goals processed, elapsed time) go to stderr.  ``--seed N`` of
 the published command line is still accepted (hidden from ``--help``); planning is
@@ -40,9 +42,11 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Plan, write the three files, return the exit code."""
+    from rover_kinoplan.cli.kernels import KernelClock
     from rover_kinoplan.planning.budget import Budget
-    from rover_kinoplan.results import write_result_json, write_trajectory_csv
     from rover_kinoplan.planning.planner import Planner
+    from rover_kinoplan.planning.warmup import warm_up
+    from rover_kinoplan.results import write_result_json, write_trajectory_csv
     from rover_kinoplan.scenario import load_scenario
 
     if args.time_limit is not None and not args.time_limit > 0:
@@ -66,11 +70,14 @@ def run(args: argparse.Namespace) -> int:
               f'{info["subgoals_processed"]}, not reached {info["subgoals_not_reached"]}, '
               f'best cost-to-go {info["best_cost_to_go_m"]:.1f} m', file=sys.stderr, flush=True)
 
+    # compiling is not planning: fill or load the kernel cache before the budget's clock runs
+    with KernelClock('plan', watch=True) as kernels:
+        warm_up()
     planner = Planner(sc.terrain, sc.config)
     res = planner.plan(sc.start, sc.goal, budget, progress=progress)
     pc = sc.config.planner
     obj = write_result_json(out / 'result.json', res, pc.goal_tolerance_xy,
-                            pc.goal_tolerance_theta)
+                            pc.goal_tolerance_theta, compile_time_s=kernels.elapsed)
     write_trajectory_csv(out / 'trajectory.csv', res.trajectory)
     if not args.no_png:
         from rover_kinoplan.plotting.plan import save_plan_png
@@ -79,7 +86,8 @@ def run(args: argparse.Namespace) -> int:
     print(f'plan {sc.name}: {res.status.value} in {st.planning_time_s:.2f} s — sub-goals '
           f'processed {st.subgoals_processed}, on path {st.subgoals_on_path}, not reached '
           f'{st.subgoals_not_reached}; t_f {obj["trajectory_duration_s"]:.2f} s, '
-          f'{obj["path_length_m"]:.2f} m', file=sys.stderr)
+          f'{obj["path_length_m"]:.2f} m; kernels {"compiled" if kernels.noticed else "loaded"} '
+          f'in {kernels.elapsed:.1f} s before planning', file=sys.stderr)
     if res.success:
         return 0
     if res.status in BAD_INPUT:

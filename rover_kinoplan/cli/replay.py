@@ -48,14 +48,16 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Replay and print the JSON report; return 0 iff feasible and the goal is reached."""
+    from rover_kinoplan.cli.kernels import KernelClock
     from rover_kinoplan.replay import replay
     from rover_kinoplan.results import read_trajectory_csv
     from rover_kinoplan.scenario import load_scenario
 
     sc = load_scenario(args.scenario)
     traj = read_trajectory_csv(args.trajectory)
-    rep = replay(sc, traj, dt_scale=args.dt_scale, closed_loop=args.closed_loop,
-                 window_s=args.window)
+    with KernelClock('replay'):           # the notice on a cold kernel cache
+        rep = replay(sc, traj, dt_scale=args.dt_scale, closed_loop=args.closed_loop,
+                     window_s=args.window)
     print(json.dumps(rep))
     ok = rep['goal_reached'] and not rep['violations'] and not rep.get('reference_violations')
     return 0 if ok else 1

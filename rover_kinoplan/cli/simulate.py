@@ -75,6 +75,7 @@ def read_torques_csv(path: pathlib.Path, n_wheels: int) -> np.ndarray:
 
 def run(args: argparse.Namespace) -> int:
     """Simulate, write the files, print the violations; return 0."""
+    from rover_kinoplan.cli.kernels import KernelClock
     from rover_kinoplan.physics import build_model, init, pack_terrain, rollout
     from rover_kinoplan.plotting.simulate import save_simulate_png
     from rover_kinoplan.scenario import load_scenario
@@ -102,9 +103,10 @@ def run(args: argparse.Namespace) -> int:
         if len(v) != 3:
             raise KinoplanError('--start: expected x,y,theta')
         start = Pose2D(*v)
-    packed = pack_terrain(sc.terrain, model.rover.wheel_radius)
-    state = init(model, packed, start)
-    r = rollout(model, packed, state, U, check=True, stop=False)
+    with KernelClock('simulate'):         # the notice on a cold kernel cache
+        packed = pack_terrain(sc.terrain, model.rover.wheel_radius)
+        state = init(model, packed, start)
+        r = rollout(model, packed, state, U, check=True, stop=False)
     args.out.mkdir(parents=True, exist_ok=True)
     with open(args.out / 'trajectory.csv', 'w', newline='') as f:
         w = csv.writer(f)

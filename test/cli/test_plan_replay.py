@@ -24,7 +24,8 @@ def test_plan_writes_the_three_files(planned, capsys):
     rc, out = planned
     assert rc == 0
     res = json.loads((out / 'result.json').read_text())
-    assert tuple(res) == RESULT_KEYS
+    assert tuple(res) == RESULT_KEYS + ('compile_time_s',)      # plan adds the compile time
+    assert res['compile_time_s'] >= 0
     assert res['status'] == 'SUCCESS' and res['error_code'] == 0 and res['goal_reached']
     assert set(res['final_pose']) == {'x', 'y', 'theta'}
     assert set(res['stats']) == {'subgoals_processed', 'subgoals_on_path',
