@@ -6,6 +6,7 @@ executes) and the share files under ``<prefix>/share/rover_kinoplan/``.
 
 import os
 import pathlib
+import re
 import subprocess
 import sys
 import xml.etree.ElementTree as ET
@@ -62,22 +63,47 @@ def test_pip_install_layout_and_entry_points(installed_prefix):
     assert str(prefix) in out.stdout
 
 
+def readme_colcon_line() -> str:
+    """The README's ``colcon build ...`` line (ROS usage section), as written there."""
+    text = (ROOT / 'README.md').read_text()
+    section = re.search(r'^## ROS usage.*?\n(.*?)(?=^## )', text, re.M | re.S).group(1)
+    block = re.search(r'```bash\n(.*?)```', section, re.S).group(1)
+    lines = [ln.strip() for ln in block.splitlines() if ln.strip().startswith('colcon build')]
+    assert len(lines) == 1, block
+    return lines[0]
+
+
 @pytest.mark.timeout(600)
 def test_colcon_build_layout(tmp_path):
+    """The README's ``colcon build --packages-select rover_kinoplan && source
+    install/setup.bash``, run as written by bash in a fresh workspace with only the pinned
+    colcon packages of requirements.txt (the venv's bin first on PATH)."""
+    line = readme_colcon_line()
+    assert 'source install/setup.bash' in line
     ws = tmp_path / 'ws'
     copy_source(ws / 'src' / 'rover_kinoplan')
     env = dict(os.environ)
     env['PATH'] = os.pathsep.join([str(VENV_BIN), env.get('PATH', '')])
-    out = subprocess.run([str(VENV_BIN / 'colcon'), 'build', '--event-handlers',
-                          'console_direct-'], cwd=ws, env=env, capture_output=True, text=True,
-                         timeout=600)
+    env.pop('AMENT_PREFIX_PATH', None)
+    out = subprocess.run(['bash', '-c', f'set -e; {line}; echo "AMENT_PREFIX_PATH=$AMENT_PREFIX_PATH"'],
+                         cwd=ws, env=env, capture_output=True, text=True, timeout=600)
     assert out.returncode == 0, out.stdout[-3000:] + out.stderr[-3000:]
+    prefix = ws / 'install' / 'rover_kinoplan'
+    # sourcing install/setup.bash put the package on the ament path
+    assert f'AMENT_PREFIX_PATH={prefix}' in out.stdout, out.stdout[-2000:]
     listing = subprocess.run([str(VENV_BIN / 'colcon'), 'list'], cwd=ws, env=env,
                              capture_output=True, text=True, timeout=120).stdout
     assert 'rover_kinoplan' in listing and 'ament_python' in listing, listing
-    prefix = ws / 'install' / 'rover_kinoplan'
     _check_layout(prefix)
     run = subprocess.run([str(prefix / 'lib' / 'rover_kinoplan' / 'rover-kinoplan'),
                           '--version'], env=prefix_env(prefix), capture_output=True,
                          text=True, timeout=120, cwd=ws)
     assert run.returncode == 0, run.stderr
+
+
+def test_setup_py_has_no_deprecated_keywords():
+    """`tests_require` makes setuptools warn on every build (colcon, pip)."""
+    out = subprocess.run([sys.executable, 'setup.py', '--name'], cwd=ROOT, capture_output=True,
+                         text=True, timeout=120)
+    assert out.returncode == 0 and out.stdout.strip().endswith('rover_kinoplan'), out.stderr
+    assert 'tests_require' not in out.stderr, out.stderr
