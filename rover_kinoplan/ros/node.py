@@ -175,6 +175,8 @@ class PlannerNode(Node):
         try:
             goal_stamp = stamp_text(request.goal.header.stamp)
             response.plan.header.stamp = self.get_clock().now().to_msg()
+            # everything that needs no terrain is checked here, before any lock: a bad request
+            # is answered at once whatever the node is doing
             req = parse_request(request, frame, self._config.node.quaternion_tolerance)
             if self._closing:
                 raise KinoplanError('node is shutting down', ErrorCode.CANCELED)

@@ -66,7 +66,9 @@ def sphere_centers(grid: ElevationGrid, radius: float) -> tuple[np.ndarray, np.n
     return np.ascontiguousarray(centers), valid
 
 
-@njit(cache=True)
+# nogil: on a large received map this loop runs for seconds in the node's map callback;
+# holding the GIL there would stall every other callback (a bad request waited 3.5 s)
+@njit(cache=True, nogil=True)
 def _envelope_gap(elev, centers, valid, radius, res, oversample, reach):
     """Max |envelope - bilinear| over a fine sampling (``oversample`` points per interval)."""
     ny, nx = elev.shape

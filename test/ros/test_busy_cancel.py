@@ -100,3 +100,48 @@ def test_burst_of_60_requests_all_answered(h):
     assert all(h.result_for(r)['error_code'] == 252 for r in burst)
     h.cancel()
     h.wait_for(fut.done, 10.0, 'answer')
+
+
+def test_bad_request_answered_while_a_large_cloud_is_ingested(h):
+    # issue 15 item 13: the terrain build (seconds for a large cloud) must not hold up a
+    # request that needs no terrain; observed from inside: the build is wrapped to stamp its
+    # start and end
+    import threading
+    src = h.node.terrain
+    started, ended = threading.Event(), threading.Event()
+    times = {}
+    real_build = src._build
+
+    def build(*a, **kw):
+        times['start'] = time.monotonic()
+        started.set()
+        try:
+            return real_build(*a, **kw)
+        finally:
+            times['end'] = time.monotonic()
+            ended.set()
+    src._build = build
+    try:
+        n = 600
+        z = 0.05 * np.sin(0.1 * np.arange(n))[:, None] * np.cos(0.07 * np.arange(n))[None, :]
+        c = src.counters
+        before = c.accepted + c.rejected
+        h.terrain_pub.publish(cv.grid_to_cloud(z, 0.1, stamp=(70, 0)))
+        h.wait_for(started.is_set, 60.0, 'terrain build start')
+        bad = request(pose(1.5, 3.0, frame='odom'), pose(3.5, 3.0))
+        t0 = time.monotonic()
+        fut = h.call_async(bad)
+        h.wait_for(fut.done, 120.0, 'answer to the bad request')
+        t_answer = time.monotonic()
+        answered_during_build = not ended.is_set()
+        res = h.result_for(bad)
+        h.wait_for(lambda: c.accepted + c.rejected > before, 120.0, 'terrain ingest end')
+        print(f'\nbad request answered in {1e3 * (t_answer - t0):.1f} ms; the 600 x 600 '
+              f'terrain build took {times["end"] - times["start"]:.2f} s')
+        assert res['error_code'] == 202 and "'odom' differs" in res['message']
+        assert not fut.result().plan.poses
+        assert answered_during_build, 'the bad request waited for the terrain build'
+        assert h.node.terrain.current().stamp == '70.000000000'
+    finally:
+        src._build = real_build
+        h.wait_for(lambda: ended.is_set() or not started.is_set(), 120.0, 'build end')
