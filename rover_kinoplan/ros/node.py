@@ -187,6 +187,11 @@ class PlannerNode(Node):
                 raise KinoplanError(f'busy: request {running} is being planned; one plan at a '
                                     'time, try again later', ErrorCode.BUSY)
             try:
+                # running from here on, before the terrain snapshot and the planner set-up:
+                # a ~/cancel that arrives now applies to this request
+                self._cancel.clear()
+                self._progress_info = {}
+                self._running = (rid, t0)
                 self._plan(rid, t0, req, response)
             finally:
                 self._running = None
@@ -198,6 +203,10 @@ class PlannerNode(Node):
             self._report(rid, t0, int(ErrorCode.UNKNOWN),
                          f'internal error: {type(exc).__name__}: {exc}', goal_stamp=goal_stamp)
         return response
+
+    def _check_cancel(self, when: str) -> None:
+        if self._cancel.is_set():
+            raise KinoplanError(f'cancelled on request ({when})', ErrorCode.CANCELED)
 
     def _planner(self, snap, config):
         """Reuse the planner while the terrain and what the planner depends on are unchanged
@@ -211,12 +220,11 @@ class PlannerNode(Node):
         return planner
 
     def _plan(self, rid: int, t0: float, req, response) -> None:
-        snap = self.terrain.current()
+        snap = self.terrain.current(cancel=self._cancel.is_set)
+        self._check_cancel('before planning started')
         config = snap.planning_config(self._config, params.explicit(self))
         planner = self._planner(snap, config)
-        self._cancel.clear()
-        self._progress_info = {}
-        self._running = (rid, t0)
+        self._check_cancel('before planning started')
         tol = max(req.tolerance, config.planner.goal_tolerance_xy) if req.tolerance > 0 else None
         result = planner.plan(req.start, req.goal, budget=Budget.from_config(config.planner),
                               cancel=self._cancel.is_set, progress=self._on_progress,
@@ -292,6 +300,9 @@ class PlannerNode(Node):
             if running is None:
                 response.success, response.message = False, 'no plan is running'
             else:
+                # a request counts as running from the moment it holds the planning lock
+                # (before its terrain snapshot and planner set-up), so a cancel sent right
+                # after the request reaches it; it then ends with 253
                 self._cancel.set()
                 response.success = True
                 response.message = f'cancelling request {running[0]}'

@@ -143,15 +143,27 @@ class TerrainSource:
                 self._default, self._default_base, self._default_error = snap, base, err
                 self._default_ready.set()
 
-    def default_snapshot(self, timeout: float | None = None) -> TerrainSnapshot | None:
-        """The loaded default scenario (waits for the loader), or None."""
-        self._default_ready.wait(timeout)
+    def default_snapshot(self, timeout: float | None = None,
+                         cancel=None) -> TerrainSnapshot | None:
+        """The loaded default scenario (waits for the loader), or None.
+
+        :param cancel: callable; when it returns True the wait ends early (result None)
+        """
+        if cancel is None:
+            self._default_ready.wait(timeout)
+        else:
+            end = None if timeout is None else time.monotonic() + timeout
+            while not self._default_ready.wait(0.05):
+                if cancel() or (end is not None and time.monotonic() > end):
+                    break
         return self._default
 
     # -- current terrain ----------------------------------------------------------------------
-    def current(self) -> TerrainSnapshot:
+    def current(self, cancel=None) -> TerrainSnapshot:
         """The terrain a new plan uses.
 
+        :param cancel: callable; while the default scenario still loads, True ends the wait
+            with code 253 (CANCELED)
         :raises KinoplanError: code 251 when no map arrived and no default scenario is usable
         """
         snap = self._cloud
@@ -161,7 +173,10 @@ class TerrainSource:
         if not name:
             raise KinoplanError('no terrain received on ~/terrain and node.default_scenario is '
                                 'empty', ErrorCode.NO_TERRAIN)
-        snap = self.default_snapshot()
+        snap = self.default_snapshot(cancel=cancel)
+        if snap is None and cancel is not None and cancel():
+            raise KinoplanError('cancelled on request (while the default scenario loaded)',
+                                ErrorCode.CANCELED)
         if snap is None:
             raise KinoplanError(f'no terrain received and the default scenario {name!r} is '
                                 f'unusable: {self._default_error}', ErrorCode.NO_TERRAIN)

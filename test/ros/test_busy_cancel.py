@@ -4,6 +4,7 @@ terrain ingest while a plan blocks its thread, diagnostics."""
 import time
 
 import numpy as np
+from std_srvs.srv import Trigger
 import pytest
 
 from test.ros.harness import Harness, SlowPlanner, pose, request
@@ -100,6 +101,39 @@ def test_burst_of_60_requests_all_answered(h):
     assert all(h.result_for(r)['error_code'] == 252 for r in burst)
     h.cancel()
     h.wait_for(fut.done, 10.0, 'answer')
+
+
+class SlowSetupPlanner(SlowPlanner):
+    """SlowPlanner whose construction (the planner set-up on a new terrain) takes 1 s."""
+
+    def __init__(self, terrain, config):
+        time.sleep(1.0)
+        super().__init__(terrain, config)
+
+
+@pytest.mark.parametrize('setup', ['instant', 'slow set-up'])
+def test_cancel_sent_right_after_the_request_cancels_it(h, setup):
+    # issue 15 item 12: no sleep between the request and the cancel; the request counts as
+    # running from its callback on (before the terrain snapshot and the planner set-up)
+    if setup == 'slow set-up':
+        h.node._factory = SlowSetupPlanner
+    try:
+        for k in range(5):
+            if setup == 'slow set-up':     # a new terrain: the planner is set up again
+                assert h.send_terrain(cv.grid_to_cloud(np.zeros((31, 31)), 0.2,
+                                                       stamp=(60 + k, 0)))
+            req = request(pose(1.5, 3.0), pose(3.5, 3.0))
+            fut = h.call_async(req)
+            cancel = h.cancel_cli.call_async(Trigger.Request())
+            h.wait_for(cancel.done, 20.0, 'cancel answer')
+            h.wait_for(fut.done, 20.0, 'plan answer')
+            res = h.result_for(req)
+            assert cancel.result().success, (k, cancel.result().message)
+            assert f"cancelling request {res['request_id']}" == cancel.result().message
+            assert res['error_code'] == 253, (k, res)
+            assert not fut.result().plan.poses
+    finally:
+        h.node._factory = SlowPlanner
 
 
 def test_bad_request_answered_while_a_large_cloud_is_ingested(h):
