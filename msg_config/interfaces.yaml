@@ -52,13 +52,18 @@ publishers:
   plan_result:
     name: ~/plan_result
     type: diagnostic_msgs/msg/DiagnosticStatus
-    qos: {depth: 10, reliability: reliable, durability: volatile}
+    # latched: a subscriber that joins after its GetPlan call returned (or a `ros2 topic echo
+    # --qos-durability transient_local` after a `ros2 service call`) still gets the latest
+    # result; volatile subscribers match too and get every result from then on
+    qos: {depth: 1, reliability: reliable, durability: transient_local}
     fields: >-
-      name "rover_kinoplan: plan"; level OK on success else ERROR; message = error message;
+      one per request, answered or rejected; name "rover_kinoplan: plan"; level OK on success
+      else ERROR; message = error message (the reason an empty plan was answered);
       values error_code, status, planning_time_s (planner clock), node_time_s (request to
       answer), subgoals_processed, subgoals_on_path,
       subgoals_not_reached, cells_expanded, sim_steps, trajectory_duration_s, path_length_m,
-      goal_reached, terrain_stamp, terrain_source, request_id, goal_stamp
+      goal_reached, terrain_stamp, terrain_source, request_id (counter at this node),
+      goal_stamp (the request's goal.header.stamp as sec.nanosec, to match a result to its call)
   progress:
     name: ~/progress
     type: diagnostic_msgs/msg/DiagnosticStatus

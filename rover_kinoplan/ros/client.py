@@ -137,7 +137,11 @@ def request_plan(domain_id: int, start, goal, timeout: float, *,
     rclpy.init(context=ctx, domain_id=domain_id)
     node = rclpy.create_node('kinoplan_client', context=ctx)
     got = {'result': [], 'path': [], 'trajectory': [], 'tree': [], 'diagnostics': []}
-    node.create_subscription(DiagnosticStatus, f'{NS}/plan_result', got['result'].append, 50)
+    # ~/plan_result is latched (depth 1): this reader also gets the latest result of an
+    # earlier call on joining; results are matched by goal stamp, so that one is ignored
+    node.create_subscription(DiagnosticStatus, f'{NS}/plan_result', got['result'].append,
+                             QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE,
+                                        durability=DurabilityPolicy.TRANSIENT_LOCAL))
     node.create_subscription(
         DiagnosticArray, '/diagnostics',
         lambda m: got['diagnostics'].extend(s for s in m.status if s.name == NODE_NAME), 10)
@@ -154,7 +158,7 @@ def request_plan(domain_id: int, start, goal, timeout: float, *,
         # one budget for the node to become ready (start-up warm-up included)
         left = lambda: max(0.0, t_start + timeout - time.monotonic())  # noqa: E731
         _wait(cli.service_is_ready, left(), 'the ~/get_plan service', alive)
-        # the volatile ~/plan_result must be matched before the answer is published
+        # ~/plan_result matched before the call, so every result of ours arrives live
         _wait(lambda: node.count_publishers(f'{NS}/plan_result') > 0, left(),
               'the ~/plan_result publisher', alive)
         # the node sees us (see the module docstring) and spins: its /diagnostics reach us

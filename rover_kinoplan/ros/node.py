@@ -269,18 +269,22 @@ class PlannerNode(Node):
         fin = result.final_pose if result is not None else None
         goal = result.goal if result is not None else None
         reached = code == 0 and fin is not None and goal is not None
+        ptime = planning_time if planning_time is not None else time.monotonic() - t0
+        duration = result.duration_s if result is not None else 0.0
+        length = result.path_length_m if result is not None else 0.0
         status = cv.plan_result_status(
-            code, message, planning_time_s=planning_time if planning_time is not None
-            else time.monotonic() - t0, stats=result.stats if result is not None else None,
+            code, message, planning_time_s=ptime,
+            stats=result.stats if result is not None else None,
             terrain_stamp=snap.stamp if snap else '', terrain_source=snap.source if snap else '',
             request_id=rid, goal_stamp=goal_stamp,
             status=result.status.value if result is not None else '',
-            trajectory_duration_s=result.duration_s if result is not None else 0.0,
-            path_length_m=result.path_length_m if result is not None else 0.0,
+            trajectory_duration_s=duration, path_length_m=length,
             goal_reached=reached, node_time_s=time.monotonic() - t0)
         self._publish('plan_result', status)
-        level = 'info' if code == 0 else 'warn'
-        self._log(level, f'request {rid}: error_code {code} {message}'.rstrip())
+        # every result, failures included, at INFO (the answer itself carries no reason)
+        self._log('info', f'request {rid} (goal stamp {goal_stamp or "?"}): error_code {code}, '
+                          f'planning time {ptime:.3f} s, trajectory {duration:.2f} s, '
+                          f'{length:.2f} m: {message or "success"}')
 
     def _on_progress(self, info: dict) -> None:
         """Planner progress callback (planning thread): keep the latest numbers."""

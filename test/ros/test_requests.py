@@ -124,3 +124,55 @@ def test_node_alive_after_fuzz(h):
     d = h.node.diagnostics_values()
     assert d['requests'] >= 200 + len(BAD)
     assert d['busy_count'] == 0
+
+
+def _late_result(h, req):
+    """The ~/plan_result a subscriber created only now (after the call returned) receives."""
+    import threading
+
+    import rclpy
+    from diagnostic_msgs.msg import DiagnosticStatus
+    from rclpy.executors import SingleThreadedExecutor
+
+    from test.ros.harness import LATCHED, NS
+    from rover_kinoplan.ros.conversions import status_values
+    node = rclpy.create_node('late_subscriber', context=h.ctx)
+    ex = SingleThreadedExecutor(context=h.ctx)
+    got, lock = [], threading.Lock()
+
+    def keep(msg):
+        with lock:
+            got.append(msg)
+    th = None
+    try:
+        node.create_subscription(DiagnosticStatus, f'{NS}/plan_result', keep, LATCHED)
+        ex.add_node(node)
+        th = threading.Thread(target=ex.spin, daemon=True)
+        th.start()
+        msgs = h.wait_for(lambda: list(got), 30.0, 'the latched ~/plan_result')
+        m = msgs[-1]
+        v = status_values(m)
+        v['message'] = m.message
+        return v
+    finally:
+        ex.shutdown(timeout_sec=5.0)
+        node.destroy_node()
+        if th is not None:
+            th.join(timeout=5.0)
+
+
+@pytest.mark.parametrize('kind', ['well-formed', 'bad frame'])
+def test_result_readable_by_a_subscriber_that_joins_after_the_call(h, kind):
+    # issue 15 item 3: ~/plan_result is latched (transient local, depth 1) and carries the
+    # request's goal stamp and request id, so the reason for an empty plan can be read after
+    # a `ros2 service call`
+    goal = pose(*GOOD[1], frame='map' if kind == 'well-formed' else 'odom')
+    req = request(pose(*GOOD[0]), goal)
+    resp, seen = h.plan(req)                     # seen by the harness's early subscriber
+    assert len(resp.plan.poses) == 0
+    late = _late_result(h, req)
+    key = f'{req.goal.header.stamp.sec}.{req.goal.header.stamp.nanosec:09d}'
+    assert late['goal_stamp'] == key
+    assert late['request_id'] == seen['request_id']
+    assert late['error_code'] == (251 if kind == 'well-formed' else 202)
+    assert late['message'] == seen['message'] and late['message']
