@@ -15,16 +15,18 @@ Every callback is guarded: an exception never escapes into the executor.
 from __future__ import annotations
 
 import itertools
-import sys
+import signal
 import threading
 import time
 import traceback
 
 import rclpy
+import rclpy.logging
 from nav_msgs.msg import Path
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup, ReentrantCallbackGroup
 from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
 from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
 
 from rover_kinoplan.config import KinoplanConfig
 from rover_kinoplan.errors import ErrorCode, KinoplanError
@@ -57,8 +59,12 @@ class PlannerNode(Node):
 
     def __init__(self, *, planner_factory=None, **kwargs):
         super().__init__(NODE_NAME, **kwargs)
-        self._config = params.declare(self)
-        self._ifaces = interfaces.load(self._config)
+        try:
+            self._config = params.declare(self)
+            self._ifaces = interfaces.load(self._config)
+        except BaseException:
+            self.destroy_node()       # no half-made node left with a rosout publisher
+            raise
         self._factory = planner_factory or default_planner_factory
         self._ids = itertools.count(1)
         self._plan_lock = threading.Lock()
@@ -353,40 +359,58 @@ class PlannerNode(Node):
         return False
 
 
+def _raise_interrupt(signum, frame):
+    raise KeyboardInterrupt
+
+
 def main(args=None, *, planner_factory=None) -> int:
     """Entry point of ``planner_node`` (Jazzy idiom: try/spin, except, finally clean up).
 
+    rclpy's own signal handlers are off: they shut the context down on SIGINT at once, so
+    everything logged while the node winds down (the cancelled plan's result, ...) failed
+    with "Failed to publish log message to rosout: publisher's context is invalid".  Here
+    SIGINT (and SIGTERM) raise KeyboardInterrupt in the main thread instead, and the order is
+    ours: cancel the plan, stop the executor, destroy the node (its rosout publisher), then
+    shut the context down.
+
     :param args: command-line arguments for rclpy (default ``sys.argv``)
     :param planner_factory: planner factory for :class:`PlannerNode` (default: the real one)
-    :return: exit code: 0 after a clean shutdown (SIGINT included), 1 on bad parameters
+    :return: exit code: 0 after a clean shutdown (SIGINT/SIGTERM at any moment included),
+        1 on bad parameters (logged at ERROR)
     """
-    rclpy.init(args=args)
     node = executor = None
     rc = 0
+    log = rclpy.logging.get_logger('planner_node')
     try:
+        signal.signal(signal.SIGTERM, _raise_interrupt)
+        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
         node = PlannerNode(planner_factory=planner_factory)
+        log = node.get_logger()
         executor = MultiThreadedExecutor(num_threads=node.config.node.executor_threads)
         executor.add_node(node)
         if planner_factory is None and node.config.node.precompile:
-            node.get_logger().info('compiling planner kernels (slow only on the first start '
-                                   'after an install; node.precompile:=false skips this)')
+            log.info('compiling planner kernels (slow only on the first start after an '
+                     'install; node.precompile:=false skips this)')
             warm_s, _ = warm_up(node.config)
-            node.get_logger().info(f'planner kernels ready in {warm_s:.1f} s')
-        node.get_logger().info(f'ready: {node.interfaces.services["get_plan"].name} '
-                               f'(frame {node.config.node.global_frame!r}, default scenario '
-                               f'{node.config.node.default_scenario!r})')
+            log.info(f'planner kernels ready in {warm_s:.1f} s')
+        log.info(f'ready: {node.interfaces.services["get_plan"].name} '
+                 f'(frame {node.config.node.global_frame!r}, default scenario '
+                 f'{node.config.node.default_scenario!r})')
         executor.spin()
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except KinoplanError as exc:
-        print(f'planner_node: error: {exc.message}', file=sys.stderr)
+        log.error(f'error: {exc.message}')
         rc = 1
     finally:
-        if node is not None:
-            node.stop_planning()
-        if executor is not None:
-            executor.shutdown(timeout_sec=5.0)
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+        try:
+            if node is not None:
+                node.stop_planning()
+            if executor is not None:
+                executor.shutdown(timeout_sec=5.0)
+            if node is not None:
+                node.destroy_node()
+            rclpy.try_shutdown()
+        except KeyboardInterrupt:     # a second Ctrl-C while winding down: just leave
+            pass
     return rc

@@ -1,0 +1,110 @@
+"""Issue 15 item 15: the installed ``planner_node`` starts and stops quietly.
+
+SIGINT at any moment of start-up (while Python still imports rclpy/numba, during rclpy.init,
+during the warm-up) exits 0 without a traceback; a normal SIGINT shutdown, also one during a
+plan, never prints "Failed to publish log message to rosout" (the context was shut down before
+the node); start-up errors go through the logger; every result is logged at INFO.
+"""
+
+import signal
+import subprocess
+import sys
+import time
+
+import pytest
+
+from test.ros.harness import pose, request
+from test.ros.test_blackbox import HERE, Client, _env
+
+pytestmark = pytest.mark.timeout(400)
+ROSOUT_ERROR = 'Failed to publish log message'
+
+
+def _finish(proc, timeout=60.0):
+    """SIGINT, then wait; kill whatever is left (the caller's ``finally``)."""
+    proc.send_signal(signal.SIGINT)
+    out, err = proc.communicate(timeout=timeout)
+    return proc.returncode, out, err
+
+
+def _kill(proc):
+    if proc.poll() is None:
+        proc.kill()
+        proc.communicate(timeout=30.0)
+
+
+@pytest.mark.parametrize('delay', [0.2, 0.5, 1.0, 1.5, 3.0])
+def test_sigint_during_start_up_exits_0_without_traceback(installed_prefix, domain_id, delay):
+    proc = subprocess.Popen([str(installed_prefix['planner_node'])],
+                            env=_env(installed_prefix, domain_id), stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    try:
+        time.sleep(delay)            # the stimulus: SIGINT this soon after the start
+        rc, out, err = _finish(proc)
+    finally:
+        _kill(proc)
+    both = out + err
+    assert rc == 0, both
+    assert 'Traceback' not in both and 'KeyboardInterrupt' not in both, both
+    assert ROSOUT_ERROR not in both, both
+
+
+def test_normal_sigint_shutdown_is_quiet_and_results_are_logged(installed_prefix, domain_id):
+    proc = subprocess.Popen([str(installed_prefix['planner_node'])],
+                            env=_env(installed_prefix, domain_id), stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    try:
+        c = Client(domain_id)
+        try:
+            c.ready(proc)
+            bad = request(pose(1.5, 3.0, frame='odom'), pose(3.5, 3.0))
+            fut = c.cli.call_async(bad)
+            c.wait(fut.done, 60.0, 'answer to the bad request', proc)
+            res = c.result_for(bad, 30.0, proc)
+            assert res['error_code'] == 202
+        finally:
+            c.close()
+        rc, out, err = _finish(proc)
+    finally:
+        _kill(proc)
+    both = out + err
+    assert rc == 0, both
+    assert 'Traceback' not in both and ROSOUT_ERROR not in both, both
+    # item 3: every result logged at INFO with code, planning time, duration and length
+    line = next(ln for ln in both.splitlines() if f'goal stamp {res["goal_stamp"]}' in ln)
+    assert '[INFO]' in line and 'error_code 202' in line, line
+    assert 'planning time' in line and 'trajectory' in line and ' m: ' in line, line
+
+
+def test_sigint_during_a_plan_is_quiet(installed_prefix, domain_id):
+    # the cancelled plan reports (and logs) its 253 while the node winds down
+    proc = subprocess.Popen([sys.executable, str(HERE / 'slow_node.py')],
+                            env=_env(installed_prefix, domain_id), stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True)
+    try:
+        c = Client(domain_id)
+        try:
+            c.ready(proc)
+            req = request(pose(3.0, 10.0), pose(17.0, 10.0))
+            c.cli.call_async(req)
+            c.wait(lambda: len(c.progress) >= 2, 60.0, 'slow plan progress', proc)
+        finally:
+            c.close()
+        rc, out, err = _finish(proc)
+    finally:
+        _kill(proc)
+    both = out + err
+    assert rc == 0, both
+    assert 'Traceback' not in both and ROSOUT_ERROR not in both, both
+    assert 'error_code 253' in both, both
+
+
+def test_bad_parameter_is_logged_not_printed(installed_prefix, domain_id):
+    proc = subprocess.run([str(installed_prefix['planner_node']), '--ros-args', '-p',
+                           'rover.u_max:=-1.0'], env=_env(installed_prefix, domain_id),
+                          capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 1
+    line = next(ln for ln in proc.stderr.splitlines() if 'rover.u_max' in ln)
+    assert line.startswith('[ERROR]') and '[planner_node]' in line, proc.stderr
+    assert 'Traceback' not in proc.stderr + proc.stdout
+    assert ROSOUT_ERROR not in proc.stderr + proc.stdout
