@@ -136,46 +136,52 @@ def test_cancel_sent_right_after_the_request_cancels_it(h, setup):
         h.node._factory = SlowPlanner
 
 
-def test_bad_request_answered_while_a_large_cloud_is_ingested(h):
-    # issue 15 item 13: the terrain build (seconds for a large cloud) must not hold up a
-    # request that needs no terrain; observed from inside: the build is wrapped to stamp its
-    # start and end
+def test_bad_request_answered_while_a_large_cloud_is_ingested(h, monkeypatch):
+    # issue 15 item 13: the terrain build of a large cloud (seconds) must not hold up a
+    # request that needs no terrain. Its long step, the sphere-envelope check (a numba loop),
+    # is wrapped to mark its start and end: the request is sent once it runs
     import threading
-    src = h.node.terrain
+
+    from rover_kinoplan.terrain import spheres
     started, ended = threading.Event(), threading.Event()
     times = {}
-    real_build = src._build
+    real_gap = spheres.envelope_gap
 
-    def build(*a, **kw):
+    def gap(*a, **kw):
         times['start'] = time.monotonic()
         started.set()
         try:
-            return real_build(*a, **kw)
+            return real_gap(*a, **kw)
         finally:
             times['end'] = time.monotonic()
             ended.set()
-    src._build = build
+    monkeypatch.setattr(spheres, 'envelope_gap', gap)
+    n = 600
+    z = 0.05 * np.sin(0.1 * np.arange(n))[:, None] * np.cos(0.07 * np.arange(n))[None, :]
+    c = h.node.terrain.counters
+    before = c.accepted + c.rejected
     try:
-        n = 600
-        z = 0.05 * np.sin(0.1 * np.arange(n))[:, None] * np.cos(0.07 * np.arange(n))[None, :]
-        c = src.counters
-        before = c.accepted + c.rejected
         h.terrain_pub.publish(cv.grid_to_cloud(z, 0.1, stamp=(70, 0)))
-        h.wait_for(started.is_set, 60.0, 'terrain build start')
-        bad = request(pose(1.5, 3.0, frame='odom'), pose(3.5, 3.0))
-        t0 = time.monotonic()
-        fut = h.call_async(bad)
-        h.wait_for(fut.done, 120.0, 'answer to the bad request')
-        t_answer = time.monotonic()
+        h.wait_for(started.is_set, 60.0, 'the terrain build')
+        # five bad requests one after the other: a GIL held by the build would let at most
+        # one through when it ends, the test thread and the node both being frozen until then
+        lat, results = [], []
+        for k in range(5):
+            bad = request(pose(1.5, 3.0, frame='odom'), pose(3.5, 3.0))
+            t0 = time.monotonic()
+            fut = h.call_async(bad)
+            h.wait_for(fut.done, 120.0, 'answer to the bad request')
+            lat.append(time.monotonic() - t0)
+            results.append((bad, fut))
         answered_during_build = not ended.is_set()
-        res = h.result_for(bad)
+        res = [h.result_for(b) for b, _ in results]
+    finally:      # whatever happened: let the ingest finish before the next test
         h.wait_for(lambda: c.accepted + c.rejected > before, 120.0, 'terrain ingest end')
-        print(f'\nbad request answered in {1e3 * (t_answer - t0):.1f} ms; the 600 x 600 '
-              f'terrain build took {times["end"] - times["start"]:.2f} s')
-        assert res['error_code'] == 202 and "'odom' differs" in res['message']
+    print(f'\nbad requests answered in {", ".join(f"{1e3 * v:.1f}" for v in lat)} ms during '
+          f'the envelope check of a 600 x 600 cloud ({times["end"] - times["start"]:.2f} s; '
+          f'ingest {c.last_ingest_s:.2f} s)')
+    for r, (_, fut) in zip(res, results):
+        assert r['error_code'] == 202 and "'odom' differs" in r['message']
         assert not fut.result().plan.poses
-        assert answered_during_build, 'the bad request waited for the terrain build'
-        assert h.node.terrain.current().stamp == '70.000000000'
-    finally:
-        src._build = real_build
-        h.wait_for(lambda: ended.is_set() or not started.is_set(), 120.0, 'build end')
+    assert answered_during_build, 'the bad requests waited for the terrain build'
+    assert h.node.terrain.current().stamp == '70.000000000'
