@@ -137,11 +137,8 @@ def request_plan(domain_id: int, start, goal, timeout: float, *,
     rclpy.init(context=ctx, domain_id=domain_id)
     node = rclpy.create_node('kinoplan_client', context=ctx)
     got = {'result': [], 'path': [], 'trajectory': [], 'tree': [], 'diagnostics': []}
-    # ~/plan_result is latched (depth 1): this reader also gets the latest result of an
-    # earlier call on joining; results are matched by goal stamp, so that one is ignored
-    node.create_subscription(DiagnosticStatus, f'{NS}/plan_result', got['result'].append,
-                             QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE,
-                                        durability=DurabilityPolicy.TRANSIENT_LOCAL))
+    # volatile: matches the node's latched ~/plan_result and any volatile publisher of it
+    node.create_subscription(DiagnosticStatus, f'{NS}/plan_result', got['result'].append, 50)
     node.create_subscription(
         DiagnosticArray, '/diagnostics',
         lambda m: got['diagnostics'].extend(s for s in m.status if s.name == NODE_NAME), 10)

@@ -72,7 +72,7 @@ class PlannerNode(Node):
         self._cancel = threading.Event()
         self._closing = False
         self._running = None            # (request_id, t0 monotonic) of the plan in progress
-        self._progress_info: dict = {}
+        self._progress_info: dict | None = None   # None: no planner running
         self._planner_cache = (None, None, None)
         self._stats = {'busy_count': 0, 'plans_served': 0, 'last_error_code': -1,
                        'last_message': 'no request yet', 'requests': 0}
@@ -196,7 +196,7 @@ class PlannerNode(Node):
                 # running from here on, before the terrain snapshot and the planner set-up:
                 # a ~/cancel that arrives now applies to this request
                 self._cancel.clear()
-                self._progress_info = {}
+                self._progress_info = None       # no ~/progress until the planner runs
                 self._running = (rid, t0)
                 self._plan(rid, t0, req, response)
             finally:
@@ -209,10 +209,6 @@ class PlannerNode(Node):
             self._report(rid, t0, int(ErrorCode.UNKNOWN),
                          f'internal error: {type(exc).__name__}: {exc}', goal_stamp=goal_stamp)
         return response
-
-    def _check_cancel(self, when: str) -> None:
-        if self._cancel.is_set():
-            raise KinoplanError(f'cancelled on request ({when})', ErrorCode.CANCELED)
 
     def _planner(self, snap, config):
         """Reuse the planner while the terrain and what the planner depends on are unchanged
@@ -227,10 +223,14 @@ class PlannerNode(Node):
 
     def _plan(self, rid: int, t0: float, req, response) -> None:
         snap = self.terrain.current(cancel=self._cancel.is_set)
-        self._check_cancel('before planning started')
         config = snap.planning_config(self._config, params.explicit(self))
         planner = self._planner(snap, config)
-        self._check_cancel('before planning started')
+        if self._cancel.is_set():    # cancelled during the snapshot or the set-up
+            self._report(rid, t0, int(ErrorCode.CANCELED),
+                         'cancelled on request (before planning started)',
+                         goal_stamp=req.goal_stamp, snap=snap)
+            return
+        self._progress_info = {}
         tol = max(req.tolerance, config.planner.goal_tolerance_xy) if req.tolerance > 0 else None
         result = planner.plan(req.start, req.goal, budget=Budget.from_config(config.planner),
                               cancel=self._cancel.is_set, progress=self._on_progress,
@@ -297,10 +297,10 @@ class PlannerNode(Node):
         self._progress_info = dict(info)
 
     def _on_progress_tick(self) -> None:
-        running = self._running
-        if running is None:
+        running, info = self._running, self._progress_info
+        if running is None or info is None:
             return
-        info = dict(self._progress_info)
+        info = dict(info)
         info['elapsed_s'] = time.monotonic() - running[1]
         self._publish('progress', cv.progress_status(info, running[0]))
 
