@@ -15,16 +15,18 @@ Every callback is guarded: an exception never escapes into the executor.
 from __future__ import annotations
 
 import itertools
-import sys
+import signal
 import threading
 import time
 import traceback
 
 import rclpy
+import rclpy.logging
 from nav_msgs.msg import Path
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup, ReentrantCallbackGroup
 from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
 from rclpy.node import Node
+from rclpy.signals import SignalHandlerOptions
 
 from rover_kinoplan.config import KinoplanConfig
 from rover_kinoplan.errors import ErrorCode, KinoplanError
@@ -57,8 +59,12 @@ class PlannerNode(Node):
 
     def __init__(self, *, planner_factory=None, **kwargs):
         super().__init__(NODE_NAME, **kwargs)
-        self._config = params.declare(self)
-        self._ifaces = interfaces.load(self._config)
+        try:
+            self._config = params.declare(self)
+            self._ifaces = interfaces.load(self._config)
+        except BaseException:
+            self.destroy_node()       # no half-made node left with a rosout publisher
+            raise
         self._factory = planner_factory or default_planner_factory
         self._ids = itertools.count(1)
         self._plan_lock = threading.Lock()
@@ -66,7 +72,7 @@ class PlannerNode(Node):
         self._cancel = threading.Event()
         self._closing = False
         self._running = None            # (request_id, t0 monotonic) of the plan in progress
-        self._progress_info: dict = {}
+        self._progress_info: dict | None = None   # None: no planner running
         self._planner_cache = (None, None, None)
         self._stats = {'busy_count': 0, 'plans_served': 0, 'last_error_code': -1,
                        'last_message': 'no request yet', 'requests': 0}
@@ -175,6 +181,8 @@ class PlannerNode(Node):
         try:
             goal_stamp = stamp_text(request.goal.header.stamp)
             response.plan.header.stamp = self.get_clock().now().to_msg()
+            # everything that needs no terrain is checked here, before any lock: a bad request
+            # is answered at once whatever the node is doing
             req = parse_request(request, frame, self._config.node.quaternion_tolerance)
             if self._closing:
                 raise KinoplanError('node is shutting down', ErrorCode.CANCELED)
@@ -185,6 +193,11 @@ class PlannerNode(Node):
                 raise KinoplanError(f'busy: request {running} is being planned; one plan at a '
                                     'time, try again later', ErrorCode.BUSY)
             try:
+                # running from here on, before the terrain snapshot and the planner set-up:
+                # a ~/cancel that arrives now applies to this request
+                self._cancel.clear()
+                self._progress_info = None       # no ~/progress until the planner runs
+                self._running = (rid, t0)
                 self._plan(rid, t0, req, response)
             finally:
                 self._running = None
@@ -209,12 +222,15 @@ class PlannerNode(Node):
         return planner
 
     def _plan(self, rid: int, t0: float, req, response) -> None:
-        snap = self.terrain.current()
+        snap = self.terrain.current(cancel=self._cancel.is_set)
         config = snap.planning_config(self._config, params.explicit(self))
         planner = self._planner(snap, config)
-        self._cancel.clear()
+        if self._cancel.is_set():    # cancelled during the snapshot or the set-up
+            self._report(rid, t0, int(ErrorCode.CANCELED),
+                         'cancelled on request (before planning started)',
+                         goal_stamp=req.goal_stamp, snap=snap)
+            return
         self._progress_info = {}
-        self._running = (rid, t0)
         tol = max(req.tolerance, config.planner.goal_tolerance_xy) if req.tolerance > 0 else None
         result = planner.plan(req.start, req.goal, budget=Budget.from_config(config.planner),
                               cancel=self._cancel.is_set, progress=self._on_progress,
@@ -259,28 +275,32 @@ class PlannerNode(Node):
         fin = result.final_pose if result is not None else None
         goal = result.goal if result is not None else None
         reached = code == 0 and fin is not None and goal is not None
+        ptime = planning_time if planning_time is not None else time.monotonic() - t0
+        duration = result.duration_s if result is not None else 0.0
+        length = result.path_length_m if result is not None else 0.0
         status = cv.plan_result_status(
-            code, message, planning_time_s=planning_time if planning_time is not None
-            else time.monotonic() - t0, stats=result.stats if result is not None else None,
+            code, message, planning_time_s=ptime,
+            stats=result.stats if result is not None else None,
             terrain_stamp=snap.stamp if snap else '', terrain_source=snap.source if snap else '',
             request_id=rid, goal_stamp=goal_stamp,
             status=result.status.value if result is not None else '',
-            trajectory_duration_s=result.duration_s if result is not None else 0.0,
-            path_length_m=result.path_length_m if result is not None else 0.0,
+            trajectory_duration_s=duration, path_length_m=length,
             goal_reached=reached, node_time_s=time.monotonic() - t0)
         self._publish('plan_result', status)
-        level = 'info' if code == 0 else 'warn'
-        self._log(level, f'request {rid}: error_code {code} {message}'.rstrip())
+        # every result, failures included, at INFO (the answer itself carries no reason)
+        self._log('info', f'request {rid} (goal stamp {goal_stamp or "?"}): error_code {code}, '
+                          f'planning time {ptime:.3f} s, trajectory {duration:.2f} s, '
+                          f'{length:.2f} m: {message or "success"}')
 
     def _on_progress(self, info: dict) -> None:
         """Planner progress callback (planning thread): keep the latest numbers."""
         self._progress_info = dict(info)
 
     def _on_progress_tick(self) -> None:
-        running = self._running
-        if running is None:
+        running, info = self._running, self._progress_info
+        if running is None or info is None:
             return
-        info = dict(self._progress_info)
+        info = dict(info)
         info['elapsed_s'] = time.monotonic() - running[1]
         self._publish('progress', cv.progress_status(info, running[0]))
 
@@ -290,6 +310,9 @@ class PlannerNode(Node):
             if running is None:
                 response.success, response.message = False, 'no plan is running'
             else:
+                # a request counts as running from the moment it holds the planning lock
+                # (before its terrain snapshot and planner set-up), so a cancel sent right
+                # after the request reaches it; it then ends with 253
                 self._cancel.set()
                 response.success = True
                 response.message = f'cancelling request {running[0]}'
@@ -336,40 +359,58 @@ class PlannerNode(Node):
         return False
 
 
+def _raise_interrupt(signum, frame):
+    raise KeyboardInterrupt
+
+
 def main(args=None, *, planner_factory=None) -> int:
     """Entry point of ``planner_node`` (Jazzy idiom: try/spin, except, finally clean up).
 
+    rclpy's own signal handlers are off: they shut the context down on SIGINT at once, so
+    everything logged while the node winds down (the cancelled plan's result, ...) failed
+    with "Failed to publish log message to rosout: publisher's context is invalid".  Here
+    SIGINT (and SIGTERM) raise KeyboardInterrupt in the main thread instead, and the order is
+    ours: cancel the plan, stop the executor, destroy the node (its rosout publisher), then
+    shut the context down.
+
     :param args: command-line arguments for rclpy (default ``sys.argv``)
     :param planner_factory: planner factory for :class:`PlannerNode` (default: the real one)
-    :return: exit code: 0 after a clean shutdown (SIGINT included), 1 on bad parameters
+    :return: exit code: 0 after a clean shutdown (SIGINT/SIGTERM at any moment included),
+        1 on bad parameters (logged at ERROR)
     """
-    rclpy.init(args=args)
     node = executor = None
     rc = 0
+    log = rclpy.logging.get_logger('planner_node')
     try:
+        signal.signal(signal.SIGTERM, _raise_interrupt)
+        rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
         node = PlannerNode(planner_factory=planner_factory)
+        log = node.get_logger()
         executor = MultiThreadedExecutor(num_threads=node.config.node.executor_threads)
         executor.add_node(node)
         if planner_factory is None and node.config.node.precompile:
-            node.get_logger().info('compiling planner kernels (slow only on the first start '
-                                   'after an install; node.precompile:=false skips this)')
+            log.info('compiling planner kernels (slow only on the first start after an '
+                     'install; node.precompile:=false skips this)')
             warm_s, _ = warm_up(node.config)
-            node.get_logger().info(f'planner kernels ready in {warm_s:.1f} s')
-        node.get_logger().info(f'ready: {node.interfaces.services["get_plan"].name} '
-                               f'(frame {node.config.node.global_frame!r}, default scenario '
-                               f'{node.config.node.default_scenario!r})')
+            log.info(f'planner kernels ready in {warm_s:.1f} s')
+        log.info(f'ready: {node.interfaces.services["get_plan"].name} '
+                 f'(frame {node.config.node.global_frame!r}, default scenario '
+                 f'{node.config.node.default_scenario!r})')
         executor.spin()
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except KinoplanError as exc:
-        print(f'planner_node: error: {exc.message}', file=sys.stderr)
+        log.error(f'error: {exc.message}')
         rc = 1
     finally:
-        if node is not None:
-            node.stop_planning()
-        if executor is not None:
-            executor.shutdown(timeout_sec=5.0)
-        if node is not None:
-            node.destroy_node()
-        rclpy.try_shutdown()
+        try:
+            if node is not None:
+                node.stop_planning()
+            if executor is not None:
+                executor.shutdown(timeout_sec=5.0)
+            if node is not None:
+                node.destroy_node()
+            rclpy.try_shutdown()
+        except KeyboardInterrupt:     # a second Ctrl-C while winding down: just leave
+            pass
     return rc

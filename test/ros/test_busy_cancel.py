@@ -4,6 +4,7 @@ terrain ingest while a plan blocks its thread, diagnostics."""
 import time
 
 import numpy as np
+from std_srvs.srv import Trigger
 import pytest
 
 from test.ros.harness import Harness, SlowPlanner, pose, request
@@ -100,3 +101,87 @@ def test_burst_of_60_requests_all_answered(h):
     assert all(h.result_for(r)['error_code'] == 252 for r in burst)
     h.cancel()
     h.wait_for(fut.done, 10.0, 'answer')
+
+
+class SlowSetupPlanner(SlowPlanner):
+    """SlowPlanner whose construction (the planner set-up on a new terrain) takes 1 s."""
+
+    def __init__(self, terrain, config):
+        time.sleep(1.0)
+        super().__init__(terrain, config)
+
+
+@pytest.mark.parametrize('setup', ['instant', 'slow set-up'])
+def test_cancel_sent_right_after_the_request_cancels_it(h, setup):
+    # issue 15 item 12: no sleep between the request and the cancel; the request counts as
+    # running from its callback on (before the terrain snapshot and the planner set-up)
+    if setup == 'slow set-up':
+        h.node._factory = SlowSetupPlanner
+    try:
+        for k in range(5):
+            if setup == 'slow set-up':     # a new terrain: the planner is set up again
+                assert h.send_terrain(cv.grid_to_cloud(np.zeros((31, 31)), 0.2,
+                                                       stamp=(60 + k, 0)))
+            req = request(pose(1.5, 3.0), pose(3.5, 3.0))
+            fut = h.call_async(req)
+            cancel = h.cancel_cli.call_async(Trigger.Request())
+            h.wait_for(cancel.done, 20.0, 'cancel answer')
+            h.wait_for(fut.done, 20.0, 'plan answer')
+            res = h.result_for(req)
+            assert cancel.result().success, (k, cancel.result().message)
+            assert f"cancelling request {res['request_id']}" == cancel.result().message
+            assert res['error_code'] == 253, (k, res)
+            assert not fut.result().plan.poses
+    finally:
+        h.node._factory = SlowPlanner
+
+
+def test_bad_request_answered_while_a_large_cloud_is_ingested(h, monkeypatch):
+    # issue 15 item 13: the terrain build of a large cloud (seconds) must not hold up a
+    # request that needs no terrain. Its long step, the sphere-envelope check (a numba loop),
+    # is wrapped to mark its start and end: the request is sent once it runs
+    import threading
+
+    from rover_kinoplan.terrain import spheres
+    started, ended = threading.Event(), threading.Event()
+    times = {}
+    real_gap = spheres.envelope_gap
+
+    def gap(*a, **kw):
+        times['start'] = time.monotonic()
+        started.set()
+        try:
+            return real_gap(*a, **kw)
+        finally:
+            times['end'] = time.monotonic()
+            ended.set()
+    monkeypatch.setattr(spheres, 'envelope_gap', gap)
+    n = 600
+    z = 0.05 * np.sin(0.1 * np.arange(n))[:, None] * np.cos(0.07 * np.arange(n))[None, :]
+    c = h.node.terrain.counters
+    before = c.accepted + c.rejected
+    try:
+        h.terrain_pub.publish(cv.grid_to_cloud(z, 0.1, stamp=(70, 0)))
+        h.wait_for(started.is_set, 60.0, 'the terrain build')
+        # five bad requests one after the other: a GIL held by the build would let at most
+        # one through when it ends, the test thread and the node both being frozen until then
+        lat, results = [], []
+        for k in range(5):
+            bad = request(pose(1.5, 3.0, frame='odom'), pose(3.5, 3.0))
+            t0 = time.monotonic()
+            fut = h.call_async(bad)
+            h.wait_for(fut.done, 120.0, 'answer to the bad request')
+            lat.append(time.monotonic() - t0)
+            results.append((bad, fut))
+        answered_during_build = not ended.is_set()
+        res = [h.result_for(b) for b, _ in results]
+    finally:      # whatever happened: let the ingest finish before the next test
+        h.wait_for(lambda: c.accepted + c.rejected > before, 120.0, 'terrain ingest end')
+    print(f'\nbad requests answered in {", ".join(f"{1e3 * v:.1f}" for v in lat)} ms during '
+          f'the envelope check of a 600 x 600 cloud ({times["end"] - times["start"]:.2f} s; '
+          f'ingest {c.last_ingest_s:.2f} s)')
+    for r, (_, fut) in zip(res, results):
+        assert r['error_code'] == 202 and "'odom' differs" in r['message']
+        assert not fut.result().plan.poses
+    assert answered_during_build, 'the bad requests waited for the terrain build'
+    assert h.node.terrain.current().stamp == '70.000000000'
