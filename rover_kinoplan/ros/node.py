@@ -14,7 +14,9 @@ Every callback is guarded: an exception never escapes into the executor.
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
+import math
 import signal
 import threading
 import time
@@ -36,6 +38,7 @@ from rover_kinoplan.ros import conversions as cv
 from rover_kinoplan.ros import interfaces, params
 from rover_kinoplan.ros.requests import parse_request, stamp_text
 from rover_kinoplan.ros.terrain_source import TerrainSource
+from rover_kinoplan.types import PlannerStatus
 
 NODE_NAME = 'rover_kinoplan'
 
@@ -221,6 +224,28 @@ class PlannerNode(Node):
             self._planner_cache = (snap.terrain, new_key, planner)
         return planner
 
+    @staticmethod
+    def _relaxed_goal(planner, req):
+        """nav_msgs/GetPlan's ``tolerance``: how far [m] an obstructed goal may move in x and y.
+
+        When the goal's footprint is occupied and ``tolerance`` > 0, the goal becomes the
+        nearest free pose within the tolerance (same heading, :meth:`Planner.relax_goal`);
+        otherwise it stays (and an obstructed goal is answered 206 by the planner).  The goal
+        radius the plan must reach is always ``planner.goal_tolerance_xy``.
+
+        :return: (goal to plan to, distance it moved [m], 0 when unchanged)
+        """
+        relax = getattr(planner, 'relax_goal', None)
+        if req.tolerance <= 0.0 or relax is None:
+            return req.goal, 0.0
+        check = planner.validate(req.start, req.goal)
+        if check is None or check[0] is not PlannerStatus.INVALID_GOAL:
+            return req.goal, 0.0
+        q = relax(req.goal, req.tolerance)
+        if q is None:
+            return req.goal, 0.0
+        return q, math.hypot(q.x - req.goal.x, q.y - req.goal.y)
+
     def _plan(self, rid: int, t0: float, req, response) -> None:
         snap = self.terrain.current(cancel=self._cancel.is_set)
         config = snap.planning_config(self._config, params.explicit(self))
@@ -231,10 +256,13 @@ class PlannerNode(Node):
                          goal_stamp=req.goal_stamp, snap=snap)
             return
         self._progress_info = {}
-        tol = max(req.tolerance, config.planner.goal_tolerance_xy) if req.tolerance > 0 else None
-        result = planner.plan(req.start, req.goal, budget=Budget.from_config(config.planner),
-                              cancel=self._cancel.is_set, progress=self._on_progress,
-                              goal_tolerance_xy=tol)
+        goal, moved = self._relaxed_goal(planner, req)
+        result = planner.plan(req.start, goal, budget=Budget.from_config(config.planner),
+                              cancel=self._cancel.is_set, progress=self._on_progress)
+        if moved and result.success:
+            result = dataclasses.replace(result, message=(
+                f'goal obstructed: planned to ({goal.x:.3f}, {goal.y:.3f}), {moved:.3f} m '
+                f'away, within the request tolerance {req.tolerance:g} m'))
         # the planner's own clock; node_time_s (in plan_result) adds set-up and messaging
         planning_time = result.stats.planning_time_s or (time.monotonic() - t0)
         code, message = int(result.error_code), result.message

@@ -251,4 +251,7 @@ class Spy:
                 if goal.x == spy.boom_x:
                     raise RuntimeError('injected failure inside the planner')
                 return real.plan(start, goal, **kw)
+
+            def __getattr__(self, name):        # validate, relax_goal, ... of the real one
+                return getattr(real, name)
         return Wrapped()

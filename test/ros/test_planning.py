@@ -4,6 +4,7 @@ Outcomes come from the real planner; a spy wrapping it records what the node pas
 injects the one internal exception (200).
 """
 
+import math
 import threading
 import time
 
@@ -154,14 +155,49 @@ def test_injected_internal_exception_is_200_and_node_keeps_serving(fresh):
     plan_ok(fresh)
 
 
-def test_tolerance_relaxes_goal_xy(fresh, spy):
+def test_tolerance_never_changes_the_goal_radius(fresh, spy):
+    """nav_msgs semantics: ``tolerance`` moves an obstructed goal; it is not the goal radius
+    (``planner.goal_tolerance_xy``), whatever its value — a free goal is planned to as given,
+    also with tolerance 1e30 (a real plan, not a one-pose "success")."""
     spy.calls.clear()
-    fresh.plan(request(pose(*START), pose(*GOAL), tolerance=0.9))
-    fresh.plan(request(pose(*START), pose(*GOAL), tolerance=0.0))
-    fresh.plan(request(pose(*START), pose(*GOAL), tolerance=0.1))
-    got = [c['goal_tolerance_xy'] for c in spy.calls]
-    cfg = fresh.node.config.planner.goal_tolerance_xy
-    assert got == [pytest.approx(0.9, abs=1e-6), None, cfg]
+    for tol in (0.9, 0.0, 0.1, 1e30):
+        _, resp, res = plan_ok(fresh, tol=tol)
+        assert len(resp.plan.poses) > 10 and res['message'] == ''
+    assert all('goal_tolerance_xy' not in c for c in spy.calls)
+    assert [(c['goal'].x, c['goal'].y) for c in spy.calls] == [GOAL[:2]] * 4
+
+
+def test_tolerance_moves_an_obstructed_goal_to_the_nearest_free_one(fresh, spy):
+    """A goal inside a blocked patch (10 m map): 206 without tolerance and with too small a
+    tolerance; with 1.0 m the nearest free goal within 1 m is planned to (the message says
+    where); with 1e30 the same goal (the rings stop at the first free one)."""
+    start, goal = (1.5, 5.0, 0.0), (6.0, 5.0, 0.0)
+    assert fresh.send_terrain(flat(n=101, stamp=(5, 0)))
+    m = np.zeros((100, 100), dtype=bool)
+    m[47:54, 57:63] = True                                   # 0.6 m x 0.7 m around the goal
+    assert fresh.send_traversability(cv.mask_to_occupancy(m, 0.1))
+    for tol in (0.0, 0.05):
+        resp, res = fresh.plan(request(pose(*start), pose(*goal), tolerance=tol))
+        assert res['error_code'] == 206, res
+    spy.calls.clear()
+    moved = []
+    for tol in (1.0, 1e30):
+        resp, res = fresh.plan(request(pose(*start), pose(*goal), tolerance=tol),
+                               timeout=180.0)
+        assert res['error_code'] == 0, res
+        assert 'goal obstructed: planned to' in res['message'] and len(resp.plan.poses) > 10
+        g = spy.calls[-1]['goal']
+        moved.append((g.x, g.y))
+        assert 0.0 < math.hypot(g.x - goal[0], g.y - goal[1]) <= 1.0
+    assert moved[0] == moved[1]
+    assert fresh.send_traversability(cv.mask_to_occupancy(np.zeros((100, 100), bool), 0.1))
+
+
+def test_goal_footprint_off_the_map_is_204(fresh):
+    """A goal whose centre is on the 6 m map but whose footprint is not: outside the map
+    (204), not occupied (206)."""
+    resp, res = fresh.plan(request(pose(*START), pose(5.9, 3.0, 0.0)))
+    assert res['error_code'] == 204 and 'leaves the known map' in res['message'], res
 
 
 def test_three_clients_ten_requests_each_all_answered(fresh):
