@@ -17,7 +17,7 @@ from rover_kinoplan.types import TRAJECTORY_COLUMNS, PlanResult, Pose2D
 
 #: keys of ``result.json``, in file order (docs/DESIGN.md §6)
 RESULT_KEYS = ('status', 'error_code', 'error_msg', 'planning_time_s', 'trajectory_duration_s',
-               'path_length_m', 'goal_reached', 'final_pose', 'stats')
+               'path_length_m', 'goal_reached', 'final_pose', 'stats', 'tracking_law')
 
 
 def goal_reached(pose: Pose2D | None, goal: Pose2D, tol_xy: float, tol_theta: float) -> bool:
@@ -32,8 +32,14 @@ def goal_reached(pose: Pose2D | None, goal: Pose2D, tol_xy: float, tol_theta: fl
     return pose is not None and pose.distance(goal) <= tol_xy and pose.yaw_error(goal) <= tol_theta
 
 
-def result_dict(result: PlanResult, tol_xy: float, tol_theta: float) -> dict:
-    """The ``result.json`` object of a plan result (exactly :data:`RESULT_KEYS`)."""
+def result_dict(result: PlanResult, tol_xy: float, tol_theta: float,
+                tracking_law: dict | None = None) -> dict:
+    """The ``result.json`` object of a plan result.
+
+    :param tracking_law: the law the plan ships with
+        (:func:`rover_kinoplan.config.tracking.tracking_law`); with it the object has exactly
+        :data:`RESULT_KEYS`, without it every key but the last
+    """
     fp = result.final_pose
     reached = result.success and result.goal is not None and goal_reached(
         fp, result.goal, tol_xy, tol_theta)
@@ -47,12 +53,14 @@ def result_dict(result: PlanResult, tol_xy: float, tol_theta: float) -> dict:
         'goal_reached': bool(reached),
         'final_pose': fp.as_dict() if fp is not None else None,
         'stats': result.stats.as_dict(),
+        **({'tracking_law': tracking_law} if tracking_law is not None else {}),
     }
 
 
-def write_result_json(path, result: PlanResult, tol_xy: float, tol_theta: float) -> dict:
-    """Write ``result.json``; return the written object."""
-    obj = result_dict(result, tol_xy, tol_theta)
+def write_result_json(path, result: PlanResult, tol_xy: float, tol_theta: float,
+                      tracking_law: dict | None = None) -> dict:
+    """Write ``result.json`` (see :func:`result_dict`); return the written object."""
+    obj = result_dict(result, tol_xy, tol_theta, tracking_law)
     pathlib.Path(path).write_text(json.dumps(obj, indent=2) + '\n')
     return obj
 

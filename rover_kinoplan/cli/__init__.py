@@ -16,7 +16,7 @@ from rover_kinoplan import __version__
 from rover_kinoplan.errors import KinoplanError
 
 #: sub-command modules, in the order ``--help`` lists them
-COMMAND_MODULES = ('scenarios', 'show', 'simulate', 'plan', 'replay', 'bench')
+COMMAND_MODULES = ('scenarios', 'show', 'simulate', 'plan', 'replay', 'verify', 'bench')
 
 EXIT_OK, EXIT_BAD_INPUT, EXIT_NO_PLAN = 0, 1, 2
 

@@ -40,6 +40,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 def run(args: argparse.Namespace) -> int:
     """Plan, write the three files, return the exit code."""
+    from rover_kinoplan.config.tracking import tracking_law
     from rover_kinoplan.planning.budget import Budget
     from rover_kinoplan.results import write_result_json, write_trajectory_csv
     from rover_kinoplan.planning.planner import Planner
@@ -70,7 +71,7 @@ def run(args: argparse.Namespace) -> int:
     res = planner.plan(sc.start, sc.goal, budget, progress=progress)
     pc = sc.config.planner
     obj = write_result_json(out / 'result.json', res, pc.goal_tolerance_xy,
-                            pc.goal_tolerance_theta)
+                            pc.goal_tolerance_theta, tracking_law(sc.config))
     write_trajectory_csv(out / 'trajectory.csv', res.trajectory)
     if not args.no_png:
         from rover_kinoplan.plotting.plan import save_plan_png

@@ -1,0 +1,104 @@
+"""The tracking law that ships with a plan (docs/DESIGN.md §5 "Executing a plan").
+
+A plan's torques are the feed-forward; this law closes the loop on the errors against the
+planned trajectory. :func:`tracking_law` names the law and lists every parameter with its
+unit, as written into ``result.json`` (``tracking_law``); ``rover-kinoplan verify`` drives a
+plan with the parameters read back from there (:func:`law_vector`), so a plan is checked with
+the law it shipped with. The compiled law is
+:func:`rover_kinoplan.replay.closed_loop.drive_kernel`.
+"""
+
+from __future__ import annotations
+
+from rover_kinoplan.errors import KinoplanError
+
+#: name and version of the law; a change of its equations gets a new name
+TRACKING_LAW_NAME = 'kanayama_pi_v1'
+#: where the equations are written down
+TRACKING_LAW_EQUATIONS = 'docs/DESIGN.md §5 "Executing a plan"'
+
+#: tick-mean slip, as a fraction of physics.slip_long_max, above which a wheel's torque is
+#: eased (anti-spin) [-]
+ANTI_SPIN_FRACTION = 0.9
+#: torque eased per m/s of tick-mean longitudinal slip [N·m·s/m]
+ANTI_SPIN_GAIN = 100.0
+#: a wheel slipping past this fraction of physics.slip_long_max gets no share of the
+#: feedback torque (traction control) [-]
+TRACTION_CUTOFF_FRACTION = 0.5
+#: the integral torques are bounded by this fraction of rover.u_max (anti wind-up) [-]
+INTEGRAL_TORQUE_FRACTION = 0.5
+
+#: the law's parameters in the order of the compiled law's parameter vector:
+#: (name, unit, meaning)
+LAW_PARAMETERS = (
+    ('track_gain_x', '1/s', 'k_x: speed correction per metre of along-track error '
+     '(planner.track_gain_x)'),
+    ('track_gain_y', '1/m^2', 'k_y: yaw-rate correction per metre of cross-track error and '
+     'm/s of reference speed (planner.track_gain_y)'),
+    ('track_gain_theta', '1/s', 'k_theta: yaw-rate correction per unit sine of heading error '
+     '(planner.track_gain_theta)'),
+    ('speed_gain', 'N*m*s/m', 'K_v: proportional gain of the speed loop (planner.speed_gain)'),
+    ('speed_gain_i', 'N*m/m', 'K_vi: integral gain of the speed loop (planner.speed_gain_i)'),
+    ('yaw_gain', 'N*m*s/rad', 'K_w: proportional gain of the yaw-rate loop (planner.yaw_gain)'),
+    ('yaw_gain_i', 'N*m/rad', 'K_wi: integral gain of the yaw-rate loop (planner.yaw_gain_i)'),
+    ('integral_leak_time', 's', 'tau: leak time constant of both integrals, 0 = no leak '
+     '(planner.integral_leak_time)'),
+    ('integral_torque_max', 'N*m', 'I_max: bound on each integral torque '
+     f'({INTEGRAL_TORQUE_FRACTION:g} x rover.u_max)'),
+    ('traction_cutoff_slip', 'm/s', 's_c: a wheel whose slip exceeds this gets no feedback '
+     f'share ({TRACTION_CUTOFF_FRACTION:g} x physics.slip_long_max)'),
+    ('anti_spin_slip', 'm/s', 's_a: tick-mean slip above which a wheel is eased '
+     f'({ANTI_SPIN_FRACTION:g} x physics.slip_long_max)'),
+    ('anti_spin_gain', 'N*m*s/m', 'K_a: torque eased per m/s of tick-mean slip'),
+    ('torque_max', 'N*m', 'u_max: saturation of every wheel torque (rover.u_max)'),
+    ('control_dt', 's', 'T: control tick, the feed-forward is held for one tick '
+     '(physics.control_dt)'),
+)
+
+
+def tracking_law(config) -> dict:
+    """The ``tracking_law`` object of ``result.json`` for a configuration.
+
+    :param config: the :class:`~rover_kinoplan.config.KinoplanConfig` the plan was made with
+    :return: ``{'name', 'equations', 'gains': {name: {'value', 'unit'}}}``
+    """
+    rv, ph, pc = config.rover, config.physics, config.planner
+    values = {
+        'track_gain_x': pc.track_gain_x, 'track_gain_y': pc.track_gain_y,
+        'track_gain_theta': pc.track_gain_theta,
+        'speed_gain': pc.speed_gain, 'speed_gain_i': pc.speed_gain_i,
+        'yaw_gain': pc.yaw_gain, 'yaw_gain_i': pc.yaw_gain_i,
+        'integral_leak_time': pc.integral_leak_time,
+        'integral_torque_max': INTEGRAL_TORQUE_FRACTION * rv.u_max,
+        'traction_cutoff_slip': TRACTION_CUTOFF_FRACTION * ph.slip_long_max,
+        'anti_spin_slip': ANTI_SPIN_FRACTION * ph.slip_long_max,
+        'anti_spin_gain': ANTI_SPIN_GAIN,
+        'torque_max': rv.u_max,
+        'control_dt': ph.control_dt,
+    }
+    return {'name': TRACKING_LAW_NAME, 'equations': TRACKING_LAW_EQUATIONS,
+            'gains': {name: {'value': float(values[name]), 'unit': unit}
+                      for name, unit, _ in LAW_PARAMETERS}}
+
+
+def law_vector(law: dict) -> list[float]:
+    """The compiled law's parameter vector from a ``tracking_law`` object.
+
+    :param law: as :func:`tracking_law` returns it (or read back from ``result.json``)
+    :return: the values in :data:`LAW_PARAMETERS` order
+    :raises KinoplanError: on another law name or a missing or non-numeric parameter
+    """
+    if not isinstance(law, dict) or law.get('name') != TRACKING_LAW_NAME:
+        name = law.get('name') if isinstance(law, dict) else law
+        raise KinoplanError(f'tracking_law: unknown law {name!r} (this version runs '
+                            f'{TRACKING_LAW_NAME!r})')
+    gains = law.get('gains')
+    out = []
+    for name, unit, _ in LAW_PARAMETERS:
+        g = gains.get(name) if isinstance(gains, dict) else None
+        v = g.get('value') if isinstance(g, dict) else None
+        if isinstance(v, bool) or not isinstance(v, (int, float)) or v != v or v < 0:
+            raise KinoplanError(f'tracking_law.gains.{name}: expected a non-negative number '
+                                f'[{unit}], got {v!r}')
+        out.append(float(v))
+    return out
