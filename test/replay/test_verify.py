@@ -111,3 +111,22 @@ def test_the_law_comes_from_result_json(tiny_plan, tmp_path):
     a = V.run_trial(sc, V.load_plan(sc, d), vc, 0, 0)
     b = V.run_trial(sc, plan, vc, 0, 0)
     assert a['tracking'] != b['tracking']
+
+
+def test_sweep_reports_a_bound_per_axis(tiny_plan):
+    sc, d = tiny_plan
+    vc = dataclasses.replace(ZERO, sweep_trials=1, sweep_steps=2)
+    rep = V.verify(sc, d, trials=1, jobs=1, vc=vc, do_sweep=True)
+    sw = rep['sweep']
+    assert sw['trials_per_point'] == 1 and sw['steps'] == 2
+    assert list(sw['axes']) == [a[0] for a in V.SWEEP_AXES]
+    for name, nominal, far in [(a[0], a[2], a[3]) for a in V.SWEEP_AXES]:
+        ax = sw['axes'][name]
+        assert ax['tested'] and ax['tested'][0]['value'] == far
+        if ax['bound'] is not None:
+            lo, hi = sorted((nominal, far))
+            assert lo <= ax['bound'] <= hi
+    # friction → 0 on the flat drive cannot succeed: the bound lies above 0
+    assert sw['axes']['friction_scale']['bound'] is None or \
+        sw['axes']['friction_scale']['bound'] > 0.0
+    json.dumps(sw)
