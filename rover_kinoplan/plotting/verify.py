@@ -2,7 +2,7 @@
 
 Top: the terrain with the planned path and every trial's driven path, coloured by outcome.
 Bottom: the cross-track error against the plan over time: median and 5–95 % band over the
-trials, and its worst trial.
+trials, and its worst trial (the axis is scaled to the band).
 """
 
 from __future__ import annotations
@@ -23,7 +23,7 @@ def verify_figure(scenario, traj: np.ndarray, report: dict, traces: list) -> Fig
     fig = Figure(figsize=(10, 9), dpi=110)
     ax, ax2 = fig.subplots(2, 1, gridspec_kw={'height_ratios': [2.2, 1]})
     draw_terrain(ax, scenario.terrain)
-    ax.plot(traj[:, 1], traj[:, 2], color='white', lw=2.5, zorder=5, label='plan')
+    ax.plot(traj[:, 1], traj[:, 2], color='white', lw=1.2, ls='--', zorder=7, label='plan')
     seen = set()
     for rec, tr in zip(report['trials'], traces):
         if tr is None:
@@ -48,8 +48,13 @@ def verify_figure(scenario, traj: np.ndarray, report: dict, traces: list) -> Fig
             lo, med, hi = np.nanpercentile(ct, [5, 50, 95], axis=0)
         ax2.fill_between(t, lo, hi, color='tab:blue', alpha=0.3, label='5–95 % of trials')
         ax2.plot(t, med, color='tab:blue', label='median')
-        worst = int(np.nanargmax(np.nanmax(ct, axis=1)))
-        ax2.plot(t, ct[worst], color='tab:red', lw=0.8, label='worst trial')
+        peaks = np.nanmax(ct, axis=1)
+        worst = int(np.nanargmax(peaks))
+        ax2.plot(t, ct[worst], color='tab:red', lw=0.8,
+                 label=f'worst trial (peak {peaks[worst]:.3g} m)')
+        # the band sets the scale; a diverged trial would flatten it to nothing
+        top = float(np.nanmax(hi)) if np.isfinite(np.nanmax(hi)) else 0.0
+        ax2.set_ylim(0.0, max(0.05, 1.5 * top))
     ax2.set_xlabel('t [s]')
     ax2.set_ylabel('|cross-track error| [m]')
     ax2.grid(alpha=0.3)
