@@ -43,6 +43,7 @@ def register(sub: argparse._SubParsersAction) -> None:
 def run(args: argparse.Namespace) -> int:
     """Plan, write the three files, return the exit code."""
     from rover_kinoplan.cli.kernels import KernelClock
+    from rover_kinoplan.config.tracking import tracking_law
     from rover_kinoplan.planning.budget import Budget
     from rover_kinoplan.planning.planner import Planner
     from rover_kinoplan.planning.warmup import warm_up
@@ -77,7 +78,8 @@ def run(args: argparse.Namespace) -> int:
     res = planner.plan(sc.start, sc.goal, budget, progress=progress)
     pc = sc.config.planner
     obj = write_result_json(out / 'result.json', res, pc.goal_tolerance_xy,
-                            pc.goal_tolerance_theta, compile_time_s=kernels.elapsed)
+                            pc.goal_tolerance_theta, tracking_law(sc.config),
+                            compile_time_s=kernels.elapsed)
     write_trajectory_csv(out / 'trajectory.csv', res.trajectory)
     if not args.no_png:
         from rover_kinoplan.plotting.plan import save_plan_png
