@@ -111,7 +111,10 @@
       progress_rate: 2.0  # rate of ~/progress while planning [Hz] [0.1, 100]
       diagnostics_period: 1.0  # period of /diagnostics [s] [0.05, 60]
       executor_threads: 6  # threads of the MultiThreadedExecutor (planning, BUSY answers, terrain ingest, timers) [-] [3, 64], read-only
-      trajectory_effort: true  # fill JointTrajectory effort [N*m]; false for a stock joint_trajectory_controller, which rejects effort [-] {true, false}
+      trajectory_effort: true  # also publish the planned torques [N*m] on ~/wheel_effort_trajectory (effort only, for torque-level controllers); ~/wheel_trajectory never carries effort [-] {true, false}
+      execute_on_plan: false  # publish the trajectory (stamped now) right after each successful plan; false: only ~/execute publishes it [-] {true, false}
+      wheel_joint_names: ['wheel_fl_joint', 'wheel_fr_joint', 'wheel_ml_joint', 'wheel_mr_joint', 'wheel_rl_joint', 'wheel_rr_joint']  # joint names of the wheels, front to rear, left then right (2 * rover.n_axles) [-] string array
+      joint_states_topic: '/joint_states'  # sensor_msgs/JointState topic giving the current wheel angles the trajectory continues from [-] any, read-only
       tree_marker_limit: 20000  # most region cells drawn in ~/search_tree [-] [0, 1000000]
       max_region_classes: 256  # most distinct property combinations (region classes) in one terrain cloud [-] [1, 65535]
       quaternion_tolerance: 0.001  # largest accepted | |q| - 1 | of a request orientation [-] [1e-09, 0.5]

@@ -31,11 +31,18 @@ SECTIONS: dict[str, type] = {
 }
 
 
-def check_cross_section(rover: RoverConfig, planner: PlannerConfig) -> None:
-    """Constraints between the rover and planner sections that no single range expresses.
+def check_cross_section(rover: RoverConfig, planner: PlannerConfig,
+                        node: NodeConfig | None = None) -> None:
+    """Constraints between sections that no single range expresses: rover/planner
+    (``planner.nominal_speed`` <= ``rover.v_max``) and rover/node (one
+    ``node.wheel_joint_names`` entry per wheel, 2 * ``rover.n_axles``).
 
     :raises ConfigError: one line naming both keys and their values
     """
+    if node is not None and len(node.wheel_joint_names) != 2 * rover.n_axles:
+        raise ConfigError(f'node.wheel_joint_names: {len(node.wheel_joint_names)} names for '
+                          f'rover.n_axles {rover.n_axles} (one name per wheel: '
+                          f'{2 * rover.n_axles})')
     if planner.nominal_speed > rover.v_max:
         raise ConfigError(f'planner.nominal_speed: {planner.nominal_speed:g} m/s exceeds '
                           f'rover.v_max {rover.v_max:g} m/s (every high-level motion would '
@@ -76,7 +83,7 @@ class KinoplanConfig:
                  for name, sec in SECTIONS.items()}
         # cross-section: the physics step must integrate this rover's springs stably
         check_stable_step(parts['rover'], parts['physics'])
-        check_cross_section(parts['rover'], parts['planner'])
+        check_cross_section(parts['rover'], parts['planner'], parts['node'])
         return cls(**parts)
 
     def with_overrides(self, **sections: Mapping[str, Any]) -> 'KinoplanConfig':
@@ -96,6 +103,8 @@ def iter_fields() -> Iterator[tuple[str, dataclasses.Field]]:
 
 
 def _yaml_scalar(v: Any) -> str:
+    if isinstance(v, tuple):
+        return '[' + ', '.join(_yaml_scalar(x) for x in v) + ']'
     if isinstance(v, bool):
         return 'true' if v else 'false'
     if isinstance(v, str):

@@ -5,6 +5,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from rover_kinoplan.config.schema import param
+from rover_kinoplan.errors import ConfigError
+
+#: the wheel joints of the default three-axle rover, front to rear, left then right (the
+#: torque column order fl, fr, ml, mr, rl, rr of trajectory.csv)
+DEFAULT_WHEEL_JOINTS = ('wheel_fl_joint', 'wheel_fr_joint', 'wheel_ml_joint', 'wheel_mr_joint',
+                        'wheel_rl_joint', 'wheel_rr_joint')
 
 
 @dataclass(frozen=True)
@@ -29,8 +35,16 @@ class NodeConfig:
     executor_threads: int = param(6, '-', 'threads of the MultiThreadedExecutor (planning, '
                                   'BUSY answers, terrain ingest, timers)', lo=3, hi=64,
                                   read_only=True)
-    trajectory_effort: bool = param(True, '-', 'fill JointTrajectory effort [N*m]; false for '
-                                    'a stock joint_trajectory_controller, which rejects effort')
+    trajectory_effort: bool = param(True, '-', 'also publish the planned torques [N*m] on '
+                                    '~/wheel_effort_trajectory (effort only, for torque-level '
+                                    'controllers); ~/wheel_trajectory never carries effort')
+    execute_on_plan: bool = param(False, '-', 'publish the trajectory (stamped now) right after '
+                                  'each successful plan; false: only ~/execute publishes it')
+    wheel_joint_names: tuple = param(DEFAULT_WHEEL_JOINTS, '-', 'joint names of the wheels, '
+                                     'front to rear, left then right (2 * rover.n_axles)')
+    joint_states_topic: str = param('/joint_states', '-', 'sensor_msgs/JointState topic giving '
+                                    'the current wheel angles the trajectory continues from',
+                                    read_only=True)
     tree_marker_limit: int = param(20000, '-', 'most region cells drawn in ~/search_tree',
                                    lo=0, hi=1_000_000)
     max_region_classes: int = param(256, '-', 'most distinct property combinations (region '
@@ -39,3 +53,13 @@ class NodeConfig:
                                         'orientation', lo=1e-9, hi=0.5)
     precompile: bool = param(True, '-', 'run a short warm-up plan at start-up so the first '
                              'request does not pay the one-time numba compile', read_only=True)
+
+    def validate(self) -> None:
+        """Joint names: non-empty, distinct."""
+        names = self.wheel_joint_names
+        if any(not n for n in names):
+            raise ConfigError('node.wheel_joint_names: empty joint name')
+        if len(set(names)) != len(names):
+            raise ConfigError(f'node.wheel_joint_names: duplicate joint names in {list(names)}')
+        if not self.joint_states_topic:
+            raise ConfigError('node.joint_states_topic: must not be empty')

@@ -21,7 +21,8 @@ def param(default: Any, unit: str, description: str, *, lo: float | None = None,
           choices: tuple | None = None, read_only: bool = False) -> Any:
     """Declare one schema field.
 
-    :param default: default value; its Python type is the field's type (int, float, bool, str)
+    :param default: default value; its Python type is the field's type (int, float, bool, str,
+        or a tuple of str: a string array, e.g. joint names)
     :param unit: SI unit as text, e.g. ``"m"``, ``"N*m"``, ``"-"`` for dimensionless
     :param description: one line saying what the value means
     :param lo: lower bound of the admissible range, or None
@@ -47,6 +48,8 @@ def range_text(f: dataclasses.Field) -> str:
     m = f.metadata
     if m['choices']:
         return '{' + ', '.join(str(c) for c in m['choices']) + '}'
+    if isinstance(f.default, tuple):
+        return 'string array'
     if isinstance(f.default, bool):
         return '{true, false}'
     if m['lo'] is None and m['hi'] is None:
@@ -77,6 +80,11 @@ def check_value(section: str, f: dataclasses.Field, value: Any) -> Any:
         if not isinstance(value, bool):
             raise ConfigError(f'{key}: expected true/false, got {value!r}')
         return value
+    if kind is tuple:
+        if isinstance(value, str) or not isinstance(value, (list, tuple)) or \
+                not all(isinstance(v, str) for v in value):
+            raise ConfigError(f'{key}: expected a list of strings, got {value!r}')
+        return tuple(value)
     if kind is str:
         if not isinstance(value, str):
             raise ConfigError(f'{key}: expected a string, got {value!r}')

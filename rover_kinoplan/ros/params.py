@@ -32,7 +32,8 @@ from rover_kinoplan.config.schema import RENAMED
 from rover_kinoplan.errors import ConfigError
 
 _TYPES = {bool: ParameterType.PARAMETER_BOOL, int: ParameterType.PARAMETER_INTEGER,
-          float: ParameterType.PARAMETER_DOUBLE, str: ParameterType.PARAMETER_STRING}
+          float: ParameterType.PARAMETER_DOUBLE, str: ParameterType.PARAMETER_STRING,
+          tuple: ParameterType.PARAMETER_STRING_ARRAY}
 
 
 def parameter_name(section: str, f: dataclasses.Field) -> str:
@@ -122,7 +123,8 @@ def declare(node: Node) -> KinoplanConfig:
         else:
             raw = f.default
         value = check_value(section, f, raw)
-        node.declare_parameter(name, value, descriptor(section, f), ignore_override=True)
+        node.declare_parameter(name, list(value) if isinstance(value, tuple) else value,
+                               descriptor(section, f), ignore_override=True)
         nested.setdefault(section, {})[f.name] = value
         if name in overrides and value != f.default:
             chosen.add(name)
