@@ -59,11 +59,12 @@ def test_joint_trajectory_round_trip_and_jtc_rules():
     msg = cv.trajectory_to_joint_trajectory(tr, rover)
     assert list(msg.joint_names) == [f'wheel_{w}_joint' for w in ('fl', 'fr', 'ml', 'mr', 'rl',
                                                                   'rr')]
-    assert cv.check_joint_trajectory(msg) == []
+    # the default motion message is what stock JTC accepts: no effort field at all
+    assert cv.check_joint_trajectory(msg, allow_effort=False) == []
+    assert all(len(p.effort) == 0 for p in msg.points)
     a = cv.joint_trajectory_to_arrays(msg)
     np.testing.assert_allclose(a['t'], tr[:, 0], atol=1e-9)
     assert (np.diff(a['t']) > 0).all()
-    np.testing.assert_allclose(a['effort'], tr[:, 9:15], atol=1e-12)
     rates = cv.wheel_rates(tr, rover)
     np.testing.assert_allclose(a['velocities'][:-1], rates[:-1], atol=1e-12)
     assert (a['velocities'][-1] == 0.0).all()
@@ -72,13 +73,54 @@ def test_joint_trajectory_round_trip_and_jtc_rules():
     np.testing.assert_allclose(rover.wheel_radius * (wl + wr) / 2, tr[:, 7], atol=1e-12)
     np.testing.assert_allclose(rover.wheel_radius * (wr - wl) / rover.track, tr[:, 8],
                                atol=1e-12)
-    # positions integrate the rates (trapezoid rule)
+    # positions integrate the rates (trapezoid rule), from 0 without start angles
+    np.testing.assert_allclose(a['positions'][0], 0.0, atol=0)
     np.testing.assert_allclose(a['positions'][-1, 0],
                                np.trapezoid(rates[:, 0], tr[:, 0]), rtol=1e-9)
-    # stock JTC rejects effort; the effort-free variant passes its rules
-    assert any('effort' in p for p in cv.check_joint_trajectory(msg, allow_effort=False))
-    plain = cv.trajectory_to_joint_trajectory(tr, rover, effort=False)
-    assert cv.check_joint_trajectory(plain, allow_effort=False) == []
+    # effort=True is the old (JTC-rejected) layout, kept for callers that want it
+    old = cv.trajectory_to_joint_trajectory(tr, rover, effort=True)
+    assert any('effort' in p for p in cv.check_joint_trajectory(old, allow_effort=False))
+
+
+def test_joint_trajectory_names_start_angles_and_stamp():
+    tr = _trajectory()
+    rover = RoverConfig()
+    names = [f'j{k}' for k in range(6)]
+    q0 = np.array([0.5, -1.0, 2.0, 3.0, -4.0, 10.0])
+    msg = cv.trajectory_to_joint_trajectory(tr, rover, joint_names=names, start_positions=q0,
+                                            stamp=Time(sec=7, nanosec=5))
+    assert list(msg.joint_names) == names
+    assert (msg.header.stamp.sec, msg.header.stamp.nanosec) == (7, 5)
+    assert cv.check_joint_trajectory(msg, names, allow_effort=False) == []
+    a = cv.joint_trajectory_to_arrays(msg)
+    np.testing.assert_allclose(a['positions'][0], q0, atol=0)        # continue from q0
+    rates = cv.wheel_rates(tr, rover)
+    for j in range(6):                                                 # then integrate
+        np.testing.assert_allclose(a['positions'][:, j] - q0[j], [
+            np.trapezoid(rates[:k + 1, j], tr[:k + 1, 0]) for k in range(len(tr))],
+            atol=1e-12)
+    # left (even index) and right wheels differ on a curve
+    assert not np.allclose(a['positions'][-1, 0] - q0[0], a['positions'][-1, 1] - q0[1])
+    # known angles by name; a joint never seen starts at 0
+    angles, missing = cv.start_angles(names, {'j0': 1.5, 'j3': -2.0, 'other': 9.0})
+    np.testing.assert_array_equal(angles, [1.5, 0, 0, -2.0, 0, 0])
+    assert missing == ['j1', 'j2', 'j4', 'j5']
+
+
+def test_effort_trajectory_carries_only_the_torques():
+    tr = _trajectory()
+    names = [f'j{k}' for k in range(6)]
+    eff = cv.trajectory_to_effort_trajectory(tr, joint_names=names, stamp=Time(sec=7))
+    assert list(eff.joint_names) == names and eff.header.stamp.sec == 7
+    assert all(len(p.positions) == 0 and len(p.velocities) == 0 and len(p.effort) == 6
+               for p in eff.points)
+    a = cv.joint_trajectory_to_arrays(eff)
+    np.testing.assert_allclose(a['effort'], tr[:, 9:15], atol=1e-12)
+    # same time_from_start as the motion message
+    jt = cv.trajectory_to_joint_trajectory(tr, RoverConfig(), joint_names=names)
+    np.testing.assert_array_equal(a['t'], cv.joint_trajectory_to_arrays(jt)['t'])
+    with pytest.raises(ValueError, match='torque columns'):
+        cv.trajectory_to_effort_trajectory(tr, joint_names=names[:4])
 
 
 def test_joint_trajectory_drops_repeated_times_and_single_point():
@@ -471,8 +513,9 @@ def test_trajectory_rebuilt_from_published_messages():
     tr = _trajectory()
     rover = RoverConfig()
     path = cv.trajectory_to_path(tr, frame='map', start=Time(sec=3))
-    jt = cv.trajectory_to_joint_trajectory(tr, rover)
-    back = cv.messages_to_trajectory(path, jt, rover)
+    jt = cv.trajectory_to_joint_trajectory(tr, rover, start_positions=np.full(6, 3.0))
+    eff = cv.trajectory_to_effort_trajectory(tr)
+    back = cv.messages_to_trajectory(path, jt, rover, eff)
     cols = [TRAJECTORY_COLUMNS.index(c) for c in ('t', 'x', 'y', 'z', 'v', 'omega')]
     np.testing.assert_allclose(back[:-1, cols], tr[:-1, cols], atol=1e-9)
     np.testing.assert_allclose(back[:, 9:15], tr[:, 9:15], atol=1e-12)

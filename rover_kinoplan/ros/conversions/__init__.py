@@ -18,7 +18,8 @@ from rover_kinoplan.ros.conversions.markers import TREE_KEYS, markers_to_tree, t
 from rover_kinoplan.ros.conversions.plan import (JOINT_NAMES, check_joint_trajectory,
                                                  joint_trajectory_to_arrays,
                                                  messages_to_trajectory, path_to_arrays,
-                                                 quaternion_yaw, time_plus, time_seconds,
+                                                 quaternion_yaw, start_angles, time_plus,
+                                                 time_seconds, trajectory_to_effort_trajectory,
                                                  trajectory_to_joint_trajectory,
                                                  trajectory_to_path, wheel_rates,
                                                  yaw_quaternion)
@@ -29,6 +30,6 @@ __all__ = ['CloudGrid', 'CloudLimits', 'OccupancyMask', 'check_frame', 'cloud_to
            'progress_status', 'status_values', 'TREE_KEYS', 'markers_to_tree',
            'tree_to_markers', 'JOINT_NAMES', 'check_joint_trajectory',
            'joint_trajectory_to_arrays', 'messages_to_trajectory', 'path_to_arrays',
-           'quaternion_yaw', 'time_plus',
+           'quaternion_yaw', 'start_angles', 'time_plus', 'trajectory_to_effort_trajectory',
            'time_seconds', 'trajectory_to_joint_trajectory', 'trajectory_to_path',
            'wheel_rates', 'yaw_quaternion']

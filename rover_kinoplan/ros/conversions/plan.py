@@ -4,7 +4,9 @@ The trajectory is the planner's (n, 15) array in :data:`rover_kinoplan.types.TRA
 order, one row per control tick.  Wheel joint rates follow from the body's forward speed v and
 yaw rate omega by rolling without slip on each side:
 ``rate_left = (v - omega*d/2) / R``, ``rate_right = (v + omega*d/2) / R`` (d = track, R = wheel
-radius); the planned torques go into ``effort``.
+radius): the no-slip rate, not the simulated wheel spin, which the plan does not carry.  The
+motion message (positions + velocities, no effort) is what a stock joint_trajectory_controller
+accepts; the planned torques go on a separate effort-only message.
 """
 
 from __future__ import annotations
@@ -20,12 +22,13 @@ from nav_msgs.msg import Path
 from trajectory_msgs.msg import JointTrajectory, JointTrajectoryPoint
 
 from rover_kinoplan.config import RoverConfig
+from rover_kinoplan.config.node import DEFAULT_WHEEL_JOINTS
 from rover_kinoplan.types import TRAJECTORY_COLUMNS, WHEEL_NAMES
 
 COL = {name: k for k, name in enumerate(TRAJECTORY_COLUMNS)}
-#: joint names of the six wheels, in WHEEL_NAMES (torque) order
-JOINT_NAMES = tuple(f'wheel_{w}_joint' for w in WHEEL_NAMES)
-_LEFT = np.array([w.endswith('l') for w in WHEEL_NAMES])
+#: default joint names of the six wheels, in WHEEL_NAMES (torque) order
+JOINT_NAMES = DEFAULT_WHEEL_JOINTS
+assert JOINT_NAMES == tuple(f'wheel_{w}_joint' for w in WHEEL_NAMES)
 #: JointTrajectoryController tolerance for "zero" end velocity (float epsilon)
 JTC_ZERO = float(np.finfo(np.float32).eps)
 
@@ -97,61 +100,139 @@ def path_to_arrays(path: Path) -> np.ndarray:
     return np.array(rows, dtype=np.float64).reshape(-1, 5)
 
 
-def wheel_rates(traj: np.ndarray, rover: RoverConfig) -> np.ndarray:
-    """Nominal wheel spin rates from v and omega, rolling without slip.
+def wheel_rates(traj: np.ndarray, rover: RoverConfig, n_wheels: int = len(WHEEL_NAMES)
+                ) -> np.ndarray:
+    """Wheel spin rates from the body's v and omega, rolling without slip.
+
+    This is the no-slip (kinematic) rate, not the simulated wheel spin: the planned trajectory
+    (``TRAJECTORY_COLUMNS``) does not carry the simulated spin rates, only the body motion.
+    On slippery ground the simulated wheels spin faster than this.
 
     :param traj: (n, 15) trajectory
     :param rover: geometry (track d, wheel radius R)
-    :return: (n, 6) rates [rad/s] in WHEEL_NAMES order
+    :param n_wheels: number of wheels, front to rear, left then right (even index = left)
+    :return: (n, n_wheels) rates [rad/s]
     """
     v, om = traj[:, COL['v']], traj[:, COL['omega']]
     half = 0.5 * rover.track * om
     left, right = (v - half) / rover.wheel_radius, (v + half) / rover.wheel_radius
-    return np.where(_LEFT[None, :], left[:, None], right[:, None])
+    is_left = (np.arange(n_wheels) % 2 == 0)[None, :]
+    return np.where(is_left, left[:, None], right[:, None])
+
+
+def _strict_times(traj: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Rows whose time advances by at least 1 ns over every earlier row, and their times [ns]."""
+    ns = np.rint((traj[:, COL['t']] - traj[0, COL['t']]) * 1e9).astype(np.int64)
+    keep = np.ones(len(ns), dtype=bool)
+    keep[1:] = ns[1:] > np.maximum.accumulate(ns)[:-1]
+    return traj[keep], ns[keep]
+
+
+def _points(ns: np.ndarray, n: int, **fields: np.ndarray) -> list:
+    # array('d') slices skip rclpy's per-element checks of Python lists (about 2x faster)
+    arrays = {k: _doubles(a) for k, a in fields.items()}
+    secs, nsecs = (ns // 1_000_000_000).tolist(), (ns % 1_000_000_000).tolist()
+    points = []
+    for k in range(len(ns)):
+        s = slice(n * k, n * k + n)
+        points.append(JointTrajectoryPoint(
+            time_from_start=Duration(sec=secs[k], nanosec=nsecs[k]),
+            **{name: a[s] for name, a in arrays.items()}))
+    return points
 
 
 def trajectory_to_joint_trajectory(traj: np.ndarray, rover: RoverConfig, *,
-                                   effort: bool = True) -> JointTrajectory:
-    """Encode the wheel motion and torques as a JointTrajectory.
+                                   joint_names=JOINT_NAMES, start_positions=None,
+                                   stamp: Time | None = None,
+                                   effort: bool = False) -> JointTrajectory:
+    """Encode the wheel motion as a JointTrajectory a stock JointTrajectoryController accepts.
 
-    Rows whose time does not advance by at least 1 ns are dropped so ``time_from_start`` is
-    strictly increasing; the last point's velocities are set to exactly 0 (the planner ends
-    at rest, within its goal tolerance), as JointTrajectoryController requires.
+    Positions [rad] start at ``start_positions`` (the wheels' current angles; 0 where not
+    given) and integrate the no-slip rates of :func:`wheel_rates` (trapezoid rule); velocities
+    [rad/s] are those rates.  Rows whose time does not advance by at least 1 ns are dropped so
+    ``time_from_start`` is strictly increasing; the last point's velocities are set to
+    exactly 0 (the planner ends at rest, within its goal tolerance), as JTC requires.
 
     :param traj: (n, 15) trajectory
     :param rover: geometry for :func:`wheel_rates`
-    :param effort: include the wheel torques [N*m] as ``effort``
-    :return: the message (header.stamp = 0: execute on receipt)
+    :param joint_names: one joint per wheel, front to rear, left then right
+    :param start_positions: the joints' angles at the start [rad], in ``joint_names`` order;
+        None = all 0
+    :param stamp: header stamp (when to start; None = 0, which JTC takes as "now")
+    :param effort: also fill ``effort`` with the planned torques [N*m] (stock JTC rejects
+        it; the node never does this, see :func:`trajectory_to_effort_trajectory`)
+    :return: the message
     """
     traj = np.asarray(traj, dtype=np.float64)
+    names = list(joint_names)
+    n = len(names)
     msg = JointTrajectory()
-    msg.joint_names = list(JOINT_NAMES)
+    msg.joint_names = names
+    if stamp is not None:
+        msg.header.stamp = stamp
     if not len(traj):
         return msg
-    ns = np.rint((traj[:, COL['t']] - traj[0, COL['t']]) * 1e9).astype(np.int64)
-    # keep a row only if it is later than every row before it
-    keep = np.ones(len(ns), dtype=bool)
-    keep[1:] = ns[1:] > np.maximum.accumulate(ns)[:-1]
-    traj, ns = traj[keep], ns[keep]
-    rates = wheel_rates(traj, rover)
+    q0 = np.zeros(n) if start_positions is None else \
+        np.asarray(start_positions, dtype=np.float64).reshape(n)
+    traj, ns = _strict_times(traj)
+    rates = wheel_rates(traj, rover, n)
     dt = np.diff(ns) * 1e-9
-    angles = np.vstack([np.zeros((1, 6)),
-                        np.cumsum(0.5 * (rates[1:] + rates[:-1]) * dt[:, None], axis=0)])
+    angles = q0[None, :] + np.vstack([
+        np.zeros((1, n)), np.cumsum(0.5 * (rates[1:] + rates[:-1]) * dt[:, None], axis=0)])
     rates[-1] = 0.0
-    torques = traj[:, COL['u_fl']:COL['u_rr'] + 1]
-    # array('d') slices skip rclpy's per-element checks of Python lists (about 2x faster)
-    pos, vel, eff = (_doubles(a) for a in (angles, rates, torques))
-    secs, nsecs = (ns // 1_000_000_000).tolist(), (ns % 1_000_000_000).tolist()
-    points = []
-    for k in range(len(traj)):
-        s = slice(6 * k, 6 * k + 6)
-        p = JointTrajectoryPoint(positions=pos[s], velocities=vel[s],
-                                 time_from_start=Duration(sec=secs[k], nanosec=nsecs[k]))
-        if effort:
-            p.effort = eff[s]
-        points.append(p)
-    msg.points = points
+    fields = {'positions': angles, 'velocities': rates}
+    if effort:
+        fields['effort'] = _torques(traj, n)
+    msg.points = _points(ns, n, **fields)
     return msg
+
+
+def _torques(traj: np.ndarray, n: int) -> np.ndarray:
+    torques = traj[:, COL['u_fl']:COL['u_rr'] + 1]
+    if torques.shape[1] != n:
+        raise ValueError(f'the trajectory has {torques.shape[1]} torque columns, not one per '
+                         f'joint ({n})')
+    return torques
+
+
+def trajectory_to_effort_trajectory(traj: np.ndarray, *, joint_names=JOINT_NAMES,
+                                    stamp: Time | None = None) -> JointTrajectory:
+    """Encode the planned wheel torques as an effort-only JointTrajectory.
+
+    For torque-level controllers (``~/wheel_effort_trajectory``): per point only ``effort``
+    [N*m], the torque held from this point to the next (0 in the last point), at the same
+    ``time_from_start`` as :func:`trajectory_to_joint_trajectory`.
+
+    :param traj: (n, 15) trajectory
+    :param joint_names: one joint per torque column (fl, fr, ml, mr, rl, rr)
+    :param stamp: header stamp (None = 0)
+    :return: the message
+    :raises ValueError: when the number of names is not the number of torque columns
+    """
+    traj = np.asarray(traj, dtype=np.float64)
+    names = list(joint_names)
+    msg = JointTrajectory()
+    msg.joint_names = names
+    if stamp is not None:
+        msg.header.stamp = stamp
+    if not len(traj):
+        _torques(traj, len(names))
+        return msg
+    traj, ns = _strict_times(traj)
+    msg.points = _points(ns, len(names), effort=_torques(traj, len(names)))
+    return msg
+
+
+def start_angles(joint_names, known: dict) -> tuple[np.ndarray, list]:
+    """Current angles of ``joint_names`` from the latest joint states.
+
+    :param joint_names: the wheel joints
+    :param known: ``{joint name: position [rad]}`` seen on joint_states
+    :return: (angles [rad], 0 for joints never seen; names of the joints never seen)
+    """
+    angles = np.array([float(known.get(n, 0.0)) for n in joint_names])
+    missing = [n for n in joint_names if n not in known]
+    return angles, missing
 
 
 def _doubles(a: np.ndarray) -> array.array:
@@ -179,7 +260,7 @@ def check_joint_trajectory(msg: JointTrajectory, joints=JOINT_NAMES, *,
     Mirrors ``validate_trajectory_msg`` of joint_trajectory_controller (Jazzy).
 
     Stock JTC (Jazzy) rejects any non-empty ``effort`` field; ``allow_effort=False`` applies
-    that rule too (the node's ``node.trajectory_effort: false`` output passes it).
+    that rule too (the node's ``~/wheel_trajectory`` passes it: it never carries effort).
 
     :param msg: the trajectory
     :param joints: the controller's joints
@@ -220,7 +301,8 @@ def check_joint_trajectory(msg: JointTrajectory, joints=JOINT_NAMES, *,
 
 
 def messages_to_trajectory(path: Path, joints: JointTrajectory | None,
-                           rover: RoverConfig) -> np.ndarray:
+                           rover: RoverConfig,
+                           effort: JointTrajectory | None = None) -> np.ndarray:
     """Rebuild an (n, 15) trajectory from the published Path and JointTrajectory.
 
     The inverse of :func:`trajectory_to_path` + :func:`trajectory_to_joint_trajectory` for
@@ -229,8 +311,11 @@ def messages_to_trajectory(path: Path, joints: JointTrajectory | None,
     ``v = R (w_l + w_r) / 2``, ``omega = R (w_r - w_l) / d``.
 
     :param path: the ~/plan message
-    :param joints: the ~/wheel_trajectory message (None: v, omega, torques stay 0)
+    :param joints: the ~/wheel_trajectory message (None: v, omega, torques stay 0); joints
+        in the default names are matched by name, others taken in order (fl, fr, ml, ...)
     :param rover: geometry (wheel radius R, track d)
+    :param effort: the ~/wheel_effort_trajectory message (None: torques from ``joints``'
+        effort if it has any, else 0)
     :return: (n, 15) array in TRAJECTORY_COLUMNS order
     """
     p = path_to_arrays(path)
@@ -239,13 +324,21 @@ def messages_to_trajectory(path: Path, joints: JointTrajectory | None,
     if joints is None or not len(joints.points) or not len(p):
         return out
     a = joint_trajectory_to_arrays(joints)
-    order = [list(joints.joint_names).index(n) for n in JOINT_NAMES]
-    vel, eff = a['velocities'][:, order], a['effort']
+    names = list(joints.joint_names)
+    order = [names.index(n) for n in JOINT_NAMES] if set(JOINT_NAMES) <= set(names) \
+        else list(range(min(len(names), len(JOINT_NAMES))))
+    vel = a['velocities'][:, order]
+    if effort is not None and len(effort.points):
+        e = joint_trajectory_to_arrays(effort)
+        eff = e['effort'][np.clip(np.searchsorted(e['t'], a['t'] - 1e-9), 0,
+                                  len(e['t']) - 1)]
+    else:
+        eff = a['effort']
     # JointTrajectory drops rows whose time does not advance: match rows by time
     k = np.clip(np.searchsorted(a['t'], p[:, 0] - 1e-9), 0, len(a['t']) - 1)
     wl, wr = vel[k, 0], vel[k, 1]
     out[:, COL['v']] = rover.wheel_radius * (wl + wr) / 2.0
     out[:, COL['omega']] = rover.wheel_radius * (wr - wl) / rover.track
-    if eff.size:
+    if eff.size and len(order) == 6:
         out[:, COL['u_fl']:COL['u_rr'] + 1] = eff[k][:, order]
     return out
