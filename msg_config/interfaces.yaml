@@ -3,7 +3,8 @@
 # comes from here. Names starting with "~/" are private to the node (/rover_kinoplan/...).
 #
 # qos.durability may name a node parameter instead of a fixed value: "param:node.terrain_qos".
-# qos.depth may name one too ("param:node.service_queue_depth").
+# qos.depth may name one too ("param:node.service_queue_depth"), and so may a name
+# ("param:node.joint_states_topic").
 version: 1
 node: rover_kinoplan
 
@@ -31,6 +32,16 @@ services:
     qos: {depth: 10, reliability: reliable, durability: volatile}
     fields:
       response: [success (a plan was running and is being cancelled), message]
+  execute:
+    name: ~/execute
+    type: std_srvs/srv/Trigger
+    qos: {depth: 10, reliability: reliable, durability: volatile}
+    fields:
+      response: >-
+        success true: the last plan's ~/wheel_trajectory (and ~/wheel_effort_trajectory)
+        was published, stamped now; false with the reason when there is no plan (none yet,
+        the last request failed or a plan is being made) or the terrain changed since it was
+        planned
 
 publishers:
   plan:
@@ -43,12 +54,23 @@ publishers:
   wheel_trajectory:
     name: ~/wheel_trajectory
     type: trajectory_msgs/msg/JointTrajectory
-    qos: {depth: 1, reliability: reliable, durability: transient_local}
+    # volatile: a controller that connects or restarts later never receives an old trajectory;
+    # published only on ~/execute, or after each successful plan with node.execute_on_plan
+    qos: {depth: 1, reliability: reliable, durability: volatile}
     fields: >-
-      joint_names = wheel_<fl|fr|ml|mr|rl|rr>_joint; header.stamp = 0 (execute on receipt);
-      per control tick: positions [rad] (integrated wheel angle), velocities [rad/s],
-      effort [N*m] (omitted when node.trajectory_effort is false); time_from_start strictly
-      increasing; velocities of the last point exactly zero
+      for a stock joint_trajectory_controller (no effort field); joint_names =
+      node.wheel_joint_names; header.stamp = publication time (start now); per control tick:
+      positions [rad] continuing from the wheels' angles on node.joint_states_topic (0 for a
+      joint never seen there), velocities [rad/s] = no-slip wheel rates (v -/+ omega*d/2)/R;
+      time_from_start strictly increasing; velocities of the last point exactly zero
+  wheel_effort_trajectory:
+    name: ~/wheel_effort_trajectory
+    type: trajectory_msgs/msg/JointTrajectory
+    qos: {depth: 1, reliability: reliable, durability: volatile}
+    fields: >-
+      for torque-level controllers; published with ~/wheel_trajectory (same stamp and
+      time_from_start) unless node.trajectory_effort is false; per point only effort [N*m],
+      the planned torque held until the next point (0 in the last)
   plan_result:
     name: ~/plan_result
     type: diagnostic_msgs/msg/DiagnosticStatus
@@ -106,3 +128,11 @@ subscriptions:
       data 100 = obstacle, -1 unknown (ignored), 0..99 free; identity origin orientation;
       resampled (nearest cell) onto the current terrain (the received cloud, else the default
       scenario) and kept for later clouds; a new grid replaces the previous one
+  joint_states:
+    name: param:node.joint_states_topic
+    type: sensor_msgs/msg/JointState
+    # best effort matches reliable and best-effort publishers (joint_state_broadcaster, ...)
+    qos: {depth: 10, reliability: best_effort, durability: volatile}
+    fields: >-
+      name/position of the wheel joints (node.wheel_joint_names); the latest angle of each
+      is where the next published ~/wheel_trajectory starts; other joints are ignored

@@ -2,7 +2,8 @@
 
 Topic and service names, message types and QoS profiles used by :mod:`rover_kinoplan.ros.node`
 come from this file, so the contract document and the code cannot drift apart.  A value of the
-form ``param:section.key`` is resolved against the node's :class:`KinoplanConfig`.
+form ``param:section.key`` (a name, a QoS depth or durability) is resolved against the node's
+:class:`KinoplanConfig`.
 """
 
 from __future__ import annotations
@@ -25,10 +26,10 @@ PACKAGE = 'rover_kinoplan'
 FILE_NAME = 'interfaces.yaml'
 #: every entry the node needs, by section
 REQUIRED = {
-    'services': ('get_plan', 'cancel'),
-    'publishers': ('plan', 'wheel_trajectory', 'plan_result', 'progress', 'diagnostics',
-                   'search_tree'),
-    'subscriptions': ('terrain', 'traversability'),
+    'services': ('get_plan', 'cancel', 'execute'),
+    'publishers': ('plan', 'wheel_trajectory', 'wheel_effort_trajectory', 'plan_result',
+                   'progress', 'diagnostics', 'search_tree'),
+    'subscriptions': ('terrain', 'traversability', 'joint_states'),
 }
 _RELIABILITY = {'reliable': ReliabilityPolicy.RELIABLE,
                 'best_effort': ReliabilityPolicy.BEST_EFFORT}
@@ -168,7 +169,7 @@ def load(config: KinoplanConfig, path: pathlib.Path | None = None) -> Interfaces
             where = f'{section}.{key}'
             if not isinstance(spec, dict) or not {'name', 'type', 'qos'} <= set(spec):
                 raise ConfigError(f'msg_config {where}: needs name, type and qos')
-            name = spec['name']
+            name = _resolve(spec['name'], config, where)     # e.g. param:node.joint_states_topic
             if not isinstance(name, str) or not _NAME_RE.match(name):
                 raise ConfigError(f'msg_config {where}: invalid ROS name {name!r}')
             kind = 'srv' if section == 'services' else 'msg'

@@ -5,6 +5,8 @@ Callback groups (all on one MultiThreadedExecutor):
 - ``~/get_plan`` — reentrant group: one request plans (holding the planning lock), any
   concurrent one is answered BUSY (252) at once instead of waiting in the queue;
 - ``~/cancel`` — its own group, so it runs while a plan blocks its thread;
+- ``~/execute`` and the joint_states subscription — a trajectory group: ``~/execute``
+  publishes the last plan's wheel trajectory (stamped now) at any time, even during a plan;
 - ``~/terrain`` / ``~/traversability`` — a map group: maps are decoded and the terrain model
   built there, then swapped in by reference (a running plan keeps its snapshot);
 - timers (``~/progress``, ``/diagnostics``) — their own group.
@@ -101,6 +103,7 @@ class PlannerNode(Node):
         self._srv_cancel = self.create_service(e.msg_type, e.name, self._on_cancel,
                                                qos_profile=e.qos,
                                                callback_group=self._cancel_group)
+        self._create_trajectory_interfaces()
         e = sub['terrain']
         self._sub_terrain = self.create_subscription(
             e.msg_type, e.name, self._guard(self.terrain.on_cloud), e.qos,
@@ -111,6 +114,23 @@ class PlannerNode(Node):
             callback_group=self._map_group)
         self._kp_timers = {}
         self._make_timers()
+
+    def _create_trajectory_interfaces(self) -> None:
+        """``~/execute`` and the joint_states subscription (the wheel trajectory's inputs)."""
+        self._traj_lock = threading.Lock()
+        self._last_plan = None          # what ~/execute publishes (see _store_plan)
+        self._no_plan_reason = 'no plan yet'
+        self._joint_angles: dict[str, float] = {}     # latest joint_states positions [rad]
+        self._traj_group = MutuallyExclusiveCallbackGroup()
+        self._joint_group = MutuallyExclusiveCallbackGroup()
+        e = self._ifaces.services['execute']
+        self._srv_execute = self.create_service(e.msg_type, e.name, self._on_execute,
+                                                qos_profile=e.qos,
+                                                callback_group=self._traj_group)
+        e = self._ifaces.subscriptions['joint_states']
+        self._sub_joints = self.create_subscription(
+            e.msg_type, e.name, self._guard(self._on_joint_states), e.qos,
+            callback_group=self._joint_group)
 
     def _make_timers(self) -> None:
         for t in self._kp_timers.values():
@@ -247,6 +267,10 @@ class PlannerNode(Node):
         return q, math.hypot(q.x - req.goal.x, q.y - req.goal.y)
 
     def _plan(self, rid: int, t0: float, req, response) -> None:
+        # a new plan supersedes the last one: ~/execute never sends a trajectory for an
+        # earlier goal once another has been asked for
+        self._store_plan(None, f'request {rid} replaced the last plan and has none (still '
+                               'planning, or it failed: see ~/plan_result)')
         snap = self.terrain.current(cancel=self._cancel.is_set)
         config = snap.planning_config(self._config, params.explicit(self))
         planner = self._planner(snap, config)
@@ -275,8 +299,12 @@ class PlannerNode(Node):
                                          height=snap.terrain.grid.height)
             response.plan = path
             self._publish('plan', path)
-            self._publish('wheel_trajectory', cv.trajectory_to_joint_trajectory(
-                result.trajectory, config.rover, effort=self._config.node.trajectory_effort))
+            self._store_plan({'rid': rid, 'trajectory': result.trajectory,
+                              'rover': config.rover, 'snap': snap}, '')
+            if self._config.node.execute_on_plan:
+                self._execute()
+        else:
+            self._store_plan(None, f'the last request ({rid}) failed with error_code {code}')
         if result.tree:
             self._publish('search_tree', self._markers(result, snap, config))
         self._report(rid, t0, code, message or result.message, goal_stamp=req.goal_stamp,
@@ -319,6 +347,66 @@ class PlannerNode(Node):
         self._log('info', f'request {rid} (goal stamp {goal_stamp or "?"}): error_code {code}, '
                           f'planning time {ptime:.3f} s, trajectory {duration:.2f} s, '
                           f'{length:.2f} m: {message or "success"}')
+
+    # -- trajectory -----------------------------------------------------------------------------
+    def _store_plan(self, plan: dict | None, reason: str) -> None:
+        with self._traj_lock:
+            self._last_plan, self._no_plan_reason = plan, reason
+
+    def _on_joint_states(self, msg) -> None:
+        """Keep the latest position of every named joint (joint_states may hold any joints)."""
+        pos = list(msg.position)
+        update = {n: float(p) for n, p in zip(msg.name, pos) if math.isfinite(p)}
+        if update:
+            with self._traj_lock:
+                self._joint_angles.update(update)
+
+    def _execute(self) -> tuple[bool, str]:
+        """Publish the last plan's wheel trajectory stamped now.
+
+        :return: (published, message)
+        """
+        with self._traj_lock:
+            plan, reason = self._last_plan, self._no_plan_reason
+            angles = dict(self._joint_angles)
+        if plan is None:
+            return False, f'no plan to execute: {reason}'
+        current = self.terrain.peek()
+        if current is not plan['snap']:
+            return False, (f'the plan of request {plan["rid"]} was made on terrain '
+                           f'{plan["snap"].source} {plan["snap"].stamp}; the terrain changed '
+                           'since: plan again')
+        n = self._config.node
+        names = list(n.wheel_joint_names)
+        q0, missing = cv.start_angles(names, angles)
+        stamp = self.get_clock().now().to_msg()
+        self._publish('wheel_trajectory', cv.trajectory_to_joint_trajectory(
+            plan['trajectory'], plan['rover'], joint_names=names, start_positions=q0,
+            stamp=stamp))
+        note = ''
+        if n.trajectory_effort:
+            try:
+                self._publish('wheel_effort_trajectory', cv.trajectory_to_effort_trajectory(
+                    plan['trajectory'], joint_names=names, stamp=stamp))
+            except ValueError as exc:
+                note = f'; no ~/wheel_effort_trajectory: {exc}'
+                self._log('warn', f'request {plan["rid"]}: {note[2:]}')
+        if missing:
+            note += (f'; positions start at 0 for {", ".join(missing)} (never seen on '
+                     f'{n.joint_states_topic})')
+        msg = (f'published the trajectory of request {plan["rid"]} '
+               f'({float(plan["trajectory"][-1, 0]):.2f} s) stamped '
+               f'{stamp.sec}.{stamp.nanosec:09d}{note}')
+        self._log('info', msg)
+        return True, msg
+
+    def _on_execute(self, request, response):
+        try:
+            response.success, response.message = self._execute()
+        except Exception as exc:
+            self._log('error', f'execute: {traceback.format_exc()}')
+            response.success, response.message = False, f'internal error: {exc}'
+        return response
 
     def _on_progress(self, info: dict) -> None:
         """Planner progress callback (planning thread): keep the latest numbers."""

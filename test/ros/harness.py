@@ -77,7 +77,8 @@ class Harness:
         self.cexec.add_node(self.client)
         self._lock = threading.Lock()
         self.got = {k: [] for k in ('plan_result', 'progress', 'diagnostics', 'plan',
-                                    'wheel_trajectory', 'search_tree')}
+                                    'wheel_trajectory', 'wheel_effort_trajectory',
+                                    'search_tree')}
         c = self.client
         c.create_subscription(DiagnosticStatus, f'{NS}/plan_result', self._keep('plan_result'),
                               VOLATILE)
@@ -86,20 +87,23 @@ class Harness:
         c.create_subscription(DiagnosticArray, '/diagnostics', self._keep('diagnostics'),
                               VOLATILE)
         c.create_subscription(Path, f'{NS}/plan', self._keep('plan'), LATCHED)
-        c.create_subscription(JointTrajectory, f'{NS}/wheel_trajectory',
-                              self._keep('wheel_trajectory'), LATCHED)
+        # the trajectory topics are volatile (a late subscriber never gets an old one)
+        for k in ('wheel_trajectory', 'wheel_effort_trajectory'):
+            c.create_subscription(JointTrajectory, f'{NS}/{k}', self._keep(k), VOLATILE)
         c.create_subscription(MarkerArray, f'{NS}/search_tree', self._keep('search_tree'),
                               LATCHED)
         self.terrain_pub = c.create_publisher(PointCloud2, f'{NS}/terrain', LATCHED)
         self.trav_pub = c.create_publisher(OccupancyGrid, f'{NS}/traversability', LATCHED)
         self.plan_cli = c.create_client(GetPlan, f'{NS}/get_plan')
         self.cancel_cli = c.create_client(Trigger, f'{NS}/cancel')
+        self.execute_cli = c.create_client(Trigger, f'{NS}/execute')
         self._threads = [threading.Thread(target=self._spin, args=(e,), daemon=True)
                          for e in (self.executor, self.cexec)]
         for t in self._threads:
             t.start()
         assert self.plan_cli.wait_for_service(timeout_sec=20.0), 'get_plan never appeared'
         assert self.cancel_cli.wait_for_service(timeout_sec=20.0), 'cancel never appeared'
+        assert self.execute_cli.wait_for_service(timeout_sec=20.0), 'execute never appeared'
         # volatile outputs published before discovery completes would be lost
         pubs = self.node._pubs
         self.wait_for(lambda: all(p.get_subscription_count() > 0 for p in pubs.values()) and
@@ -163,6 +167,12 @@ class Harness:
     def cancel(self, timeout=10.0):
         fut = self.cancel_cli.call_async(Trigger.Request())
         self.wait_for(fut.done, timeout, 'cancel response')
+        return fut.result()
+
+    def execute(self, timeout=10.0):
+        """Call ~/execute and wait; return the Trigger response."""
+        fut = self.execute_cli.call_async(Trigger.Request())
+        self.wait_for(fut.done, timeout, 'execute response')
         return fut.result()
 
     def send_terrain(self, msg, timeout=60.0) -> bool:

@@ -166,7 +166,7 @@ def test_interface_contract_loaded_and_resolved():
     from rclpy.qos import DurabilityPolicy
     assert ifc.subscriptions['terrain'].qos.durability == DurabilityPolicy.VOLATILE
     assert ifc.publishers['plan'].qos.durability == DurabilityPolicy.TRANSIENT_LOCAL
-    assert ifc.publishers['wheel_trajectory'].qos.durability == DurabilityPolicy.TRANSIENT_LOCAL
+    assert ifc.publishers['wheel_trajectory'].qos.durability == DurabilityPolicy.VOLATILE
     from nav_msgs.srv import GetPlan
     assert ifc.services['get_plan'].msg_type is GetPlan
 

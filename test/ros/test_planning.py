@@ -72,9 +72,11 @@ def test_success_publishes_path_trajectory_tree_and_result(fresh):
     np.testing.assert_allclose(arr[:, 3], 0.0, atol=1e-9)        # z from the flat terrain
     latched = h.wait_for(lambda: h.messages('plan'), 10.0, '~/plan')[-1]
     assert len(latched.poses) == len(resp.plan.poses)
+    assert h.execute().success
     jt = h.wait_for(lambda: h.messages('wheel_trajectory'), 10.0, 'trajectory')[-1]
-    assert cv.check_joint_trajectory(jt) == []
-    a = cv.joint_trajectory_to_arrays(jt)
+    assert cv.check_joint_trajectory(jt, allow_effort=False) == []
+    eff = h.wait_for(lambda: h.messages('wheel_effort_trajectory'), 10.0, 'efforts')[-1]
+    a = cv.joint_trajectory_to_arrays(eff)
     assert a['effort'].shape[1] == 6
     assert np.abs(a['effort']).max() <= h.node.config.rover.u_max + 1e-9
     tree = h.wait_for(lambda: h.messages('search_tree'), 10.0, 'search tree')[-1]
@@ -87,6 +89,7 @@ def test_success_publishes_path_trajectory_tree_and_result(fresh):
 def test_start_equals_goal_is_a_trivial_success(fresh):
     req, resp, res = plan_ok(fresh, START, START)
     assert len(resp.plan.poses) <= 2
+    assert fresh.execute().success
     jt = fresh.wait_for(lambda: fresh.messages('wheel_trajectory'), 10.0, 'trajectory')[-1]
     assert cv.check_joint_trajectory(jt) == []
     assert all(v == 0.0 for v in jt.points[-1].velocities)
