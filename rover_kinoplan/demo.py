@@ -77,7 +77,8 @@ def result_json(res: dict, goal) -> dict:
 def plot(scenario, res: dict, out: pathlib.Path) -> None:
     """``plan.png`` drawn by the planner's own picture code from what the node published.
 
-    The trajectory is rebuilt from ~/plan + ~/wheel_trajectory and the search tree from
+    The trajectory is rebuilt from ~/plan + ~/wheel_trajectory + ~/wheel_effort_trajectory
+    (published on ~/execute) and the search tree from
     ~/search_tree (:func:`~rover_kinoplan.ros.conversions.messages_to_trajectory`,
     :func:`~rover_kinoplan.ros.conversions.markers_to_tree`).
     """
@@ -88,7 +89,8 @@ def plot(scenario, res: dict, out: pathlib.Path) -> None:
     v = res['result']
     traj = np.zeros((0, 15))
     if res['path'] is not None:
-        traj = messages_to_trajectory(res['path'], res['trajectory'], scenario.config.rover)
+        traj = messages_to_trajectory(res['path'], res['trajectory'], scenario.config.rover,
+                                      res.get('effort'))
     tree = markers_to_tree(res['tree']) if res.get('tree') is not None else {}
     tree.pop('regions', None)
     stats = PlanStats(**{k: int(v[k]) for k in ('subgoals_processed', 'subgoals_on_path',

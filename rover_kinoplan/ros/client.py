@@ -2,7 +2,9 @@
 
 It runs in a private rclpy context, calls ``~/get_plan`` once and collects what the node
 publishes for that request: the ``~/plan_result`` values (matched by the goal stamp echoed in
-``goal_stamp``) and the latched ``~/plan`` and ``~/wheel_trajectory``.
+``goal_stamp``), the latched ``~/plan`` and, after a success, the ``~/wheel_trajectory`` and
+``~/wheel_effort_trajectory`` it asks for with ``~/execute`` (those topics are volatile: the
+node publishes them only when asked, so this client subscribes before the call).
 
 Before the first call it waits for a ``/diagnostics`` message of the node: that proves the
 node's executor spins (its start-up warm-up is over) and that the node's writers have matched
@@ -31,6 +33,8 @@ from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 from trajectory_msgs.msg import JointTrajectory
 from visualization_msgs.msg import MarkerArray
+
+from std_srvs.srv import Trigger
 
 from rover_kinoplan.ros.conversions import NODE_NAME, status_values
 
@@ -127,7 +131,8 @@ def request_plan(domain_id: int, start, goal, timeout: float, *,
     :param alive: returns False when the node process died (stops waiting early)
     :param repeats: number of identical calls (for timing)
     :return: ``{'response' (None if the answer was lost), 'result' (plan_result values +
-        'message'), 'path', 'trajectory',
+        'message'), 'path', 'trajectory', 'effort' (the executed ~/wheel_trajectory and
+        ~/wheel_effort_trajectory, None unless the plan succeeded),
         'tree' (the last ~/search_tree), 'elapsed_s' (round trip of each call),
         'ready_s' (time until the node was ready for the first call)}``
     :raises NodeTimeout: when the node never answers
@@ -136,17 +141,22 @@ def request_plan(domain_id: int, start, goal, timeout: float, *,
     ctx = rclpy.Context()
     rclpy.init(context=ctx, domain_id=domain_id)
     node = rclpy.create_node('kinoplan_client', context=ctx)
-    got = {'result': [], 'path': [], 'trajectory': [], 'tree': [], 'diagnostics': []}
+    got = {'result': [], 'path': [], 'trajectory': [], 'effort': [], 'tree': [],
+           'diagnostics': []}
     # volatile: matches the node's latched ~/plan_result and any volatile publisher of it
     node.create_subscription(DiagnosticStatus, f'{NS}/plan_result', got['result'].append, 50)
     node.create_subscription(
         DiagnosticArray, '/diagnostics',
         lambda m: got['diagnostics'].extend(s for s in m.status if s.name == NODE_NAME), 10)
     node.create_subscription(Path, f'{NS}/plan', got['path'].append, _LATCHED)
+    # volatile: published only on ~/execute (called below after a success)
     node.create_subscription(JointTrajectory, f'{NS}/wheel_trajectory',
-                             got['trajectory'].append, _LATCHED)
+                             got['trajectory'].append, 10)
+    node.create_subscription(JointTrajectory, f'{NS}/wheel_effort_trajectory',
+                             got['effort'].append, 10)
     node.create_subscription(MarkerArray, f'{NS}/search_tree', got['tree'].append, _LATCHED)
     cli = node.create_client(GetPlan, f'{NS}/get_plan')
+    exe = node.create_client(Trigger, f'{NS}/execute')
     ex = SingleThreadedExecutor(context=ctx)
     ex.add_node(node)
     spinner = threading.Thread(target=ex.spin, daemon=True)
@@ -158,6 +168,10 @@ def request_plan(domain_id: int, start, goal, timeout: float, *,
         # ~/plan_result matched before the call, so every result of ours arrives live
         _wait(lambda: node.count_publishers(f'{NS}/plan_result') > 0, left(),
               'the ~/plan_result publisher', alive)
+        for topic in ('wheel_trajectory', 'wheel_effort_trajectory'):
+            _wait(lambda: node.count_publishers(f'{NS}/{topic}') > 0, left(),
+                  f'the ~/{topic} publisher', alive)
+        _wait(exe.service_is_ready, left(), 'the ~/execute service', alive)
         # the node sees us (see the module docstring) and spins: its /diagnostics reach us
         _wait(lambda: got['diagnostics'], left(), "the node's /diagnostics", alive)
         ready = time.monotonic() - t_start
@@ -197,11 +211,17 @@ def request_plan(domain_id: int, start, goal, timeout: float, *,
         if result['subgoals_processed'] > 0:
             _wait(lambda: fresh('tree'), 5.0, 'the latched ~/search_tree', alive)
         if result['error_code'] == 0:
-            _wait(lambda: fresh('path') and fresh('trajectory'), 10.0,
-                  'the latched ~/plan and ~/wheel_trajectory', alive)
+            seen['trajectory'], seen['effort'] = len(got['trajectory']), len(got['effort'])
+            efut = exe.call_async(Trigger.Request())
+            _wait(efut.done, 10.0, 'the ~/execute answer', alive)
+            if not efut.result().success:
+                raise NodeTimeout(f'~/execute refused: {efut.result().message}')
+            _wait(lambda: fresh('path') and fresh('trajectory') and fresh('effort'), 10.0,
+                  'the latched ~/plan and the executed ~/wheel_trajectory', alive)
         return {'response': None if lost else fut.result(), 'result': result,
                 'path': fresh('path'),
-                'trajectory': fresh('trajectory'), 'tree': fresh('tree'),
+                'trajectory': fresh('trajectory'), 'effort': fresh('effort'),
+                'tree': fresh('tree'),
                 'elapsed_s': elapsed if repeats > 1 else elapsed[0], 'ready_s': ready}
     finally:
         ex.shutdown(timeout_sec=2.0)
