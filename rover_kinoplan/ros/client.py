@@ -120,6 +120,32 @@ def make_request(start, goal, frame: str = 'map', stamp_sec: int = 0) -> GetPlan
     return req
 
 
+def _execute(node, exe, got: dict, seen: dict, alive, tries: int = 5) -> None:
+    """Ask ~/execute for the trajectories of the last plan until both arrive.
+
+    They are volatile: one published before the node's writers have matched this client's
+    readers is lost (the node's side of the match is not visible here), so the call is
+    repeated (each call republishes the same plan, stamped anew) until both have arrived.
+    """
+    for topic in ('wheel_trajectory', 'wheel_effort_trajectory'):
+        _wait(lambda: node.count_publishers(f'{NS}/{topic}') > 0, 10.0,
+              f'the ~/{topic} publisher', alive)
+    _wait(exe.service_is_ready, 10.0, 'the ~/execute service', alive)
+    for _ in range(tries):
+        seen['trajectory'], seen['effort'] = len(got['trajectory']), len(got['effort'])
+        fut = exe.call_async(Trigger.Request())
+        _wait(fut.done, 10.0, 'the ~/execute answer', alive)
+        if not fut.result().success:
+            raise NodeTimeout(f'~/execute refused: {fut.result().message}')
+        try:
+            _wait(lambda: len(got['trajectory']) > seen['trajectory'] and
+                  len(got['effort']) > seen['effort'], 2.0, 'the executed trajectories', alive)
+            return
+        except NodeTimeout:
+            continue
+    raise NodeTimeout('the executed ~/wheel_trajectory never arrived')
+
+
 def request_plan(domain_id: int, start, goal, timeout: float, *,
                  alive: Callable[[], bool] | None = None, repeats: int = 1) -> dict:
     """Call ~/get_plan ``repeats`` times and collect the node's outputs for the last call.
@@ -168,10 +194,7 @@ def request_plan(domain_id: int, start, goal, timeout: float, *,
         # ~/plan_result matched before the call, so every result of ours arrives live
         _wait(lambda: node.count_publishers(f'{NS}/plan_result') > 0, left(),
               'the ~/plan_result publisher', alive)
-        for topic in ('wheel_trajectory', 'wheel_effort_trajectory'):
-            _wait(lambda: node.count_publishers(f'{NS}/{topic}') > 0, left(),
-                  f'the ~/{topic} publisher', alive)
-        _wait(exe.service_is_ready, left(), 'the ~/execute service', alive)
+
         # the node sees us (see the module docstring) and spins: its /diagnostics reach us
         _wait(lambda: got['diagnostics'], left(), "the node's /diagnostics", alive)
         ready = time.monotonic() - t_start
@@ -211,11 +234,7 @@ def request_plan(domain_id: int, start, goal, timeout: float, *,
         if result['subgoals_processed'] > 0:
             _wait(lambda: fresh('tree'), 5.0, 'the latched ~/search_tree', alive)
         if result['error_code'] == 0:
-            seen['trajectory'], seen['effort'] = len(got['trajectory']), len(got['effort'])
-            efut = exe.call_async(Trigger.Request())
-            _wait(efut.done, 10.0, 'the ~/execute answer', alive)
-            if not efut.result().success:
-                raise NodeTimeout(f'~/execute refused: {efut.result().message}')
+            _execute(node, exe, got, seen, alive)
             _wait(lambda: fresh('path') and fresh('trajectory') and fresh('effort'), 10.0,
                   'the latched ~/plan and the executed ~/wheel_trajectory', alive)
         return {'response': None if lost else fut.result(), 'result': result,

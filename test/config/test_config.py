@@ -30,7 +30,8 @@ def test_params_file_matches_schema_exactly():
     doc = yaml.safe_load(text)['/**']['ros__parameters']
     assert set(doc) == set(SECTIONS)
     for section, f in iter_fields():
-        assert doc[section][f.name] == f.default
+        v = doc[section][f.name]
+        assert (tuple(v) if isinstance(v, list) else v) == f.default   # string arrays: lists
     # and the file loads back into an identical config
     assert KinoplanConfig.from_dict(doc) == KinoplanConfig()
 

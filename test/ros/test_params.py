@@ -49,7 +49,8 @@ def test_every_schema_field_declared_with_descriptor(ctx):
             kind = type(f.default)
             want = {bool: ParameterType.PARAMETER_BOOL, int: ParameterType.PARAMETER_INTEGER,
                     float: ParameterType.PARAMETER_DOUBLE,
-                    str: ParameterType.PARAMETER_STRING}[kind]
+                    str: ParameterType.PARAMETER_STRING,
+                    tuple: ParameterType.PARAMETER_STRING_ARRAY}[kind]
             assert d.type == want, name
             if kind is float and m['lo'] is not None:
                 r = d.floating_point_range[0]
@@ -58,6 +59,8 @@ def test_every_schema_field_declared_with_descriptor(ctx):
                 r = d.integer_range[0]
                 assert (r.from_value, r.to_value) == (m['lo'], m['hi']), name
             value = node.get_parameter(name).value
+            if kind is tuple:
+                value = tuple(value)
             if name not in NO_DEFAULT:
                 assert value == f.default, name
         assert node.config == KinoplanConfig().with_overrides(node={'default_scenario': ''})
