@@ -2,8 +2,8 @@
 # rover_kinoplan/ros/interfaces.py: every topic/service name, type and QoS the node uses
 # comes from here. Names starting with "~/" are private to the node (/rover_kinoplan/...).
 #
-# qos.durability may name a node parameter instead of a fixed value: "param:node.terrain_qos".
-# qos.depth may name one too ("param:node.service_queue_depth").
+# Any qos value may name a node parameter instead of a fixed value:
+# "param:node.terrain_durability", "param:node.service_queue_depth", ...
 version: 1
 node: rover_kinoplan
 
@@ -92,7 +92,11 @@ subscriptions:
   terrain:
     name: ~/terrain
     type: sensor_msgs/msg/PointCloud2
-    qos: {depth: 1, reliability: reliable, durability: param:node.terrain_qos}
+    # reliable + volatile by default: hears default-QoS (reliable, volatile) and latched
+    # (reliable, transient local) publishers; best_effort for SensorDataQoS publishers,
+    # transient_local for a latched cloud published before the node started (DESIGN §6.4)
+    qos: {depth: 1, reliability: param:node.terrain_reliability,
+          durability: param:node.terrain_durability}
     fields: >-
       FLOAT32 x, y, z [m] required; optional FLOAT32 mu_static, mu_kinetic [-],
       stiffness [N/m], damping [N*s/m], region [-]; organised (height > 1): a regular lattice,
@@ -101,7 +105,11 @@ subscriptions:
   traversability:
     name: ~/traversability
     type: nav_msgs/msg/OccupancyGrid
-    qos: {depth: 1, reliability: reliable, durability: param:node.terrain_qos}
+    # reliable + transient local by default, as nav2 map_server and costmap_2d publish grids:
+    # a grid published before the node started still arrives; volatile hears default-QoS
+    # publishers too (DESIGN §6.4)
+    qos: {depth: 1, reliability: param:node.traversability_reliability,
+          durability: param:node.traversability_durability}
     fields: >-
       data 100 = obstacle, -1 unknown (ignored), 0..99 free; identity origin orientation;
       resampled (nearest cell) onto the current terrain (the received cloud, else the default

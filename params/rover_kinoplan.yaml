@@ -104,7 +104,10 @@
     node:
       global_frame: 'map'  # frame_id every request and terrain must use [-] any, read-only
       default_scenario: 'fig5_slippery'  # built-in scenario (or scenario file) served until a terrain arrives; empty = none [-] any
-      terrain_qos: 'transient_local'  # durability of the ~/terrain subscription [-] {transient_local, volatile}, read-only
+      terrain_reliability: 'reliable'  # reliability of the ~/terrain subscription; best_effort also hears SensorDataQoS publishers [-] {reliable, best_effort}, read-only
+      terrain_durability: 'volatile'  # durability of the ~/terrain subscription; transient_local also gets a latched cloud published before the node started, but no longer hears volatile publishers [-] {volatile, transient_local}, read-only
+      traversability_reliability: 'reliable'  # reliability of the ~/traversability subscription [-] {reliable, best_effort}, read-only
+      traversability_durability: 'transient_local'  # durability of the ~/traversability subscription (transient_local as nav2 map_server and costmaps publish; volatile also hears default-QoS publishers) [-] {transient_local, volatile}, read-only
       terrain_resolution: 0.1  # bin size for unorganised terrain clouds [m] [0.01, 10]
       max_terrain_cells: 1000000  # terrain messages with more cells are rejected [-] [1, 100000000]
       service_queue_depth: 100  # depth of the ~/get_plan service queue [-] [1, 10000], read-only

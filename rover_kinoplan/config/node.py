@@ -15,8 +15,25 @@ class NodeConfig:
                               read_only=True)
     default_scenario: str = param('fig5_slippery', '-', 'built-in scenario (or scenario file) '
                                   'served until a terrain arrives; empty = none')
-    terrain_qos: str = param('transient_local', '-', 'durability of the ~/terrain subscription',
-                             choices=('transient_local', 'volatile'), read_only=True)
+    terrain_reliability: str = param('reliable', '-', 'reliability of the ~/terrain '
+                                     'subscription; best_effort also hears SensorDataQoS '
+                                     'publishers', choices=('reliable', 'best_effort'),
+                                     read_only=True)
+    terrain_durability: str = param('volatile', '-', 'durability of the ~/terrain '
+                                    'subscription; transient_local also gets a latched cloud '
+                                    'published before the node started, but no longer hears '
+                                    'volatile publishers',
+                                    choices=('volatile', 'transient_local'), read_only=True)
+    traversability_reliability: str = param('reliable', '-', 'reliability of the '
+                                            '~/traversability subscription',
+                                            choices=('reliable', 'best_effort'),
+                                            read_only=True)
+    traversability_durability: str = param('transient_local', '-', 'durability of the '
+                                           '~/traversability subscription (transient_local '
+                                           'as nav2 map_server and costmaps publish; volatile '
+                                           'also hears default-QoS publishers)',
+                                           choices=('transient_local', 'volatile'),
+                                           read_only=True)
     terrain_resolution: float = param(0.1, 'm', 'bin size for unorganised terrain clouds',
                                       lo=0.01, hi=10.0)
     max_terrain_cells: int = param(1_000_000, '-', 'terrain messages with more cells are '

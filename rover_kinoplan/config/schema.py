@@ -116,7 +116,8 @@ RETIRED = {'planner': {'seed': 'planning is deterministic, nothing random to see
 
 #: keys renamed in the schema, ``{section: {old: new}}``: files that carry the old name still
 #: load (the value goes to the new key) with a FutureWarning; both names at once is an error
-RENAMED = {'planner': {'delta_T': 'delta_t'}}
+RENAMED = {'planner': {'delta_T': 'delta_t'},
+           'node': {'terrain_qos': 'terrain_durability'}}
 
 
 def renamed_key(section: str, key: str) -> str | None:

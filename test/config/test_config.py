@@ -50,7 +50,7 @@ def test_every_key_line_has_a_comment_with_unit():
     ({'rover': {'wheel_radiuss': 0.2}}, "'wheel_radiuss'"),
     ({'rovers': {}}, "'rovers'"),
     ({'physics': {'dt': 0.001, 'control_dt': 0.0105}}, 'physics.control_dt'),
-    ({'node': {'terrain_qos': 'reliable'}}, 'node.terrain_qos'),
+    ({'node': {'terrain_durability': 'reliable'}}, 'node.terrain_durability'),
     ({'node': {'global_frame': 3}}, 'node.global_frame'),
     ({'rover': {'track': 0.1, 'wheel_width': 0.12}}, 'rover.track'),
 ])

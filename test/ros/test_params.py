@@ -70,7 +70,7 @@ def test_every_schema_field_declared_with_descriptor(ctx):
     ('rover.u_max', 0.0, 'rover.u_max'),                 # open lower end of (0, 1e4]
     ('rover.n_axles', 'three', 'rover.n_axles'),
     ('planner.time_limit', math.inf, 'planner.time_limit'),
-    ('node.terrain_qos', 'sometimes', 'node.terrain_qos'),
+    ('node.terrain_durability', 'sometimes', 'node.terrain_durability'),
     ('physics.control_dt', 0.0015, 'physics.control_dt'),   # not a multiple of physics.dt
     ('rover.not_a_key', 1.0, 'rover.not_a_key'),
 ])
@@ -157,7 +157,7 @@ def test_params_files_work_with_ros_args(ctx, tmp_path):
 
 
 def test_interface_contract_loaded_and_resolved():
-    cfg = KinoplanConfig().with_overrides(node={'terrain_qos': 'volatile',
+    cfg = KinoplanConfig().with_overrides(node={'terrain_durability': 'volatile',
                                                 'service_queue_depth': 77})
     ifc = interfaces.load(cfg)
     assert ifc.node_name == 'rover_kinoplan' and ifc.global_frame == 'map'

@@ -145,7 +145,7 @@ def test_volatile_qos_receives_live_clouds(other_domain_id):
     live = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                       durability=DurabilityPolicy.VOLATILE)
     with Harness(other_domain_id, overrides={'node.default_scenario': '',
-                                             'node.terrain_qos': 'volatile'}) as h2:
+                                             'node.terrain_durability': 'volatile'}) as h2:
         sub = h2.node.interfaces.subscriptions['terrain']
         assert sub.qos.durability == DurabilityPolicy.VOLATILE
         pub = h2.client.create_publisher(PointCloud2, f'{NS}/terrain', live)
