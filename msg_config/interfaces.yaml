@@ -17,6 +17,8 @@ frames:
 
 services:
   get_plan:
+    # advertised only once the planner kernels are compiled (node.precompile), so a client's
+    # wait_for_service returns when a request can be served; /diagnostics says "compiling"
     name: ~/get_plan
     type: nav_msgs/srv/GetPlan
     qos: {depth: param:node.service_queue_depth, reliability: reliable, durability: volatile}
@@ -60,7 +62,8 @@ publishers:
       one per request, answered or rejected; name "rover_kinoplan: plan"; level OK on success
       else ERROR; message = error message (the reason an empty plan was answered);
       values error_code, status, planning_time_s (planner clock), node_time_s (request to
-      answer), subgoals_processed, subgoals_on_path,
+      answer), compile_time_s (kernel compile before the clock; node.precompile false and
+      first request only, else 0), subgoals_processed, subgoals_on_path,
       subgoals_not_reached, cells_expanded, sim_steps, trajectory_duration_s, path_length_m,
       goal_reached, terrain_stamp, terrain_source, request_id (counter at this node),
       goal_stamp (the request's goal.header.stamp as sec.nanosec, to match a result to its call)
@@ -76,7 +79,8 @@ publishers:
     type: diagnostic_msgs/msg/DiagnosticArray
     qos: {depth: 10, reliability: reliable, durability: volatile}
     fields: >-
-      one status "rover_kinoplan: node" with values terrain_source, terrain_stamp,
+      one status "rover_kinoplan: node", level WARN "compiling kernels" until ~/get_plan is
+      advertised; values kernels, compile_time_s, get_plan_advertised, terrain_source, terrain_stamp,
       terrain_age_s, terrain_cells, last_error_code, last_message, busy, busy_count,
       plans_served, rejected_maps, last_rejection; every node.diagnostics_period
   search_tree:

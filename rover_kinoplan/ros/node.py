@@ -9,6 +9,12 @@ Callback groups (all on one MultiThreadedExecutor):
   built there, then swapped in by reference (a running plan keeps its snapshot);
 - timers (``~/progress``, ``/diagnostics``) — their own group.
 
+Readiness: with ``node.precompile`` the planner kernels are compiled (or loaded from the numba
+cache) in a background thread while the executor already spins, ``/diagnostics`` says
+``compiling kernels`` (WARN), and ``~/get_plan`` is advertised only once they are ready, so a
+client's ``wait_for_service`` returns when a request can be served.  Without it the service is
+advertised at once and the first request compiles them before its planning clock starts.
+
 Every callback is guarded: an exception never escapes into the executor.
 """
 
@@ -24,6 +30,7 @@ import traceback
 
 import rclpy
 import rclpy.logging
+from diagnostic_msgs.msg import KeyValue
 from nav_msgs.msg import Path
 from rclpy.callback_groups import MutuallyExclusiveCallbackGroup, ReentrantCallbackGroup
 from rclpy.executors import ExternalShutdownException, MultiThreadedExecutor
@@ -69,6 +76,18 @@ class PlannerNode(Node):
             self.destroy_node()       # no half-made node left with a rosout publisher
             raise
         self._factory = planner_factory or default_planner_factory
+        # kernels: 'compiling' (precompile thread running), 'ready', 'on first request'
+        # (node.precompile false), 'not used' (a test double planner)
+        self._ready_lock = threading.Lock()
+        self._srv_plan = None
+        self._compile_s = 0.0                     # last kernel compile / load time [s]
+        self._request_compile: dict = {}          # request id -> compile time it waited [s]
+        if planner_factory is not None:
+            self._kernels = 'not used'
+        elif self._config.node.precompile:
+            self._kernels = 'compiling'
+        else:
+            self._kernels = 'on first request'
         self._ids = itertools.count(1)
         self._plan_lock = threading.Lock()
         self._stats_lock = threading.Lock()
@@ -84,6 +103,11 @@ class PlannerNode(Node):
         params.install_callbacks(self, lambda: self._config, self._set_config,
                                  snapshot=self.terrain.peek)
         self.terrain.start_default()
+        if self._kernels == 'compiling':
+            threading.Thread(target=self._precompile, daemon=True,
+                             name='precompile').start()
+        else:
+            self._advertise_get_plan()
 
     # -- set-up -------------------------------------------------------------------------------
     def _create_interfaces(self) -> None:
@@ -94,9 +118,10 @@ class PlannerNode(Node):
         self._map_group = MutuallyExclusiveCallbackGroup()
         self._timer_group = MutuallyExclusiveCallbackGroup()
         self._pubs = {k: self.create_publisher(e.msg_type, e.name, e.qos) for k, e in pub.items()}
-        e = srv['get_plan']
-        self._srv_plan = self.create_service(e.msg_type, e.name, self._on_get_plan,
-                                             qos_profile=e.qos, callback_group=self._plan_group)
+        # ~/get_plan: created by _advertise_get_plan once the kernels are ready; from the
+        # precompile thread through this guard condition, so it is made on the executor
+        self._ready_gc = self.create_guard_condition(self._guard(self._advertise_get_plan),
+                                                     callback_group=self._timer_group)
         e = srv['cancel']
         self._srv_cancel = self.create_service(e.msg_type, e.name, self._on_cancel,
                                                qos_profile=e.qos,
@@ -111,6 +136,65 @@ class PlannerNode(Node):
             callback_group=self._map_group)
         self._kp_timers = {}
         self._make_timers()
+
+    # -- readiness ----------------------------------------------------------------------------
+    def _precompile(self) -> None:
+        """Background thread: compile or load the planner kernels, then advertise get_plan."""
+        try:
+            self._log('info', 'compiling planner kernels (slow only on the first start after '
+                              'an install; ~/get_plan is advertised when they are ready; '
+                              'node.precompile:=false skips this)')
+            t0 = time.perf_counter()
+            warm_up(self._config)
+            self._compile_s = time.perf_counter() - t0
+            with self._ready_lock:
+                if self._closing:
+                    return
+                self._kernels = 'ready'
+                self._log('info', f'planner kernels ready in {self._compile_s:.1f} s')
+        except Exception as exc:     # serve anyway: the first request compiles (or fails)
+            with self._ready_lock:
+                if self._closing:
+                    return
+                self._kernels = 'on first request'
+                self._log('error', f'kernel warm-up failed ({type(exc).__name__}: {exc}); the '
+                                   'first request compiles them')
+        try:
+            self._ready_gc.trigger()
+        except Exception:            # node destroyed meanwhile
+            pass
+
+    def _advertise_get_plan(self) -> None:
+        """Create ``~/get_plan`` (once); the node is ready from then on."""
+        with self._ready_lock:
+            if self._srv_plan is not None or self._closing:
+                return
+            e = self._ifaces.services['get_plan']
+            self._srv_plan = self.create_service(e.msg_type, e.name, self._on_get_plan,
+                                                 qos_profile=e.qos,
+                                                 callback_group=self._plan_group)
+            n = self._config.node
+            self._log('info', f'ready: {e.name} (frame {n.global_frame!r}, default scenario '
+                              f'{n.default_scenario!r})')
+
+    @property
+    def ready(self) -> bool:
+        """Whether ``~/get_plan`` is advertised (kernels compiled, unless on first request)."""
+        return self._srv_plan is not None
+
+    def _ensure_kernels(self, rid: int) -> None:
+        """With ``node.precompile`` false: compile the kernels before the first request's
+        planning clock starts (its ``compile_time_s`` says how long); later a no-op."""
+        if self._kernels != 'on first request':
+            return
+        self._log('info', f'request {rid}: compiling planner kernels before planning '
+                          '(node.precompile is false)')
+        t0 = time.perf_counter()
+        warm_up(self._config)
+        self._compile_s = time.perf_counter() - t0
+        self._request_compile[rid] = self._compile_s
+        self._kernels = 'ready'
+        self._log('info', f'planner kernels ready in {self._compile_s:.1f} s')
 
     def _make_timers(self) -> None:
         for t in self._kp_timers.values():
@@ -250,6 +334,7 @@ class PlannerNode(Node):
         snap = self.terrain.current(cancel=self._cancel.is_set)
         config = snap.planning_config(self._config, params.explicit(self))
         planner = self._planner(snap, config)
+        self._ensure_kernels(rid)    # compiling is not planning: before the budget's clock
         if self._cancel.is_set():    # cancelled during the snapshot or the set-up
             self._report(rid, t0, int(ErrorCode.CANCELED),
                          'cancelled on request (before planning started)',
@@ -314,6 +399,8 @@ class PlannerNode(Node):
             status=result.status.value if result is not None else '',
             trajectory_duration_s=duration, path_length_m=length,
             goal_reached=reached, node_time_s=time.monotonic() - t0)
+        status.values.append(KeyValue(key='compile_time_s',
+                                      value=repr(float(self._request_compile.pop(rid, 0.0)))))
         self._publish('plan_result', status)
         # every result, failures included, at INFO (the answer itself carries no reason)
         self._log('info', f'request {rid} (goal stamp {goal_stamp or "?"}): error_code {code}, '
@@ -362,15 +449,21 @@ class PlannerNode(Node):
             'terrain_cells': int(snap.terrain.grid.elevation.size) if snap else 0,
             'busy': self._running is not None, 'maps_accepted': c.accepted,
             'rejected_maps': c.rejected, 'last_rejection': c.last_rejection,
-            'last_ingest_s': round(c.last_ingest_s, 4)})
+            'last_ingest_s': round(c.last_ingest_s, 4),
+            'kernels': self._kernels, 'compile_time_s': round(self._compile_s, 3),
+            'get_plan_advertised': self.ready})
         return values
 
     def _on_diagnostics_tick(self) -> None:
         values = self.diagnostics_values()
-        ok = values['terrain_source'] != 'none'
+        if not self.ready:
+            ok, message = False, 'compiling kernels (~/get_plan is advertised when ready)'
+        elif values['terrain_source'] == 'none':
+            ok, message = False, 'no terrain yet'
+        else:
+            ok, message = True, 'ready'
         self._publish('diagnostics', cv.node_diagnostics(
-            values, self.get_clock().now().to_msg(), ok=ok,
-            message='ready' if ok else 'no terrain yet'))
+            values, self.get_clock().now().to_msg(), ok=ok, message=message))
 
     # -- shutdown -----------------------------------------------------------------------------
     def stop_planning(self, timeout: float = 10.0) -> bool:
@@ -379,7 +472,8 @@ class PlannerNode(Node):
         :param timeout: longest wait [s]
         :return: True when no plan is running any more
         """
-        self._closing = True
+        with self._ready_lock:       # no get_plan advertised, nothing logged from now on
+            self._closing = True
         self._cancel.set()
         if self._plan_lock.acquire(timeout=timeout):
             self._plan_lock.release()
@@ -416,14 +510,8 @@ def main(args=None, *, planner_factory=None) -> int:
         log = node.get_logger()
         executor = MultiThreadedExecutor(num_threads=node.config.node.executor_threads)
         executor.add_node(node)
-        if planner_factory is None and node.config.node.precompile:
-            log.info('compiling planner kernels (slow only on the first start after an '
-                     'install; node.precompile:=false skips this)')
-            warm_s, _ = warm_up(node.config)
-            log.info(f'planner kernels ready in {warm_s:.1f} s')
-        log.info(f'ready: {node.interfaces.services["get_plan"].name} '
-                 f'(frame {node.config.node.global_frame!r}, default scenario '
-                 f'{node.config.node.default_scenario!r})')
+        # the kernels compile in the node's precompile thread while this spins: /diagnostics
+        # says "compiling kernels" and ~/get_plan appears once they are ready
         executor.spin()
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
