@@ -2,8 +2,8 @@
 # rover_kinoplan/ros/interfaces.py: every topic/service name, type and QoS the node uses
 # comes from here. Names starting with "~/" are private to the node (/rover_kinoplan/...).
 #
-# qos.durability may name a node parameter instead of a fixed value: "param:node.terrain_qos".
-# qos.depth may name one too ("param:node.service_queue_depth"), and so may a name
+# Any qos value may name a node parameter instead of a fixed value:
+# "param:node.terrain_durability", "param:node.service_queue_depth", ...; so may a name
 # ("param:node.joint_states_topic").
 version: 1
 node: rover_kinoplan
@@ -18,6 +18,8 @@ frames:
 
 services:
   get_plan:
+    # advertised only once the planner kernels are compiled (node.precompile), so a client's
+    # wait_for_service returns when a request can be served; /diagnostics says "compiling"
     name: ~/get_plan
     type: nav_msgs/srv/GetPlan
     qos: {depth: param:node.service_queue_depth, reliability: reliable, durability: volatile}
@@ -82,7 +84,8 @@ publishers:
       one per request, answered or rejected; name "rover_kinoplan: plan"; level OK on success
       else ERROR; message = error message (the reason an empty plan was answered);
       values error_code, status, planning_time_s (planner clock), node_time_s (request to
-      answer), subgoals_processed, subgoals_on_path,
+      answer), compile_time_s (kernel compile before the clock; node.precompile false and
+      first request only, else 0), subgoals_processed, subgoals_on_path,
       subgoals_not_reached, cells_expanded, sim_steps, trajectory_duration_s, path_length_m,
       goal_reached, terrain_stamp, terrain_source, request_id (counter at this node),
       goal_stamp (the request's goal.header.stamp as sec.nanosec, to match a result to its call)
@@ -98,7 +101,8 @@ publishers:
     type: diagnostic_msgs/msg/DiagnosticArray
     qos: {depth: 10, reliability: reliable, durability: volatile}
     fields: >-
-      one status "rover_kinoplan: node" with values terrain_source, terrain_stamp,
+      one status "rover_kinoplan: node", level WARN "compiling kernels" until ~/get_plan is
+      advertised; values kernels, compile_time_s, get_plan_advertised, terrain_source, terrain_stamp,
       terrain_age_s, terrain_cells, last_error_code, last_message, busy, busy_count,
       plans_served, rejected_maps, last_rejection; every node.diagnostics_period
   search_tree:
@@ -114,7 +118,11 @@ subscriptions:
   terrain:
     name: ~/terrain
     type: sensor_msgs/msg/PointCloud2
-    qos: {depth: 1, reliability: reliable, durability: param:node.terrain_qos}
+    # reliable + volatile by default: hears default-QoS (reliable, volatile) and latched
+    # (reliable, transient local) publishers; best_effort for SensorDataQoS publishers,
+    # transient_local for a latched cloud published before the node started (DESIGN §6.4)
+    qos: {depth: 1, reliability: param:node.terrain_reliability,
+          durability: param:node.terrain_durability}
     fields: >-
       FLOAT32 x, y, z [m] required; optional FLOAT32 mu_static, mu_kinetic [-],
       stiffness [N/m], damping [N*s/m], region [-]; organised (height > 1): a regular lattice,
@@ -123,7 +131,11 @@ subscriptions:
   traversability:
     name: ~/traversability
     type: nav_msgs/msg/OccupancyGrid
-    qos: {depth: 1, reliability: reliable, durability: param:node.terrain_qos}
+    # reliable + transient local by default, as nav2 map_server and costmap_2d publish grids:
+    # a grid published before the node started still arrives; volatile hears default-QoS
+    # publishers too (DESIGN §6.4)
+    qos: {depth: 1, reliability: param:node.traversability_reliability,
+          durability: param:node.traversability_durability}
     fields: >-
       data 100 = obstacle, -1 unknown (ignored), 0..99 free; identity origin orientation;
       resampled (nearest cell) onto the current terrain (the received cloud, else the default
