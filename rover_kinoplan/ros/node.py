@@ -124,10 +124,6 @@ class PlannerNode(Node):
         # precompile thread through this guard condition, so it is made on the executor
         self._ready_gc = self.create_guard_condition(self._guard(self._advertise_get_plan),
                                                      callback_group=self._timer_group)
-        e = srv['cancel']
-        self._srv_cancel = self.create_service(e.msg_type, e.name, self._on_cancel,
-                                               qos_profile=e.qos,
-                                               callback_group=self._cancel_group)
         self._create_trajectory_interfaces()
         e = sub['terrain']
         self._sub_terrain = self.create_subscription(
@@ -185,7 +181,7 @@ class PlannerNode(Node):
             pass
 
     def _advertise_get_plan(self) -> None:
-        """Create ``~/get_plan`` (once); the node is ready from then on."""
+        """Create ``~/get_plan`` and ``~/cancel`` (once); the node is ready from then on."""
         with self._ready_lock:
             if self._srv_plan is not None or self._closing:
                 return
@@ -193,6 +189,13 @@ class PlannerNode(Node):
             self._srv_plan = self.create_service(e.msg_type, e.name, self._on_get_plan,
                                                  qos_profile=e.qos,
                                                  callback_group=self._plan_group)
+            # ~/cancel after ~/get_plan, on purpose: the executor takes ready services in the
+            # order they were created, so a request and a cancel that arrive together are
+            # handled request first and the cancel finds it running (issue 15 item 12)
+            e = self._ifaces.services['cancel']
+            self._srv_cancel = self.create_service(e.msg_type, e.name, self._on_cancel,
+                                                   qos_profile=e.qos,
+                                                   callback_group=self._cancel_group)
             n = self._config.node
             self._log('info', f'ready: {e.name} (frame {n.global_frame!r}, default scenario '
                               f'{n.default_scenario!r})')
