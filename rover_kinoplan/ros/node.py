@@ -192,9 +192,9 @@ class PlannerNode(Node):
             # ~/cancel after ~/get_plan, on purpose: the executor takes ready services in the
             # order they were created, so a request and a cancel that arrive together are
             # handled request first and the cancel finds it running (issue 15 item 12)
-            e = self._ifaces.services['cancel']
-            self._srv_cancel = self.create_service(e.msg_type, e.name, self._on_cancel,
-                                                   qos_profile=e.qos,
+            c = self._ifaces.services['cancel']
+            self._srv_cancel = self.create_service(c.msg_type, c.name, self._on_cancel,
+                                                   qos_profile=c.qos,
                                                    callback_group=self._cancel_group)
             n = self._config.node
             self._log('info', f'ready: {e.name} (frame {n.global_frame!r}, default scenario '
@@ -595,6 +595,11 @@ def main(args=None, *, planner_factory=None) -> int:
     rc = 0
     log = rclpy.logging.get_logger('planner_node')
     try:
+        # SIGINT too, not only SIGTERM: a process started in the background by a shell
+        # without job control inherits SIGINT as *ignored*, and Python then installs no
+        # handler of its own, so without this line Ctrl-C / `kill -INT` (what launch and
+        # tests send) would be silently ignored and the node would run on
+        signal.signal(signal.SIGINT, _raise_interrupt)
         signal.signal(signal.SIGTERM, _raise_interrupt)
         rclpy.init(args=args, signal_handler_options=SignalHandlerOptions.NO)
         node = PlannerNode(planner_factory=planner_factory)

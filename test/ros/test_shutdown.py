@@ -108,3 +108,28 @@ def test_bad_parameter_is_logged_not_printed(installed_prefix, domain_id):
     assert line.startswith('[ERROR]') and '[planner_node]' in line, proc.stderr
     assert 'Traceback' not in proc.stderr + proc.stdout
     assert ROSOUT_ERROR not in proc.stderr + proc.stdout
+
+
+def test_sigint_stops_a_node_started_with_sigint_ignored(installed_prefix, domain_id):
+    # a shell without job control starts background jobs with SIGINT ignored, and children
+    # inherit that; Python then installs no KeyboardInterrupt handler. The node must still
+    # stop on SIGINT (measured before the fix: it ran on until killed, and answered later
+    # tests on its domain)
+    proc = subprocess.Popen([str(installed_prefix['planner_node'])],
+                            env=_env(installed_prefix, domain_id), stdout=subprocess.PIPE,
+                            stderr=subprocess.PIPE, text=True,
+                            preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_IGN))
+    try:
+        c = Client(domain_id)
+        try:
+            c.ready(proc)
+        finally:
+            c.close()
+        try:
+            rc, out, err = _finish(proc)
+        except subprocess.TimeoutExpired:
+            pytest.fail('the node ignored SIGINT')
+    finally:
+        _kill(proc)
+    assert rc == 0, out + err
+    assert 'Traceback' not in out + err, out + err
