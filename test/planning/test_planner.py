@@ -153,3 +153,45 @@ def test_thread_count_does_not_change_the_plan(flat_terrain, config):
         # Table 1 counts and the work of the searches used, all equal
         assert r.stats.as_dict() == runs[0].stats.as_dict()
 
+
+
+def _split_map(gap: bool):
+    """6 m × 4 m flat map cut by a wall at x = 3 m; with ``gap``, a 2 m opening in it."""
+    if gap:
+        walls = [{'shape': 'box', 'center': [3.0, 0.51], 'size': [0.3, 0.98], 'height': 1.0},
+                 {'shape': 'box', 'center': [3.0, 3.49], 'size': [0.3, 0.98], 'height': 1.0}]
+    else:
+        walls = [{'shape': 'box', 'center': [3.0, 2.0], 'size': [0.3, 3.96], 'height': 1.0}]
+    return flat(nx=61, ny=41, obstacles=walls)
+
+
+def test_disconnected_goal_is_208_before_any_search(config):
+    """A wall across the whole map: the flood fill of the footprint-free cells puts start and
+    goal in different components, so the answer is NO_VALID_PATH (208) with no sub-goal
+    processed and no step simulated."""
+    pl = Planner(_split_map(gap=False), config)
+    start, goal = Pose2D(1.5, 2.0, 0.0), Pose2D(4.5, 2.0, 0.0)
+    assert pl.validate(start, goal) is None
+    assert not pl.free.connected((start.x, start.y), (goal.x, goal.y))
+    res = pl.plan(start, goal, budget(20.0))
+    assert res.status is PlannerStatus.NO_VALID_PATH and int(res.error_code) == 208
+    assert res.message == 'goal is not connected to the start in the free space'
+    assert res.stats.subgoals_processed == 0 and res.stats.sim_steps == 0
+    assert len(res.trajectory) == 0
+
+
+def test_connected_goal_plan_is_unchanged_by_the_flood_fill(config, monkeypatch):
+    """With an opening the components join, and the plan is the very one found with the
+    flood-fill check switched off."""
+    from rover_kinoplan.planning.freespace import FreeSpace
+
+    ter = _split_map(gap=True)
+    start, goal = Pose2D(1.5, 2.0, 0.0), Pose2D(4.5, 2.0, 0.0)
+    pl = Planner(ter, config)
+    assert pl.free.connected((start.x, start.y), (goal.x, goal.y))
+    a = pl.plan(start, goal, budget())
+    monkeypatch.setattr(FreeSpace, 'connected', lambda self, p, q: True)
+    b = Planner(ter, config).plan(start, goal, budget())
+    assert a.status is b.status is PlannerStatus.SUCCESS
+    assert np.array_equal(a.trajectory, b.trajectory)
+    assert a.stats.as_dict() == b.stats.as_dict()
