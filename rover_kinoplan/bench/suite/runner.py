@@ -21,6 +21,9 @@ from typing import Callable, Iterable, Iterator
 
 import numpy as np
 
+#: whether this process has loaded the planner's kernels (once per worker)
+_WARM = False
+
 
 def reversals(traj: np.ndarray, rest_speed: float) -> int:
     """Number of changes of travel direction along a trajectory.
@@ -54,7 +57,10 @@ def run_task(task_id: str, budget_s: float, threads: int = 0) -> dict:
     from rover_kinoplan.replay import open_loop
     from rover_kinoplan.types import Pose2D
 
-    warm_up()                             # loads the cached kernels before the clock runs
+    global _WARM
+    if not _WARM:                         # load the cached kernels before the clock runs
+        warm_up()
+        _WARM = True
     task = make(task_id)
     sc = task.scenario({'threads': int(threads)} if threads else None)
     pc = sc.config.planner
