@@ -247,3 +247,4 @@ def test_cli_json_one_line_per_task():
         assert r['feasible'] is True and r['rs_length_m'] > 0
         assert (r['replay_ok'] is None) == (r['status'] != 'SUCCESS')
     assert 'family=passages' in p.stderr          # the summary goes to stderr with --json
+    assert '\r' not in p.stderr                   # no progress bar when stderr is no terminal
