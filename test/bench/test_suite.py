@@ -50,6 +50,29 @@ def test_generation_is_deterministic(tid):
     assert 10.0 <= max(nx - 1, ny - 1) * a.resolution <= 20.0      # modest maps
 
 
+_DIGEST = """
+import hashlib, sys
+from rover_kinoplan.bench.suite import make, task_ids
+h = hashlib.sha256()
+for t in task_ids():
+    k = make(t)
+    for a in (k.elevation, k.labels, k.route):
+        h.update(a.tobytes())
+    h.update(repr((k.obstacles, k.start, k.goal, k.classes, k.reason)).encode())
+print(h.hexdigest())
+"""
+
+
+def test_generation_is_the_same_in_a_fresh_process():
+    """No hidden state: the whole suite hashes the same here and in a new interpreter."""
+    here = {}
+    exec(_DIGEST.replace('print(h.hexdigest())', 'out = h.hexdigest()'), here)
+    p = subprocess.run([sys.executable, '-c', _DIGEST], capture_output=True, text=True,
+                       timeout=600)
+    assert p.returncode == 0, p.stderr[-2000:]
+    assert p.stdout.strip() == here['out']
+
+
 @pytest.mark.parametrize('tid', FEASIBLE)
 def test_feasible_task_keeps_its_corridor(tid):
     """The construction property: along the route, a corridor at least footprint + 0.2 m

@@ -86,7 +86,8 @@ def craters(index: int) -> Task:
             x, y = cx + rr * math.cos(a), cy + rr * math.sin(a)
         else:
             x, y = rng.uniform(0.0, _SIZE[0]), rng.uniform(0.0, _SIZE[1])
-        if not inside(x, y, r, _SIZE) or point_route_distance((x, y), route) < CORRIDOR_HW + r + 0.05:
+        if (not inside(x, y, r, _SIZE)
+                or point_route_distance((x, y), route) < CORRIDOR_HW + r + 0.05):
             continue
         obstacles.append({'shape': 'cylinder', 'center': [round(x, 4), round(y, 4)],
                           'radius': round(float(r), 4),
@@ -121,7 +122,8 @@ def boulders(index: int) -> Task:
     obstacles = []
     for s in pareto(rng, 40, 0.15, 0.7, 2.5):
         x, y = rng.uniform(0.0, _SIZE[0]), rng.uniform(0.0, _SIZE[1])
-        if not inside(x, y, s, _SIZE) or point_route_distance((x, y), route) < CORRIDOR_HW + s + 0.05:
+        if (not inside(x, y, s, _SIZE)
+                or point_route_distance((x, y), route) < CORRIDOR_HW + s + 0.05):
             continue
         h = round(float(rng.uniform(0.4, 1.0)), 3)
         if rng.uniform() < 0.5:

@@ -54,7 +54,8 @@ def passages(index: int) -> Task:
                      _box(x1, x1 + _WALL, lo, hi))
         start = Pose2D(x1 - 1.4, yc, 0.0)
         gy = round(float(rng.uniform(2.0, 8.0)), 2)
-        goal = Pose2D(2.5, gy, round(float(rng.choice([math.pi, 0.5 * math.pi, -0.5 * math.pi])), 6))
+        theta = float(rng.choice([math.pi, 0.5 * math.pi, -0.5 * math.pi]))
+        goal = Pose2D(2.5, gy, round(theta, 6))
         route = np.array([[start.x, yc], [x0 - 1.5, yc], [goal.x, goal.y]])
         reason = (f'dead-end corridor {w:g} m wide (clear along its axis), open gentle ground '
                   'outside it; start faces the closed end, so the route backs out')

@@ -1,4 +1,4 @@
-"""One benchmark task: arrays and poses that make an ordinary :class:`~rover_kinoplan.scenario.Scenario`.
+"""One benchmark task: the arrays and poses of an ordinary scenario, and how it was made.
 
 A :class:`Task` holds what a scenario file would hold (elevation, region labels and classes,
 obstacles, parameter overrides, start, goal) plus what the generator knows about it: whether
