@@ -158,14 +158,18 @@ def test_side_slope_is_near_but_below_the_search_roll_bound(tid):
 
 @pytest.mark.parametrize('tid', task_ids(['sand']))
 def test_sand_is_at_least_as_stiff_as_the_builtin(tid):
+    import yaml
+
+    from rover_kinoplan.scenario import BUILTIN_DIR
+
+    builtin = yaml.safe_load((BUILTIN_DIR / 'sand_crossing.yaml').read_text())
+    soil = builtin['terrain']['regions']['classes'][2]['deformable']
     task = make(tid)
-    builtin = load_scenario('sand_crossing').terrain.regions
     (label, cls), = task.classes.items()
-    assert cls['deformable']['modulus'] >= 3.0e6
-    assert (task.labels == label).any()
+    assert cls['deformable']['modulus'] >= soil['modulus'] == 3.0e6
+    assert cls['deformable']['damping'] == soil['damping']
     X, Y = _xy(task)
     assert (task.labels[route_distance(X, Y, task.route) <= 0.1] == label).any()
-    assert builtin is not None
 
 
 def test_walled_in_goals_are_disconnected():
