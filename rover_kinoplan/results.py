@@ -13,11 +13,16 @@ import pathlib
 import numpy as np
 
 from rover_kinoplan.errors import KinoplanError
-from rover_kinoplan.types import TRAJECTORY_COLUMNS, PlanResult, Pose2D
+from rover_kinoplan.types import TRAJECTORY_COLUMNS, WHEEL_NAMES, PlanResult, Pose2D
+
+#: the smoothness measure splits torque variation at this frequency [Hz]: slower variation
+#: follows the terrain and the manoeuvre, faster variation is chatter a drive cannot follow
+SMOOTHNESS_SPLIT_HZ = 1.0
 
 #: keys of ``result.json``, in file order (docs/DESIGN.md §6)
 RESULT_KEYS = ('status', 'error_code', 'error_msg', 'planning_time_s', 'trajectory_duration_s',
-               'path_length_m', 'goal_reached', 'final_pose', 'stats', 'tracking_law')
+               'path_length_m', 'goal_reached', 'final_pose', 'stats', 'tracking_law',
+               'torque_smoothness')
 #: keys that follow :data:`RESULT_KEYS` when the writer knows them (readers accept their absence)
 OPTIONAL_RESULT_KEYS = ('compile_time_s',)
 
@@ -34,13 +39,72 @@ def goal_reached(pose: Pose2D | None, goal: Pose2D, tol_xy: float, tol_theta: fl
     return pose is not None and pose.distance(goal) <= tol_xy and pose.yaw_error(goal) <= tol_theta
 
 
+def _moving_mean(x: np.ndarray, n: int) -> np.ndarray:
+    """Centred moving mean of n samples along axis 0, shortened windows at the ends.
+
+    :param x: array (k, m)
+    :param n: window length [samples], ≥ 1
+    :return: array (k, m)
+    """
+    c = np.concatenate([np.zeros((1, x.shape[1])), np.cumsum(x, axis=0)])
+    k = x.shape[0]
+    lo = np.clip(np.arange(k) - n // 2, 0, k)
+    hi = np.clip(np.arange(k) - n // 2 + n, 0, k)
+    return (c[hi] - c[lo]) / (hi - lo)[:, None]
+
+
+def torque_smoothness(traj: np.ndarray) -> dict:
+    """How smooth the planned wheel torques are: what a real drive would have to follow.
+
+    The torque series is ``traj[:-1, 9:15]`` (row k holds the torque applied during tick k;
+    the last row closes the trajectory with zeros and is left out).  Per wheel j:
+
+    * total variation rate TV_j = Σ_k |u_j[k+1] − u_j[k]| / (t[n−1] − t[0])  [N·m/s];
+    * the high-frequency share: TV of u_j − ū_j over TV_j, where ū_j is the centred moving
+      mean over 1 / :data:`SMOOTHNESS_SPLIT_HZ` s (a boxcar whose first zero lies at that
+      frequency): the part of the variation faster than 1 s [-];
+    * per axle, the correlation of the high-passed left and right torques
+      Σ h_l h_r / √(Σ h_l² Σ h_r²) [-]: −1 when the two sides chatter in antiphase (a yaw
+      oscillation the body does not follow), +1 in phase, 0 uncorrelated.
+
+    :param traj: trajectory, array (n, 15) in :data:`TRAJECTORY_COLUMNS` order, uniform ticks
+    :return: ``{'torque_tv_max' [N·m/s], 'torque_tv' [N·m/s] (n_w,), 'hf_share_max' [-],
+        'hf_share' [-] (n_w,), 'lr_hf_corr_min' [-], 'lr_hf_corr' [-] (n_axles,)}``; lists
+        per wheel in :data:`WHEEL_NAMES` order, per axle front to rear; zeros for a
+        trajectory of fewer than three rows
+    """
+    traj = np.asarray(traj, dtype=float)
+    nw = len(WHEEL_NAMES)
+    u = traj[:-1, 9:9 + nw] if len(traj) >= 3 else np.zeros((0, nw))
+    span = float(traj[len(u) - 1, 0] - traj[0, 0]) if len(u) >= 2 else 0.0
+    if span <= 0.0:
+        return {'torque_tv_max': 0.0, 'torque_tv': [0.0] * nw, 'hf_share_max': 0.0,
+                'hf_share': [0.0] * nw, 'lr_hf_corr_min': 0.0, 'lr_hf_corr': [0.0] * (nw // 2)}
+    dt = span / (len(u) - 1)
+    tv = np.abs(np.diff(u, axis=0)).sum(axis=0) / span
+    hp = u - _moving_mean(u, max(1, int(round(1.0 / (SMOOTHNESS_SPLIT_HZ * dt)))))
+    tv_hp = np.abs(np.diff(hp, axis=0)).sum(axis=0) / span
+    share = np.where(tv > 0.0, tv_hp / np.maximum(tv, 1e-300), 0.0)
+    corr = []
+    for a in range(nw // 2):
+        left, right = hp[:, 2 * a], hp[:, 2 * a + 1]
+        den = float(np.sqrt(np.dot(left, left) * np.dot(right, right)))
+        corr.append(float(np.dot(left, right)) / den if den > 0.0 else 0.0)
+    return {'torque_tv_max': float(tv.max()),
+            'torque_tv': [float(v) for v in tv],
+            'hf_share_max': float(share.max()),
+            'hf_share': [float(v) for v in share],
+            'lr_hf_corr_min': float(min(corr)),
+            'lr_hf_corr': corr}
+
+
 def result_dict(result: PlanResult, tol_xy: float, tol_theta: float,
                 tracking_law: dict | None = None) -> dict:
     """The ``result.json`` object of a plan result.
 
     :param tracking_law: the law the plan ships with
         (:func:`rover_kinoplan.config.tracking.tracking_law`); with it the object has exactly
-        :data:`RESULT_KEYS`, without it every key but the last
+        :data:`RESULT_KEYS`, without it every key but ``tracking_law``
     """
     fp = result.final_pose
     reached = result.success and result.goal is not None and goal_reached(
@@ -56,6 +120,7 @@ def result_dict(result: PlanResult, tol_xy: float, tol_theta: float,
         'final_pose': fp.as_dict() if fp is not None else None,
         'stats': result.stats.as_dict(),
         **({'tracking_law': tracking_law} if tracking_law is not None else {}),
+        'torque_smoothness': torque_smoothness(result.trajectory),
     }
 
 

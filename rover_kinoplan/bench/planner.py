@@ -6,7 +6,9 @@ then times one re-simulation of the final trajectory (open-loop, constraints che
 the search-overhead factor.  Reported per scenario: medians over the runs of the planning
 time and the Table 1 counts, the success count, simulated steps per second inside the
 planner, search overhead = planning time ÷ time to simulate the final trajectory once, peak
-RSS, and the paper's run time with the speed-up over it.
+RSS, the paper's run time with the speed-up over it, and the smoothness of the planned wheel
+torques (:func:`rover_kinoplan.results.torque_smoothness`: ``torque_tv_max`` [N·m/s],
+``lr_hf_corr_min`` [-]).
 """
 
 from __future__ import annotations
@@ -33,6 +35,7 @@ import dataclasses, json, resource, sys, time
 from rover_kinoplan.scenario import load_scenario
 from rover_kinoplan.planning import Budget, Planner
 from rover_kinoplan import physics
+from rover_kinoplan.results import torque_smoothness
 sc = load_scenario(sys.argv[1])
 budget = Budget.from_config(sc.config.planner)
 if sys.argv[2] != 'none':
@@ -47,13 +50,15 @@ if len(res.trajectory) > 1:
                     stop=False)
     sim_s = time.perf_counter() - t0
 st = res.stats
+sm = torque_smoothness(res.trajectory)
 print(json.dumps({'status': res.status.value, 'planning_time_s': st.planning_time_s,
                   'trajectory_duration_s': res.duration_s, 'path_length_m': res.path_length_m,
                   'subgoals_processed': st.subgoals_processed,
                   'subgoals_on_path': st.subgoals_on_path,
                   'subgoals_not_reached': st.subgoals_not_reached,
                   'cells_expanded': st.cells_expanded, 'sim_steps': st.sim_steps,
-                  'replay_sim_s': sim_s,
+                  'replay_sim_s': sim_s, 'torque_tv_max': sm['torque_tv_max'],
+                  'lr_hf_corr_min': sm['lr_hf_corr_min'],
                   'peak_rss_mb': resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0}))
 '''
 
@@ -109,6 +114,13 @@ def run(runs: int | None = None, cases=None, log=print, time_limit: float | None
                'sim_steps_per_s': steps / total_t if total_t > 0 else 0.0,
                'search_overhead': float(statistics.median(over)) if over else None,
                'peak_rss_mb': max(r['peak_rss_mb'] for r in rows),
+               # wheel-torque smoothness of the plan (results.torque_smoothness): max over
+               # wheels of the total variation rate [N·m/s], and the most negative left/right
+               # correlation of the torque content faster than 1 s (−1 = antiphase chatter)
+               'torque_tv_max': float(statistics.median(
+                   r['torque_tv_max'] for r in ok)) if ok else None,
+               'lr_hf_corr_min': float(statistics.median(
+                   r['lr_hf_corr_min'] for r in ok)) if ok else None,
                'paper_time_s': paper,
                # the speed-up only means something when the task was solved
                'speedup_vs_paper': paper / plan_t if paper and plan_t > 0 and ok else None}
