@@ -75,8 +75,9 @@ class PlannerConfig:
                                       'terrain torque T_y fed to the inverse dynamics', lo=1e-4,
                                       hi=10.0)
     terrain_torque_gain: float = param(0.5, '-', 'weight beta of the terrain-torque term '
-                                       '-beta*T_y of the inverse dynamics (1 = paper)', lo=0.0,
-                                       hi=1.0)
+                                       '-beta*T_y of the inverse dynamics (1 = paper; with the '
+                                       'PI loops beta = 1 spins the wheels up, see '
+                                       'planning/control.py)', lo=0.0, hi=1.0)
     speed_gain: float = param(20.0, 'N*m*s/m', 'proportional gain of the body-speed tracking '
                               'torque (added to every wheel)', lo=0.0, hi=1e4)
     speed_gain_i: float = param(20.0, 'N*m/m', 'integral gain of the body-speed tracking torque',
@@ -93,6 +94,10 @@ class PlannerConfig:
                                      lo=0.1, hi=1.0)
     torque_slew_rate: float = param(1000.0, 'N*m/s', 'largest change rate of a planned wheel '
                                     'torque', lo=1.0, hi=1e6)
+    torque_smoothing_time: float = param(0.0, 's', 'time constant of the first-order '
+                                         'low-pass filter on every planned wheel torque (the '
+                                         'feed-forward a drive follows); 0 = no filter',
+                                         lo=0.0, hi=10.0)
     subgoal_retries: int = param(1, '-', 'times a neighbourhood whose sub-goal was not reached '
                                  'may be tried again from another parent', lo=0, hi=100)
     integral_leak_time: float = param(1.0, 's', 'leak time constant of the body PI integrals '

@@ -11,7 +11,24 @@
   without contact.  T_y is the terrain torque of the previous physics step, so pure inverse
   dynamics lags one step and integrates small errors; a wheel-rate feedback term
   k (θ̇_ref − θ̇) (θ̇_ref from the integrated reference (v, ω)) keeps the wheels on the nominal
-  profile.  With k = 0 the paper's law is recovered exactly.
+  profile.  With k = 0, β = 1 and no body feedback the paper's law is recovered exactly.
+* :func:`smooth_torques` — optional first-order low-pass (``planner.torque_smoothing_time``,
+  0 = off, the default) and slew limit of the commanded torques.
+
+Deviation from the paper, measured (issue 13 item 2; BENCHMARKS.md "Wheel-torque
+smoothness"): the planner ships β = 0.5 (``planner.terrain_torque_gain``) with the body PI
+loops (:func:`body_feedback`) and k = 2 N·m·s/rad.  Why not β = 1: the −T_y term cancels the
+contact's own restoring torque on the wheel, so with β = 1 any torque added on top (the PI
+loops, the wheel-rate term) spins the light wheel (I_y = 0.06 kg·m²) up until the slip bound
+fails — with β = 1 and the shipped gains fig5_slippery and fig7_obstacles end NO_VALID_PATH,
+most failed motions on slip_long.  The paper's law alone (β = 1, no feedback) plans fig5,
+fig7 and sand_crossing with smooth torques (TV 1.4–1.9 N·m/s, no antiphase) but not
+fig6_large_slippery nor narrow_passage (NO_VALID_PATH): without the yaw loop the
+skid-steered turns on the tight slip bounds and the backup manoeuvre are not reached.  β = 0.5
+leaves half of the restoring torque, which the PI loops need; the price is left/right
+antiphase chatter of the planned torques (high-passed correlation −0.8, TV 7–11 N·m/s,
+nearly all of it faster than 1 s).  The torque filter (τ = 0.2 s) or halved yaw gains did
+not remove the antiphase without breaking fig5 or narrow_passage.
 
 Wheel order is FL, FR, ML, MR, RL, RR: even indices are left wheels.  Sign conventions: the
 wheel spin rate is positive when rolling forward; I_y θ̈ = u + T_y.
@@ -74,6 +91,40 @@ def wheel_torques(ref, wheel, gains, feedback, contact, t_y, rate, out, front_si
             saturated += 1
         out[w] = u
     return saturated
+
+
+def smoothing_gain(dt: float, tau: float) -> float:
+    """Per-tick gain α of the first-order torque filter u_f ← u_f + α (u − u_f).
+
+    α = 1 − exp(−dt/τ) is the exact zero-order-hold discretisation of τ u̇_f = u − u_f: after
+    a step, the filtered torque reaches 1 − e⁻¹ of it at t = τ (on tick multiples).
+
+    :param dt: control tick [s]
+    :param tau: filter time constant [s]; 0 = no filter (α = 1)
+    :return: α in (0, 1]
+    """
+    return 1.0 if tau <= 0.0 else 1.0 - math.exp(-dt / tau)
+
+
+@njit(cache=True, inline='always')
+def smooth_torques(u, u_prev, alpha, du):
+    """First-order low-pass and slew limit of the commanded torques, in place.
+
+    Why: the inverse dynamics reacts to the terrain torque and the PI loops to the body's
+    speed and yaw rate within one control tick; a drive cannot follow such steps, and the
+    search would plan torques that chatter.  The filter state is the torque applied in the
+    last tick, carried along a branch with the rest of the controller state.
+
+    :param u: commanded torques [N·m], array (n_w,); overwritten with the applied ones
+    :param u_prev: torques applied in the last tick [N·m], array (n_w,); updated to ``u``
+    :param alpha: filter gain per tick (:func:`smoothing_gain`), 1 = no filter
+    :param du: largest change per tick [N·m]
+    """
+    for w in range(u.shape[0]):
+        # α = 1 exactly: no arithmetic, so that the unfiltered plans stay bit-identical
+        f = u[w] if alpha >= 1.0 else u_prev[w] + alpha * (u[w] - u_prev[w])
+        u[w] = min(u_prev[w] + du, max(u_prev[w] - du, f))
+        u_prev[w] = u[w]
 
 
 @njit(cache=True, inline='always')

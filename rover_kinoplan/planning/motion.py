@@ -39,8 +39,8 @@ from rover_kinoplan.physics.outputs import (body_attitude, body_planar, wheel_in
 from rover_kinoplan.physics.timestep import (LIM_SLIP_LAT, LIM_SLIP_LONG, LIM_TY_GAIN, log_row,
                                          make_work, no_violations)
 from rover_kinoplan.physics.tick import control_tick
-from rover_kinoplan.planning.control import (accel_bounds, body_feedback, wheel_torques,
-                                            yaw_rate_limit)
+from rover_kinoplan.planning.control import (accel_bounds, body_feedback, smooth_torques,
+                                            smoothing_gain, wheel_torques, yaw_rate_limit)
 from rover_kinoplan.planning.csc import FIRST_TURN, csc_first_arc, csc_shortest
 
 END_FAIL, END_NEW_CELL, END_REACHED = 0, 1, 2
@@ -55,8 +55,8 @@ HYST = 0.15
 # physics' own are read from the model's P)
 (M_RHO, M_KRATE, M_MASS, M_IZ, M_REST_V, M_REST_W, M_DOMAIN, M_CONV, M_CX, M_CTH, M_CV, M_CW,
  M_ACC, M_WACC, M_VNOM, M_CDT, M_TYTAU, M_BETA, M_KV, M_KVI, M_KW, M_KWI, M_SLEW, M_LEAK,
- M_SLONG_CHK, M_SLAT_CHK) = range(26)
-M_SIZE = 26
+ M_SLONG_CHK, M_SLAT_CHK, M_USMOOTH) = range(27)
+M_SIZE = 27
 # slots of the sub-goal vector G
 G_X, G_Y, G_TH, G_V, G_W, G_TOLXY, G_TOLTH, G_ISGOAL, G_DIR = range(9)
 
@@ -89,6 +89,7 @@ def motion_params(config) -> np.ndarray:
     mp[M_KV], mp[M_KVI] = pc.speed_gain, pc.speed_gain_i
     mp[M_KW], mp[M_KWI] = pc.yaw_gain, pc.yaw_gain_i
     mp[M_SLEW] = pc.torque_slew_rate
+    mp[M_USMOOTH] = smoothing_gain(ph.control_dt, pc.torque_smoothing_time)
     mp[M_LEAK] = pc.integral_leak_time
     # tick-mean slip bounds of the search, with the planner's constraint margin
     mp[M_SLONG_CHK] = ph.slip_long_max * pc.constraint_margin
@@ -348,11 +349,10 @@ def simulate_motion_k(mp, P, ter, xs, xi, ctrl, motion, rows):
                                integ, 0.5 * P[P_U_MAX], mp[M_LEAK])
         wheel_torques((a_eff, wd_eff, v_ref, w_ref), wheel, (mp[M_KRATE], mp[M_BETA]),
                       (uc, ud), contact, ty_lowpass, rate, u, -1.0 if v_ref < 0.0 else 1.0)
-        # slew-rate limit: abrupt torque steps trigger stick/slide switching of single
-        # wheels, which makes the open-loop torques sensitive to the physics step
-        for w in range(nw):
-            u[w] = min(u_prev[w] + du, max(u_prev[w] - du, u[w]))
-            u_prev[w] = u[w]
+        # first-order filter and slew-rate limit: abrupt torque steps trigger stick/slide
+        # switching of single wheels (which makes the open-loop torques sensitive to the
+        # physics step) and are more than a real drive can follow
+        smooth_torques(u, u_prev, mp[M_USMOOTH], du)
         log_row(P, xs, u, rows[tick])
         # (1) a constraint violated: any step of the tick, or the tick-mean slip
         if control_tick(P, ter, work, xs, xi, u, True, True) >= 0:

@@ -5,8 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from rover_kinoplan.planning.control import (accel_bounds, body_feedback, wheel_torques,
-                                             yaw_rate_limit)
+from rover_kinoplan.planning.control import (accel_bounds, body_feedback, smooth_torques,
+                                             smoothing_gain, wheel_torques, yaw_rate_limit)
 
 R, D, I, UMAX = 0.2, 0.8, 0.06, 30.0
 WHEEL = (R, D, I, UMAX)
@@ -89,3 +89,46 @@ def test_yaw_torque_on_the_passive_front_axle_flips_when_reversing():
     wheel_torques(still, WHEEL, gains, fb, contact, zero, zero, rev, -1.0)
     assert np.allclose(fwd, [-1.0, 3.0] * 3)
     assert np.allclose(rev, [3.0, -1.0, -1.0, 3.0, -1.0, 3.0])
+
+
+def test_paper_law_on_a_constant_terrain_torque_is_exact_after_the_filter_settles():
+    # β = 1, no feedback: the paper's u = −T_y + I_y θ̈, here behind the torque filter
+    # (τ = 0.2 s, 10 ms ticks, no slew limit); after 20 τ the filter error e^−20 is < 1e-8
+    ty = np.array([-4.0, -3.0, -2.5, -2.0, 1.5, 0.5])
+    vdot, wdot = 0.3, -0.2
+    target, _ = torques(vdot, wdot, ty)
+    acc_r, acc_l = (vdot + wdot * D / 2) / R, (vdot - wdot * D / 2) / R
+    assert np.allclose(target, -ty + I * np.array([acc_l, acc_r] * 3), rtol=0, atol=1e-12)
+    alpha = smoothing_gain(0.01, 0.2)
+    prev = np.zeros(6)
+    for _ in range(400):
+        u, _ = torques(vdot, wdot, ty)
+        smooth_torques(u, prev, alpha, 1e9)
+    assert np.allclose(u, target, rtol=0, atol=1e-7) and np.array_equal(prev, u)
+
+
+@pytest.mark.parametrize('tau', [0.05, 0.2, 1.0])
+def test_torque_filter_step_response_has_the_configured_time_constant(tau):
+    dt = 0.01
+    alpha = smoothing_gain(dt, tau)
+    prev = np.zeros(6)
+    trace = []
+    for _ in range(int(round(5 * tau / dt))):
+        u = np.full(6, 10.0)                 # a 10 N·m step at t = 0
+        smooth_torques(u, prev, alpha, 1e9)
+        trace.append(u[0])
+    trace = np.array(trace)
+    t = dt * np.arange(1, len(trace) + 1)
+    # the time at which 1 − e⁻¹ of the step is reached, interpolated between ticks
+    k = int(np.argmax(trace >= 10.0 * (1.0 - math.exp(-1.0))))
+    t63 = np.interp(10.0 * (1.0 - math.exp(-1.0)), trace[k - 1:k + 1], t[k - 1:k + 1])
+    assert t63 == pytest.approx(tau, rel=0.02)
+    assert np.all(np.diff(trace) > 0) and trace[-1] < 10.0      # monotone, no overshoot
+
+
+def test_torque_filter_off_is_the_identity_and_the_slew_limit_still_applies():
+    assert smoothing_gain(0.01, 0.0) == 1.0
+    prev = np.array([0.0, 1.0, 2.0, 3.0, 4.0, 5.0])
+    u = np.array([0.1, 3.0, 2.0, -3.0, 4.0, 5.3])
+    smooth_torques(u, prev, 1.0, 0.5)
+    assert np.array_equal(u, [0.1, 1.5, 2.0, 2.5, 4.0, 5.3]) and np.array_equal(prev, u)
