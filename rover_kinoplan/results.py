@@ -62,7 +62,8 @@ def torque_smoothness(traj: np.ndarray) -> dict:
     * total variation rate TV_j = Σ_k |u_j[k+1] − u_j[k]| / (t[n−1] − t[0])  [N·m/s];
     * the high-frequency share: TV of u_j − ū_j over TV_j, where ū_j is the centred moving
       mean over 1 / :data:`SMOOTHNESS_SPLIT_HZ` s (a boxcar whose first zero lies at that
-      frequency): the part of the variation faster than 1 s [-];
+      frequency): the part of the variation faster than 1 s [-] (it may exceed 1 a little:
+      subtracting the slow part can add variation);
     * per axle, the correlation of the high-passed left and right torques
       Σ h_l h_r / √(Σ h_l² Σ h_r²) [-]: −1 when the two sides chatter in antiphase (a yaw
       oscillation the body does not follow), +1 in phase, 0 uncorrelated.
