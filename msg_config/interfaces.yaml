@@ -63,7 +63,8 @@ publishers:
       for a stock joint_trajectory_controller (no effort field); joint_names =
       node.wheel_joint_names; header.stamp = publication time (start now); per control tick:
       positions [rad] continuing from the wheels' angles on node.joint_states_topic (0 for a
-      joint never seen there), velocities [rad/s] = no-slip wheel rates (v -/+ omega*d/2)/R;
+      joint never seen there), velocities [rad/s] = the plan's simulated wheel spin
+      (the plan re-run in the planner's model), positions add the simulated angles;
       time_from_start strictly increasing; velocities of the last point exactly zero
   wheel_effort_trajectory:
     name: ~/wheel_effort_trajectory
@@ -88,7 +89,9 @@ publishers:
       first request only, else 0), subgoals_processed, subgoals_on_path,
       subgoals_not_reached, cells_expanded, sim_steps, trajectory_duration_s, path_length_m,
       goal_reached, terrain_stamp, terrain_source, request_id (counter at this node),
-      goal_stamp (the request's goal.header.stamp as sec.nanosec, to match a result to its call)
+      goal_stamp (the request's goal.header.stamp as sec.nanosec, to match a result to its call);
+      on success also margin_roll, margin_pitch, margin_yaw_rate, margin_torque (plan peak /
+      bound), clearance_margin_m, tracking_law (JSON of result.json's tracking_law)
   progress:
     name: ~/progress
     type: diagnostic_msgs/msg/DiagnosticStatus

@@ -176,3 +176,27 @@ def read_trajectory_csv(path) -> np.ndarray:
     if not np.all(np.isfinite(data)):
         raise KinoplanError(f'{p.name}: contains NaN or infinite values')
     return data
+
+
+def plan_margins(config, trajectory: np.ndarray) -> dict:
+    """How close the planned trajectory itself comes to its bounds: largest value / bound.
+
+    These are the plan's own margins (what the planner accepted), not a closed-loop result:
+    ``rover-kinoplan verify`` measures those under model error.
+
+    :param config: the :class:`~rover_kinoplan.config.KinoplanConfig` the plan was made with
+    :param trajectory: array (n_ticks, 15), columns
+        :data:`~rover_kinoplan.types.TRAJECTORY_COLUMNS`
+    :return: ``{'roll', 'pitch', 'yaw_rate', 'torque'}`` ratios in [0, 1] for a feasible plan
+        (0 for an empty trajectory)
+    """
+    rv, ph = config.rover, config.physics
+    if not len(trajectory):
+        return {'roll': 0.0, 'pitch': 0.0, 'yaw_rate': 0.0, 'torque': 0.0}
+    col = {name: i for i, name in enumerate(TRAJECTORY_COLUMNS)}
+    yaw_limit = rv.yaw_rate_max * (1.0 + ph.speed_tolerance / rv.v_max)
+    torques = trajectory[:, col['u_fl']:col['u_rr'] + 1]
+    return {'roll': float(np.max(np.abs(trajectory[:, col['roll']]))) / rv.roll_max,
+            'pitch': float(np.max(np.abs(trajectory[:, col['pitch']]))) / rv.pitch_max,
+            'yaw_rate': float(np.max(np.abs(trajectory[:, col['omega']]))) / yaw_limit,
+            'torque': float(np.max(np.abs(torques))) / rv.u_max if rv.u_max > 0 else 0.0}

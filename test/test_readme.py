@@ -12,6 +12,10 @@ which ``make venv`` (and so ``make demo`` / ``make test``) installs. Optional gr
   README's 10 s also runs, as the default when the group is left out), so that a loaded machine
   does not turn it into a timeout;
 - ``bench physics|planner|replay [--json]`` runs with ``--help`` (each benchmark takes minutes);
+- ``verify``'s optional groups are put in one at a time (not all their combinations: 16 runs
+  of 50 trials, half of them sweeps, take most of an hour on 2 cores), and every run draws
+  ``--trials 4`` (the README's 50 is what ``--trials 50`` and the default mean, checked by
+  test/cli/test_verify.py; a sweep keeps its own 4 trials per point);
 - ``replay --dt-scale 0.5`` open loop may exit 1: the README says it reaches the goal only on
   sand_crossing; it must still print its JSON report.
 
@@ -53,8 +57,14 @@ def expand(line: str) -> list[list[str]]:
     groups = re.findall(r'\[([^\]]*)\]', rest)
     base = re.sub(r'\s*\[[^\]]*\]', '', rest).split()
     choices = [[[]] + [alt.split() for alt in g.split('|')] for g in groups]
+    if base[0] == 'verify':          # one group at a time (the module docstring)
+        picks = [[[]] * len(groups)] + [
+            [alt if j == i else [] for j in range(len(groups))]
+            for i, c in enumerate(choices) for alt in c[1:]]
+    else:
+        picks = itertools.product(*choices)
     out = []
-    for pick in itertools.product(*choices):
+    for pick in picks:
         args = base + [a for p in pick for a in p]
         alts = [i for i, a in enumerate(args) if '|' in a]
         if alts:
@@ -80,6 +90,11 @@ def _runnable(args: list[str], tmp: pathlib.Path) -> list[str]:
         args[args.index('--time-limit') + 1] = '60'
     if args[0] == 'bench':
         args = args + ['--help']
+    if args[0] == 'verify':
+        if '--trials' in args:
+            args[args.index('--trials') + 1] = '4'
+        else:
+            args += ['--trials', '4']
     return args
 
 
@@ -136,6 +151,8 @@ def test_readme_command(args, env, tmp, planned):
     cmd, p = _run(args, env, tmp)
     ok = (0, 1) if args[0] == 'replay' and '--dt-scale' in args and \
         '--closed-loop' not in args else (0,)
+    if args[0] == 'verify':
+        ok = (0, 3)         # 3: it ran, and not every trial succeeded (the README's table)
     assert p.returncode in ok, (cmd, p.returncode, p.stdout[-2000:], p.stderr[-2000:])
     if args[0] == 'scenarios':
         assert 'fig5_slippery' in p.stdout
@@ -150,6 +167,13 @@ def test_readme_command(args, env, tmp, planned):
         assert json.loads(p.stdout.splitlines()[-1])['scenario'] == 'fig5_slippery'
     elif args[0] == 'bench':
         assert p.stdout.startswith('usage: rover-kinoplan bench')
+    elif args[0] == 'verify':
+        out = pathlib.Path(cmd[cmd.index('verify') + 2])
+        rep = json.loads((out / 'verify.json').read_text())
+        assert rep['summary']['trials'] == 4, rep['summary']
+        assert (out / 'verify.png').is_file()
+        if '--sweep' in args:
+            assert 'sweep' in rep, list(rep)
 
 
 def test_readme_python_m_form_is_the_same_program(env):

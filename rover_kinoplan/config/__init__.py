@@ -39,7 +39,7 @@ def check_cross_section(rover: RoverConfig, planner: PlannerConfig,
 
     :raises ConfigError: one line naming both keys and their values
     """
-    if node is not None and len(node.wheel_joint_names) != 2 * rover.n_axles:
+    if node is not None and len(node.joint_names(rover.n_axles)) != 2 * rover.n_axles:
         raise ConfigError(f'node.wheel_joint_names: {len(node.wheel_joint_names)} names for '
                           f'rover.n_axles {rover.n_axles} (one name per wheel: '
                           f'{2 * rover.n_axles})')

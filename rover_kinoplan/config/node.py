@@ -71,6 +71,21 @@ class NodeConfig:
     precompile: bool = param(True, '-', 'run a short warm-up plan at start-up so the first '
                              'request does not pay the one-time numba compile', read_only=True)
 
+    def joint_names(self, n_axles: int) -> list[str]:
+        """The wheel joint names for a rover of ``n_axles`` axles.
+
+        The given names, except that the default six names on a rover with another axle
+        count become ``wheel_<axle>l_joint`` / ``wheel_<axle>r_joint`` (axle 1 at the front):
+        changing ``rover.n_axles`` alone must not make the configuration invalid.
+
+        :param n_axles: ``rover.n_axles``
+        :return: 2 * n_axles names, front to rear, left then right
+        """
+        names = list(self.wheel_joint_names)
+        if tuple(names) == DEFAULT_WHEEL_JOINTS and len(names) != 2 * n_axles:
+            names = [f'wheel_{a + 1}{side}_joint' for a in range(n_axles) for side in 'lr']
+        return names
+
     def validate(self) -> None:
         """Joint names: non-empty, distinct."""
         names = self.wheel_joint_names

@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import dataclasses
 import itertools
+import json
 import math
 import signal
 import threading
@@ -40,9 +41,12 @@ from rclpy.node import Node
 from rclpy.signals import SignalHandlerOptions
 
 from rover_kinoplan.config import KinoplanConfig
+from rover_kinoplan.config.tracking import tracking_law
 from rover_kinoplan.errors import ErrorCode, KinoplanError
 from rover_kinoplan.planning.budget import Budget, planner_key
 from rover_kinoplan.planning.warmup import warm_up
+from rover_kinoplan.planning.wheel_motion import wheel_motion
+from rover_kinoplan.results import plan_margins
 from rover_kinoplan.ros import conversions as cv
 from rover_kinoplan.ros import interfaces, params
 from rover_kinoplan.ros.requests import parse_request, stamp_text
@@ -387,8 +391,12 @@ class PlannerNode(Node):
                                          height=snap.terrain.grid.height)
             response.plan = path
             self._publish('plan', path)
+            # model, terrain and start: ~/execute re-runs the plan for the simulated wheel spin
             self._store_plan({'rid': rid, 'trajectory': result.trajectory,
-                              'rover': config.rover, 'snap': snap}, '')
+                              'rover': config.rover, 'snap': snap,
+                              'model': getattr(planner, 'model', None),
+                              'packed': getattr(planner, 'packed', None),
+                              'start': req.start}, '')
             if self._config.node.execute_on_plan:
                 self._execute()
         else:
@@ -396,7 +404,25 @@ class PlannerNode(Node):
         if result.tree:
             self._publish('search_tree', self._markers(result, snap, config))
         self._report(rid, t0, code, message or result.message, goal_stamp=req.goal_stamp,
-                     result=result, planning_time=planning_time, snap=snap)
+                     result=result, planning_time=planning_time, snap=snap,
+                     extra=self._execution_values(config, result) if code == 0 else None)
+
+    @staticmethod
+    def _execution_values(config, result) -> dict:
+        """What mission software needs to decide whether to execute a plan (issue 13 item 5).
+
+        ``margin_roll`` … ``margin_torque``: the plan's own peak / bound
+        (:func:`~rover_kinoplan.results.plan_margins`); ``clearance_margin_m``: the
+        clearance the search model added to every obstacle; ``tracking_law``: the feedback
+        law the torques were planned with, as the JSON object of ``result.json``.  The
+        planner runs no perturbed-world check of its own: closed-loop figures come from
+        ``rover-kinoplan verify``.
+        """
+        values = {f'margin_{k}': round(v, 6)
+                  for k, v in plan_margins(config, result.trajectory).items()}
+        values['clearance_margin_m'] = float(config.planner.clearance_margin)
+        values['tracking_law'] = json.dumps(tracking_law(config), sort_keys=True)
+        return values
 
     def _markers(self, result, snap, config):
         g = snap.terrain.grid
@@ -407,8 +433,11 @@ class PlannerNode(Node):
                                   region_limit=self._config.node.tree_marker_limit)
 
     def _report(self, rid, t0, code, message, *, goal_stamp='', result=None,
-                planning_time=None, snap=None) -> None:
-        """Publish ~/plan_result for one request and update the counters."""
+                planning_time=None, snap=None, extra=None) -> None:
+        """Publish ~/plan_result for one request and update the counters.
+
+        :param extra: further ``{key: value}`` pairs for the plan_result (successes only)
+        """
         with self._stats_lock:
             self._stats['requests'] += 1
             if code != int(ErrorCode.BUSY):
@@ -432,6 +461,9 @@ class PlannerNode(Node):
             goal_reached=reached, node_time_s=time.monotonic() - t0)
         status.values.append(KeyValue(key='compile_time_s',
                                       value=repr(float(self._request_compile.pop(rid, 0.0)))))
+        for key, value in (extra or {}).items():
+            status.values.append(KeyValue(key=key, value=value if isinstance(value, str)
+                                          else repr(value)))
         self._publish('plan_result', status)
         # every result, failures included, at INFO (the answer itself carries no reason)
         self._log('info', f'request {rid} (goal stamp {goal_stamp or "?"}): error_code {code}, '
@@ -467,12 +499,13 @@ class PlannerNode(Node):
                            f'{plan["snap"].source} {plan["snap"].stamp}; the terrain changed '
                            'since: plan again')
         n = self._config.node
-        names = list(n.wheel_joint_names)
+        names = n.joint_names(self._config.rover.n_axles)
         q0, missing = cv.start_angles(names, angles)
+        simulated = self._simulated_wheels(plan)
         stamp = self.get_clock().now().to_msg()
         self._publish('wheel_trajectory', cv.trajectory_to_joint_trajectory(
             plan['trajectory'], plan['rover'], joint_names=names, start_positions=q0,
-            stamp=stamp))
+            stamp=stamp, simulated=simulated))
         note = ''
         if n.trajectory_effort:
             try:
@@ -489,6 +522,24 @@ class PlannerNode(Node):
                f'{stamp.sec}.{stamp.nanosec:09d}{note}')
         self._log('info', msg)
         return True, msg
+
+    @staticmethod
+    def _simulated_wheels(plan: dict):
+        """The plan's simulated wheel angles and spin rates, computed once per plan.
+
+        The plan is re-run in the planner's own model from its start (deterministic: the
+        same run); about 2 µs per physics step, so well under a second for a 3-minute plan.
+
+        :return: (angles (n, 6), rates (n, 6)), or None when the plan has no wheel model
+        """
+        if 'wheels' not in plan:
+            if plan.get('model') is None:
+                plan['wheels'] = None
+            else:
+                angles, rates, _ = wheel_motion(plan['model'], plan['packed'], plan['start'],
+                                                plan['trajectory'])
+                plan['wheels'] = (angles, rates)
+        return plan['wheels']
 
     def _on_execute(self, request, response):
         try:

@@ -148,3 +148,16 @@ def test_params_file_uses_the_wildcard_node_key():
     """Issue 15 item 8: ``rover_kinoplan:`` stopped applying after ``-r __node:=other``."""
     doc = yaml.safe_load((ROOT / 'params' / 'rover_kinoplan.yaml').read_text())
     assert list(doc) == ['/**']
+
+
+def test_default_joint_names_follow_the_axle_count():
+    # changing rover.n_axles alone keeps a valid configuration (the CLI never needs the
+    # joint names); explicit names must still match the wheel count
+    cfg = KinoplanConfig.from_dict({'rover': {'n_axles': 4}})
+    assert cfg.node.joint_names(4) == ['wheel_1l_joint', 'wheel_1r_joint', 'wheel_2l_joint',
+                                       'wheel_2r_joint', 'wheel_3l_joint', 'wheel_3r_joint',
+                                       'wheel_4l_joint', 'wheel_4r_joint']
+    assert KinoplanConfig().node.joint_names(3) == list(KinoplanConfig().node.wheel_joint_names)
+    with pytest.raises(ConfigError, match='wheel_joint_names: 6 names for rover.n_axles 2'):
+        KinoplanConfig.from_dict({'rover': {'n_axles': 2},
+                                  'node': {'wheel_joint_names': ['a', 'b', 'c', 'd', 'e', 'f']}})

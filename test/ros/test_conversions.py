@@ -521,3 +521,23 @@ def test_trajectory_rebuilt_from_published_messages():
     np.testing.assert_allclose(back[:, 9:15], tr[:, 9:15], atol=1e-12)
     np.testing.assert_allclose(np.unwrap(back[:, 4]), tr[:, 4], atol=1e-9)
     assert (back[:, 5:7] == 0).all()                      # roll, pitch are not published
+
+
+def test_joint_trajectory_with_simulated_wheel_motion():
+    # the node passes the simulated wheel angles and rates (planning/wheel_motion.py):
+    # positions = start angles + simulated angles, velocities = simulated rates, row for row
+    traj = _trajectory()
+    n = len(traj)
+    rng = np.random.default_rng(3)
+    rates = rng.uniform(0.5, 3.0, (n, 6))
+    angles = np.cumsum(rates, axis=0) * 0.01
+    q0 = np.arange(6) * 0.5
+    msg = cv.trajectory_to_joint_trajectory(traj, RoverConfig(), start_positions=q0,
+                                            simulated=(angles, rates))
+    a = cv.joint_trajectory_to_arrays(msg)
+    np.testing.assert_allclose(a['positions'], q0 + angles, atol=0)
+    np.testing.assert_allclose(a['velocities'][:-1], rates[:-1], atol=0)
+    assert (a['velocities'][-1] == 0).all()
+    assert cv.check_joint_trajectory(msg, allow_effort=False) == []
+    with pytest.raises(ValueError, match='simulated wheel motion of shape'):
+        cv.trajectory_to_joint_trajectory(traj, RoverConfig(), simulated=(angles[1:], rates))

@@ -64,6 +64,20 @@ def test_success_publishes_path_trajectory_tree_and_result(fresh):
     assert res['level'] == b'\x00' and res['message'] == ''
     assert res['subgoals_on_path'] >= 1 and res['planning_time_s'] > 0
     assert res['terrain_source'] == 'cloud' and res['terrain_stamp'] == '1.000000000'
+    # issue 13 item 5: what mission software needs to decide whether to execute: the plan's
+    # own margins to its bounds, the search model's clearance margin and the tracking law
+    # (the same object result.json carries)
+    import json
+
+    from rover_kinoplan.config.tracking import tracking_law
+    law = json.loads(res['tracking_law'])
+    assert law == tracking_law(h.node.config), law
+    assert law['name'] == 'kanayama_pi_v1'
+    for k in ('roll', 'pitch', 'yaw_rate', 'torque'):
+        assert 0.0 <= res[f'margin_{k}'] <= 1.0, (k, res)
+    assert res['margin_roll'] < 0.05 and res['margin_pitch'] < 0.05     # flat ground
+    assert res['margin_torque'] > 0.0                                   # it drove
+    assert res['clearance_margin_m'] == h.node.config.planner.clearance_margin
     arr = cv.path_to_arrays(resp.plan)
     assert resp.plan.header.frame_id == 'map'
     assert (np.diff(arr[:, 0]) >= 0).all()                       # stamps = planned times
@@ -137,6 +151,7 @@ def test_enclosed_goal_is_208_within_budget(fresh):
     assert res['error_code'] == 208, res
     assert time.monotonic() - t0 < fresh.node.config.planner.time_limit
     assert not resp.plan.poses
+    assert 'tracking_law' not in res and 'margin_roll' not in res    # no plan: nothing to run
     assert fresh.send_traversability(cv.mask_to_occupancy(np.zeros((80, 80), bool), 0.1))
     plan_ok(fresh, (1.5, 4.0, 0.0), (3.0, 4.0, 0.0))             # the ring removed: served
 

@@ -197,16 +197,24 @@ def test_jtc_output_with_joint_names_and_angles_from_joint_states(fresh):
         a = cv.joint_trajectory_to_arrays(traj)
         np.testing.assert_allclose(a['positions'][0], angles, atol=0)
         assert a['effort'].size == 0
-        # velocities are no-slip wheel rates: left/right pairs equal per side
+        # velocities are the simulated wheel spin (issue 15 item 2), not the no-slip rates:
+        # the plan re-run in the planner's model from its start
+        from rover_kinoplan.planning.wheel_motion import wheel_motion
+        plan = h.node._last_plan
+        sim_angles, sim_rates, _ = wheel_motion(plan['model'], plan['packed'], plan['start'],
+                                                plan['trajectory'])
         v = a['velocities']
-        np.testing.assert_allclose(v[:, 0::2], v[:, [0]] * np.ones((1, 3)), atol=1e-12)
-        np.testing.assert_allclose(v[:, 1::2], v[:, [1]] * np.ones((1, 3)), atol=1e-12)
+        assert v.shape == sim_rates.shape          # flat drive: every row's time advances
+        np.testing.assert_allclose(v[:-1], sim_rates[:-1], atol=1e-12)
         assert np.abs(v[:-1]).max() > 0 and (v[-1] == 0).all()
-        # positions integrate the velocities (trapezoid rule)
+        noslip = cv.wheel_rates(plan['trajectory'], h.node.config.rover)
+        assert np.abs(v[:-1] - noslip[:-1]).max() > 1e-3    # the wheels slipped a little
+        # positions continue from joint_states by the simulated angles, and the velocities
+        # integrate to them (trapezoid rule over 10 ms ticks)
+        np.testing.assert_allclose(a['positions'], angles + sim_angles, atol=1e-12)
         integ = angles + np.concatenate([np.zeros((1, 6)), np.cumsum(
-            0.5 * (a['velocities'][1:] + a['velocities'][:-1]) * np.diff(a['t'])[:, None],
-            axis=0)])
-        np.testing.assert_allclose(a['positions'][:-1], integ[:-1], atol=1e-6)
+            0.5 * (sim_rates[1:] + sim_rates[:-1]) * np.diff(a['t'])[:, None], axis=0)])
+        np.testing.assert_allclose(a['positions'][-1], integ[-1], rtol=0.02, atol=0.05)
         # efforts: separate topic, same stamp and times, effort only
         assert list(eff.joint_names) == NAMES and stamp_ns(eff) == stamp_ns(traj)
         e = cv.joint_trajectory_to_arrays(eff)

@@ -120,12 +120,21 @@ def wheel_rates(traj: np.ndarray, rover: RoverConfig, n_wheels: int = len(WHEEL_
     return np.where(is_left, left[:, None], right[:, None])
 
 
-def _strict_times(traj: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Rows whose time advances by at least 1 ns over every earlier row, and their times [ns]."""
+def _strict_rows(traj: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Which rows advance in time by at least 1 ns over every earlier row, and their times.
+
+    :return: (keep mask (n,) bool, times of the kept rows [ns] from the first row)
+    """
     ns = np.rint((traj[:, COL['t']] - traj[0, COL['t']]) * 1e9).astype(np.int64)
     keep = np.ones(len(ns), dtype=bool)
     keep[1:] = ns[1:] > np.maximum.accumulate(ns)[:-1]
-    return traj[keep], ns[keep]
+    return keep, ns[keep]
+
+
+def _strict_times(traj: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Rows whose time advances by at least 1 ns over every earlier row, and their times [ns]."""
+    keep, ns = _strict_rows(traj)
+    return traj[keep], ns
 
 
 def _points(ns: np.ndarray, n: int, **fields: np.ndarray) -> list:
@@ -144,12 +153,15 @@ def _points(ns: np.ndarray, n: int, **fields: np.ndarray) -> list:
 def trajectory_to_joint_trajectory(traj: np.ndarray, rover: RoverConfig, *,
                                    joint_names=JOINT_NAMES, start_positions=None,
                                    stamp: Time | None = None,
-                                   effort: bool = False) -> JointTrajectory:
+                                   effort: bool = False,
+                                   simulated=None) -> JointTrajectory:
     """Encode the wheel motion as a JointTrajectory a stock JointTrajectoryController accepts.
 
-    Positions [rad] start at ``start_positions`` (the wheels' current angles; 0 where not
-    given) and integrate the no-slip rates of :func:`wheel_rates` (trapezoid rule); velocities
-    [rad/s] are those rates.  Rows whose time does not advance by at least 1 ns are dropped so
+    With ``simulated`` (the node passes it) positions [rad] are ``start_positions`` (the
+    wheels' current angles; 0 where not given) plus the simulated wheel angles, and velocities
+    [rad/s] are the simulated spin rates: what the wheels did in the model, slip included.
+    Without it, positions integrate the no-slip rates of :func:`wheel_rates` (trapezoid rule)
+    and velocities are those rates.  Rows whose time does not advance by at least 1 ns are dropped so
     ``time_from_start`` is strictly increasing; the last point's velocities are set to
     exactly 0 (the planner ends at rest, within its goal tolerance), as JTC requires.
 
@@ -161,6 +173,9 @@ def trajectory_to_joint_trajectory(traj: np.ndarray, rover: RoverConfig, *,
     :param stamp: header stamp (when to start; None = 0, which JTC takes as "now")
     :param effort: also fill ``effort`` with the planned torques [N*m] (stock JTC rejects
         it; the node never does this, see :func:`trajectory_to_effort_trajectory`)
+    :param simulated: None, or (angles (n, n_joints) [rad] relative to the start, rates
+        (n, n_joints) [rad/s]) per trajectory row, from
+        :func:`rover_kinoplan.planning.wheel_motion.wheel_motion`
     :return: the message
     """
     traj = np.asarray(traj, dtype=np.float64)
@@ -174,11 +189,20 @@ def trajectory_to_joint_trajectory(traj: np.ndarray, rover: RoverConfig, *,
         return msg
     q0 = np.zeros(n) if start_positions is None else \
         np.asarray(start_positions, dtype=np.float64).reshape(n)
-    traj, ns = _strict_times(traj)
-    rates = wheel_rates(traj, rover, n)
-    dt = np.diff(ns) * 1e-9
-    angles = q0[None, :] + np.vstack([
-        np.zeros((1, n)), np.cumsum(0.5 * (rates[1:] + rates[:-1]) * dt[:, None], axis=0)])
+    keep, ns = _strict_rows(traj)
+    traj = traj[keep]
+    if simulated is not None:
+        sim_angles, sim_rates = (np.asarray(a, dtype=np.float64) for a in simulated)
+        if sim_angles.shape != (len(keep), n) or sim_rates.shape != (len(keep), n):
+            raise ValueError(f'simulated wheel motion of shape {sim_angles.shape} / '
+                             f'{sim_rates.shape} for {len(keep)} rows and {n} joints')
+        angles = q0[None, :] + sim_angles[keep]
+        rates = sim_rates[keep].copy()
+    else:
+        rates = wheel_rates(traj, rover, n)
+        dt = np.diff(ns) * 1e-9
+        angles = q0[None, :] + np.vstack([
+            np.zeros((1, n)), np.cumsum(0.5 * (rates[1:] + rates[:-1]) * dt[:, None], axis=0)])
     rates[-1] = 0.0
     fields = {'positions': angles, 'velocities': rates}
     if effort:
