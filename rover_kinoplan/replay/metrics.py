@@ -5,7 +5,6 @@ from __future__ import annotations
 import numpy as np
 
 
-
 def peak_ratios(config, slip_peaks: dict, omega: np.ndarray) -> dict:
     """How close a run came to the slip and yaw-rate bounds: largest value / bound.
 
@@ -24,4 +23,3 @@ def peak_ratios(config, slip_peaks: dict, omega: np.ndarray) -> dict:
     return {'slip_long': slip_peaks.get('tick_mean_long', 0.0) / ph.slip_long_max,
             'slip_lat': slip_peaks.get('tick_mean_lat', 0.0) / ph.slip_lat_max,
             'yaw_rate': yaw / yaw_limit}
-
