@@ -104,7 +104,8 @@ publishers:
       one status "rover_kinoplan: node", level WARN "compiling kernels" until ~/get_plan is
       advertised; values kernels, compile_time_s, get_plan_advertised, terrain_source, terrain_stamp,
       terrain_age_s, terrain_cells, last_error_code, last_message, busy, busy_count,
-      plans_served, rejected_maps, last_rejection; every node.diagnostics_period
+      plans_served, rejected_maps, last_rejection, answers_repeated (~/get_plan answers sent
+      again to new clients, see rover_kinoplan/ros/answers.py); every node.diagnostics_period
   search_tree:
     name: ~/search_tree
     type: visualization_msgs/msg/MarkerArray

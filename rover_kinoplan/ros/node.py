@@ -45,6 +45,7 @@ from rover_kinoplan.planning.budget import Budget, planner_key
 from rover_kinoplan.planning.warmup import warm_up
 from rover_kinoplan.ros import conversions as cv
 from rover_kinoplan.ros import interfaces, params
+from rover_kinoplan.ros.answers import AnswerRepeater
 from rover_kinoplan.ros.requests import parse_request, stamp_text
 from rover_kinoplan.ros.terrain_source import TerrainSource
 from rover_kinoplan.types import PlannerStatus
@@ -82,6 +83,7 @@ class PlannerNode(Node):
         # (node.precompile false), 'not used' (a test double planner)
         self._ready_lock = threading.Lock()
         self._srv_plan = None
+        self._answers = None            # AnswerRepeater of ~/get_plan (rover_kinoplan.ros.answers)
         self._compile_s = 0.0                     # last kernel compile / load time [s]
         self._request_compile: dict = {}          # request id -> compile time it waited [s]
         if planner_factory is not None:
@@ -189,6 +191,10 @@ class PlannerNode(Node):
             self._srv_plan = self.create_service(e.msg_type, e.name, self._on_get_plan,
                                                  qos_profile=e.qos,
                                                  callback_group=self._plan_group)
+            # answers to clients that appeared just now are sent again: Fast DDS may drop
+            # the first ones silently (issue 15 item 11, rover_kinoplan/ros/answers.py)
+            self._answers = AnswerRepeater(self._srv_plan, self._get_plan_clients,
+                                           lambda text: self._log('warn', f'~/get_plan: {text}'))
             # ~/cancel after ~/get_plan, on purpose: the executor takes ready services in the
             # order they were created, so a request and a cancel that arrive together are
             # handled request first and the cancel finds it running (issue 15 item 12)
@@ -199,6 +205,18 @@ class PlannerNode(Node):
             n = self._config.node
             self._log('info', f'ready: {e.name} (frame {n.global_frame!r}, default scenario '
                               f'{n.default_scenario!r})')
+
+    def _get_plan_clients(self) -> tuple[list, list]:
+        """GIDs of the ~/get_plan clients' (response readers, request writers) in the graph.
+
+        The DDS topics of a service are ``rr<name>Reply`` and ``rq<name>Request``
+        (rmw_fastrtps' and rmw_cyclonedds' mangling), hence ``no_mangle``.
+        """
+        name = self._srv_plan.service_name
+        readers = self.get_subscriptions_info_by_topic(f'rr{name}Reply', no_mangle=True)
+        writers = self.get_publishers_info_by_topic(f'rq{name}Request', no_mangle=True)
+        return ([bytes(i.endpoint_gid) for i in readers],
+                [bytes(i.endpoint_gid) for i in writers])
 
     @property
     def ready(self) -> bool:
@@ -542,6 +560,7 @@ class PlannerNode(Node):
             'rejected_maps': c.rejected, 'last_rejection': c.last_rejection,
             'last_ingest_s': round(c.last_ingest_s, 4),
             'kernels': self._kernels, 'compile_time_s': round(self._compile_s, 3),
+            'answers_repeated': self._answers.repeated if self._answers is not None else 0,
             'get_plan_advertised': self.ready})
         return values
 
@@ -557,6 +576,13 @@ class PlannerNode(Node):
             values, self.get_clock().now().to_msg(), ok=ok, message=message))
 
     # -- shutdown -----------------------------------------------------------------------------
+    def destroy_node(self):
+        """Stop the answer repeats (if :meth:`stop_planning` did not), then destroy."""
+        answers = getattr(self, '_answers', None)
+        if answers is not None:
+            answers.close()
+        return super().destroy_node()
+
     def stop_planning(self, timeout: float = 10.0) -> bool:
         """Cancel a running plan and wait for it to return (used on shutdown).
 
@@ -565,7 +591,10 @@ class PlannerNode(Node):
         """
         with self._ready_lock:       # no get_plan advertised, nothing logged from now on
             self._closing = True
+            answers = self._answers
         self._cancel.set()
+        if answers is not None:      # no repeat may run into the destroyed service
+            answers.close()
         if self._plan_lock.acquire(timeout=timeout):
             self._plan_lock.release()
             return True
