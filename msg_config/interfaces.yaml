@@ -105,7 +105,9 @@ publishers:
       advertised; values kernels, compile_time_s, get_plan_advertised, terrain_source, terrain_stamp,
       terrain_age_s, terrain_cells, last_error_code, last_message, busy, busy_count,
       plans_served, rejected_maps, last_rejection, answers_repeated (~/get_plan answers sent
-      again to new clients, see rover_kinoplan/ros/answers.py); every node.diagnostics_period
+      again to new clients, see rover_kinoplan/ros/answers.py), pid (the node's process id,
+      so that a program that started the node can tell it from another node on the same
+      domain); every node.diagnostics_period
   search_tree:
     name: ~/search_tree
     type: visualization_msgs/msg/MarkerArray

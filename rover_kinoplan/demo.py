@@ -4,7 +4,10 @@ Starts ``<prefix>/lib/rover_kinoplan/planner_node`` (what ``ros2 run rover_kinop
 planner_node`` executes) with the installed params file, calls ``~/get_plan`` for the default
 scenario's start and goal, receives the latched Path and JointTrajectory, writes
 ``OUT/result.json`` (docs/DESIGN.md §6.3) and ``OUT/plan.png``, prints a summary and stops the node
-with SIGINT.  Exit code: 0 plan found, 2 no plan, 1 the demo itself failed.
+with SIGINT.  The node runs on a ROS_DOMAIN_ID no other process holds (``--domain-id`` to
+choose one); before the request the demo checks that the node on that domain is its own child
+(the ``pid`` on /diagnostics) and the only one, and fails with one line otherwise.
+Exit code: 0 plan found, 2 no plan, 1 the demo itself failed.
 
 Usage: ``python -m rover_kinoplan.demo --out out/demo --prefix out/prefix``
 """
@@ -106,7 +109,7 @@ def plot(scenario, res: dict, out: pathlib.Path) -> None:
 
 
 def run(out: pathlib.Path, prefix: pathlib.Path, timeout: float,
-        time_limit: float | None = None) -> int:
+        time_limit: float | None = None, domain_id: int | None = None) -> int:
     """The demo; see the module docstring.
 
     :param out: output folder
@@ -114,9 +117,15 @@ def run(out: pathlib.Path, prefix: pathlib.Path, timeout: float,
     :param timeout: longest wait for the answer [s]
     :param time_limit: planner budget [s] written into a copy of the params file (None: the
         installed default)
+    :param domain_id: ROS_DOMAIN_ID for the node (None: one no other process holds).  Either
+        way the answer is taken only from the node started here: the client waits for its
+        /diagnostics (``pid``) and fails with :class:`DemoError` when another node is there
     :return: exit code
     """
-    from rover_kinoplan.ros.client import NodeTimeout, free_domain_id, prefix_env, request_plan
+    import contextlib
+
+    from rover_kinoplan.ros.client import (NodeTimeout, WrongNode, free_domain_id, prefix_env,
+                                           request_plan)
     from rover_kinoplan.scenario import load_scenario
     out.mkdir(parents=True, exist_ok=True)
     prefix = prefix.resolve()
@@ -130,14 +139,22 @@ def run(out: pathlib.Path, prefix: pathlib.Path, timeout: float,
         params = out / 'params.yaml'
         params.write_text(yaml.safe_dump(data))
     scenario = load_scenario(name)
-    with free_domain_id() as domain:
+    chosen = (contextlib.nullcontext(domain_id) if domain_id is not None
+              else free_domain_id())
+    with chosen as domain:
         t0 = time.monotonic()
         proc = start_node(prefix, params, prefix_env(prefix, domain), out / 'node.log')
         alive = lambda: proc.poll() is None  # noqa: E731
         try:
-            res = request_plan(domain, scenario.start, scenario.goal, timeout, alive=alive)
+            # node_pid: the executable is exec'd (shebang or sys.executable), so the node's
+            # process id is the child's; a node left running on this domain by someone else
+            # is refused instead of being believed
+            res = request_plan(domain, scenario.start, scenario.goal, timeout, alive=alive,
+                               node_pid=proc.pid)
         except NodeTimeout as exc:
             raise DemoError(f'{exc} (node log: {out / "node.log"})') from None
+        except WrongNode as exc:
+            raise DemoError(str(exc)) from None
         finally:
             rc = stop_node(proc)
         total = time.monotonic() - t0
@@ -173,9 +190,11 @@ def main(argv=None) -> int:
                     help='longest wait for the plan [s]')
     ap.add_argument('--time-limit', type=float, default=None,
                     help='planner budget [s] (default: planner.time_limit of the params file)')
+    ap.add_argument('--domain-id', type=int, default=None,
+                    help='ROS_DOMAIN_ID of the node (default: a free one)')
     args = ap.parse_args(argv)
     try:
-        return run(args.out, args.prefix, args.timeout, args.time_limit)
+        return run(args.out, args.prefix, args.timeout, args.time_limit, args.domain_id)
     except DemoError as exc:
         print(f'rover_kinoplan demo: error: {exc}', file=sys.stderr)
         return 1

@@ -9,9 +9,12 @@ node publishes them only when asked, so this client subscribes before the call).
 Before the first call it waits for a ``/diagnostics`` message of the node: that proves the
 node's executor spins (its start-up warm-up is over) and that the node's writers have matched
 this client's readers.  A client that only waits for ``service_is_ready`` sees the node's
-endpoints before the node has seen the client's, and Fast DDS then drops a quick answer
-("failed to send response (timeout)") — the call would wait forever.  Should the answer still
-be lost, the ``~/plan_result`` of the request and the latched outputs stand in for it.
+endpoints before its own response reader and the node's response writer have matched, and
+Fast DDS then drops a quick answer silently — the call would wait forever (issue 15 item 11;
+the node repeats its answers to new clients to cover this, ``rover_kinoplan/ros/answers.py``).
+Should the answer still be lost, the ``~/plan_result`` of the request and the latched outputs
+stand in for it.  With ``node_pid`` the answer is taken only from the node the caller started
+(its ``pid`` on /diagnostics), never from another node left running on the same domain.
 """
 
 from __future__ import annotations
@@ -68,20 +71,73 @@ class NodeTimeout(RuntimeError):
     """The node did not answer in time (or its process died)."""
 
 
-@contextlib.contextmanager
-def free_domain_id():
-    """A ROS_DOMAIN_ID no other process on this machine holds (domain_coordinator).
+class WrongNode(RuntimeError):
+    """Another ``rover_kinoplan`` node is on the domain, not (only) the one the caller started:
+    its answers would be taken for the caller's own."""
 
+
+def _check_own_node(statuses: list, node_pid: int, domain_id: int) -> bool:
+    """Whether the node with ``node_pid`` has been heard; WrongNode on any other one.
+
+    :param statuses: the ``rover_kinoplan: node`` statuses received on /diagnostics
+    """
+    pids = {status_values(s).get('pid') for s in list(statuses)}
+    foreign = sorted(str(p) for p in pids - {node_pid})
+    if foreign:
+        raise WrongNode(f'another {NS[1:]} node (pid {", ".join(foreign)}) runs on '
+                        f'ROS_DOMAIN_ID {domain_id}, not only the one started here (pid '
+                        f'{node_pid}); stop it or use another domain')
+    return node_pid in pids
+
+
+def nodes_on_domain(domain_id: int, wait: float = 3.0) -> list:
+    """Names of the ROS nodes running on ``domain_id``, polled for up to ``wait`` [s] (about
+    the time a new participant needs to discover the existing ones on this machine)."""
+    ctx = rclpy.Context()
+    rclpy.init(context=ctx, domain_id=domain_id)
+    try:
+        probe = rclpy.create_node('domain_probe', context=ctx)
+        try:
+            end = time.monotonic() + wait
+            while True:
+                names = [n for n in probe.get_node_names() if n != 'domain_probe']
+                if names or time.monotonic() >= end:
+                    return names
+                time.sleep(0.1)
+        finally:
+            probe.destroy_node()
+    finally:
+        rclpy.try_shutdown(context=ctx)
+
+
+@contextlib.contextmanager
+def free_domain_id(tries: int = 8):
+    """A ROS_DOMAIN_ID no other process on this machine holds (domain_coordinator) and no
+    node runs on.
+
+    domain_coordinator only knows the ids that live processes hold: a node left running by a
+    killed program holds none, yet answers on its domain.  A domain with nodes on it is kept
+    held (so that it is not offered again) while the next one is tried.
     domain_coordinator's own context manager retries on OSError raised in its body, so it is
     entered and left explicitly here: errors of the body propagate unchanged.
+
+    :param tries: domains probed before giving up (RuntimeError)
     """
     import domain_coordinator
-    cm = domain_coordinator.domain_id()
-    d = cm.__enter__()
+    held = []
     try:
+        for _ in range(tries):
+            cm = domain_coordinator.domain_id()
+            d = cm.__enter__()
+            held.append(cm)
+            if not nodes_on_domain(d):
+                break
+        else:
+            raise RuntimeError(f'every ROS domain tried ({tries}) already has nodes on it')
         yield d
     finally:
-        cm.__exit__(None, None, None)
+        for cm in reversed(held):
+            cm.__exit__(None, None, None)
 
 
 def _wait(pred, timeout: float, what: str, alive: Callable[[], bool] | None):
@@ -147,7 +203,8 @@ def _execute(node, exe, got: dict, seen: dict, alive, tries: int = 5) -> None:
 
 
 def request_plan(domain_id: int, start, goal, timeout: float, *,
-                 alive: Callable[[], bool] | None = None, repeats: int = 1) -> dict:
+                 alive: Callable[[], bool] | None = None, repeats: int = 1,
+                 node_pid: int | None = None) -> dict:
     """Call ~/get_plan ``repeats`` times and collect the node's outputs for the last call.
 
     :param domain_id: ROS domain of the node
@@ -156,12 +213,17 @@ def request_plan(domain_id: int, start, goal, timeout: float, *,
     :param timeout: longest wait for the node to become ready, and then for each answer [s]
     :param alive: returns False when the node process died (stops waiting early)
     :param repeats: number of identical calls (for timing)
+    :param node_pid: process id of the node the caller started: no request is sent before
+        that node's /diagnostics (its ``pid`` value) arrived, and any other
+        ``rover_kinoplan`` node heard on the domain (before or after the call) raises
+        :class:`WrongNode` (None: any node will do)
     :return: ``{'response' (None if the answer was lost), 'result' (plan_result values +
         'message'), 'path', 'trajectory', 'effort' (the executed ~/wheel_trajectory and
         ~/wheel_effort_trajectory, None unless the plan succeeded),
         'tree' (the last ~/search_tree), 'elapsed_s' (round trip of each call),
         'ready_s' (time until the node was ready for the first call)}``
     :raises NodeTimeout: when the node never answers
+    :raises WrongNode: see ``node_pid``
     """
     t_start = time.monotonic()
     ctx = rclpy.Context()
@@ -196,7 +258,16 @@ def request_plan(domain_id: int, start, goal, timeout: float, *,
               'the ~/plan_result publisher', alive)
 
         # the node sees us (see the module docstring) and spins: its /diagnostics reach us
-        _wait(lambda: got['diagnostics'], left(), "the node's /diagnostics", alive)
+        def heard():
+            if node_pid is None:
+                return bool(got['diagnostics'])
+            return _check_own_node(got['diagnostics'], node_pid, domain_id)
+        _wait(heard, left(), "the node's /diagnostics", alive)
+        if node_pid is not None and node.count_publishers(f'{NS}/plan_result') > 1:
+            raise WrongNode(f'{node.count_publishers(f"{NS}/plan_result")} nodes publish '
+                            f'{NS}/plan_result on ROS_DOMAIN_ID {domain_id}, not only the one '
+                            f'started here (pid {node_pid}); stop the other one or use another '
+                            'domain')
         ready = time.monotonic() - t_start
         elapsed, key, fut, lost = [], '', None, False
         for n in range(repeats):
@@ -228,6 +299,8 @@ def request_plan(domain_id: int, start, goal, timeout: float, *,
             elapsed.append(time.monotonic() - t0)
 
         result = _wait(lambda: _result_for(got['result'], key), 10.0, '~/plan_result', alive)
+        if node_pid is not None:     # another node that appeared meanwhile may have answered
+            _check_own_node(got['diagnostics'], node_pid, domain_id)
 
         def fresh(key):
             return got[key][-1] if len(got[key]) > seen[key] else None

@@ -25,6 +25,7 @@ from __future__ import annotations
 import dataclasses
 import itertools
 import math
+import os
 import signal
 import threading
 import time
@@ -561,7 +562,10 @@ class PlannerNode(Node):
             'last_ingest_s': round(c.last_ingest_s, 4),
             'kernels': self._kernels, 'compile_time_s': round(self._compile_s, 3),
             'answers_repeated': self._answers.repeated if self._answers is not None else 0,
-            'get_plan_advertised': self.ready})
+            'get_plan_advertised': self.ready,
+            # who is answering: a program that started the node checks it is its own child
+            # (make demo), not another node left running on the same domain
+            'pid': os.getpid()})
         return values
 
     def _on_diagnostics_tick(self) -> None:

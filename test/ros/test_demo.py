@@ -42,3 +42,35 @@ def test_demo_without_install_fails_with_one_line(tmp_path):
                        capture_output=True, text=True, timeout=120)
     assert p.returncode == 1
     assert p.stderr.count('\n') == 1 and 'not found' in p.stderr
+
+
+def test_demo_refuses_an_answer_from_a_node_it_did_not_start(installed_prefix, domain_id,
+                                                             node_process, tmp_path):
+    # item 16: a node left running on the domain (as a failed test once left one) must not
+    # answer for the demo's own node
+    import os
+    import pathlib
+    import time
+    env = dict(installed_prefix['env'], ROS_DOMAIN_ID=str(domain_id),
+               ROS_AUTOMATIC_DISCOVERY_RANGE='LOCALHOST')
+    env.pop('ROS_LOCALHOST_ONLY', None)
+    slow = pathlib.Path(__file__).resolve().parent / 'slow_node.py'
+    other = node_process([sys.executable, str(slow), '--ros-args', '-p',
+                          'node.default_scenario:=fig5_slippery'], env, name='other')
+    end = time.monotonic() + 120.0
+    while 'ready:' not in other.log_path.read_text():
+        assert other.poll() is None and time.monotonic() < end, other.log_path.read_text()
+        time.sleep(0.1)
+    out = tmp_path / 'demo'
+    p = subprocess.run([sys.executable, '-m', 'rover_kinoplan.demo', '--out', str(out),
+                        '--prefix', str(installed_prefix['prefix']), '--time-limit', '3',
+                        '--timeout', '100', '--domain-id', str(domain_id)],
+                       capture_output=True, text=True, timeout=280,
+                       env=dict(os.environ, ROS_DOMAIN_ID=str(domain_id)))
+    assert p.returncode == 1, p.stdout + p.stderr
+    assert p.stderr.count('\n') == 1, p.stderr
+    assert 'not only the one started here' in p.stderr, p.stderr
+    # normally the other node is heard first (it runs already) and named by its pid
+    print(p.stderr)
+    assert not (out / 'result.json').exists()
+    assert other.poll() is None          # the other node was left alone
