@@ -65,8 +65,19 @@ class Harness:
 
     def __init__(self, domain_id: int, overrides: dict | None = None, planner_factory=None,
                  threads: int = 6):
+        self.node = self.client = self.executor = self.cexec = None
+        self._threads = []
         self.ctx = rclpy.Context()
         rclpy.init(context=self.ctx, domain_id=domain_id)
+        try:
+            self._start(overrides, planner_factory, threads)
+        except BaseException:
+            # a failed start (a wait that timed out under load, ...) must not leave a node
+            # spinning on the domain, where it would answer the next tests
+            self.close()
+            raise
+
+    def _start(self, overrides, planner_factory, threads):
         ov = [Parameter(k, value=v) for k, v in (overrides or {}).items()]
         self.node = PlannerNode(context=self.ctx, parameter_overrides=ov,
                                 planner_factory=planner_factory)
@@ -192,14 +203,27 @@ class Harness:
         return c.accepted > acc
 
     def close(self):
-        self.node.stop_planning(timeout=10.0)
-        self.executor.shutdown(timeout_sec=5.0)
-        self.cexec.shutdown(timeout_sec=5.0)
-        self.client.destroy_node()
-        self.node.destroy_node()
-        rclpy.try_shutdown(context=self.ctx)
-        for t in self._threads:
-            t.join(timeout=5.0)
+        """Stop everything that was started; each step runs even when an earlier one failed
+        (the first error is raised at the end), so the node never outlives the test."""
+        steps = []
+        if self.node is not None:
+            steps.append(lambda: self.node.stop_planning(timeout=10.0))
+        for e in (self.executor, self.cexec):
+            if e is not None:
+                steps.append(lambda e=e: e.shutdown(timeout_sec=5.0))
+        for n in (self.client, self.node):
+            if n is not None:
+                steps.append(n.destroy_node)
+        steps.append(lambda: rclpy.try_shutdown(context=self.ctx))
+        steps += [lambda t=t: t.join(timeout=5.0) for t in self._threads]
+        error = None
+        for step in steps:
+            try:
+                step()
+            except Exception as exc:
+                error = error or exc
+        if error is not None:
+            raise error
 
     def __enter__(self):
         return self

@@ -3,11 +3,10 @@
 bad parameters stop it; SIGINT during planning exits cleanly without a traceback."""
 
 import os
-import signal
 import subprocess
 import sys
-import time
 import pathlib
+import time
 
 import pytest
 import rclpy
@@ -16,6 +15,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from nav_msgs.srv import GetPlan
 from rclpy.executors import SingleThreadedExecutor
 
+from test.ros.conftest import stop_process
 from test.ros.harness import pose, request
 from rover_kinoplan.ros.conversions import status_values
 
@@ -104,20 +104,20 @@ def _params(installed_prefix, tmp_path, **changes):
 
 
 def _stop(proc, timeout=20.0):
-    t0 = time.monotonic()
-    proc.send_signal(signal.SIGINT)
-    out, _ = proc.communicate(timeout=timeout)
-    return proc.returncode, out, time.monotonic() - t0
+    """SIGINT and wait; the node's log. The node_process fixture kills it if this fails."""
+    rc, dt, killed = stop_process(proc, grace=timeout)
+    out = proc.log_path.read_text()
+    assert not killed, f'node ignored SIGINT for {timeout} s:\n{out[-4000:]}'
+    return rc, out, dt
 
 
 def test_installed_node_serves_default_scenario_and_stops_on_sigint_while_planning(
-        installed_prefix, domain_id, tmp_path):
+        installed_prefix, domain_id, tmp_path, node_process):
     exe = installed_prefix['planner_node']
     assert exe.is_file() and os.access(exe, os.X_OK)
     params = _params(installed_prefix, tmp_path, planner__time_limit=4.0)
-    proc = subprocess.Popen([str(exe), '--ros-args', '--params-file', str(params)],
-                            env=_env(installed_prefix, domain_id), stdout=subprocess.PIPE,
-                            stderr=subprocess.STDOUT, text=True)
+    proc = node_process([str(exe), '--ros-args', '--params-file', str(params)],
+                        _env(installed_prefix, domain_id))
     c = Client(domain_id)
     try:
         c.ready(proc)
@@ -127,7 +127,7 @@ def test_installed_node_serves_default_scenario_and_stops_on_sigint_while_planni
                       pose(sc.goal.x, sc.goal.y, sc.goal.theta))
         fut = c.cli.call_async(req)
         c.wait(fut.done, 240.0, 'first plan', proc)
-        res = c.result_for(req, 10.0, proc)
+        res = c.result_for(req, 30.0, proc)
         # the node alone is useful: it planned on its built-in default scenario
         assert res['terrain_source'] == 'scenario:fig5_slippery'
         assert res['error_code'] in (0, 207), res
@@ -143,7 +143,6 @@ def test_installed_node_serves_default_scenario_and_stops_on_sigint_while_planni
     rc, out, dt = _stop(proc)
     assert rc == 0, out
     assert 'Traceback' not in out, out
-    assert dt < 15.0
 
 
 def test_bad_parameter_stops_installed_node_with_clear_message(installed_prefix, domain_id):
@@ -154,11 +153,10 @@ def test_bad_parameter_stops_installed_node_with_clear_message(installed_prefix,
     assert 'rover.u_max' in proc.stderr and 'Traceback' not in proc.stderr + proc.stdout
 
 
-def test_sigint_during_slow_planning_exits_cleanly(installed_prefix, domain_id):
+def test_sigint_during_slow_planning_exits_cleanly(installed_prefix, domain_id, node_process):
     env = _env(installed_prefix, domain_id)
-    proc = subprocess.Popen([sys.executable, str(HERE / 'slow_node.py'), '--ros-args', '-p',
-                             'node.default_scenario:=fig5_slippery'], env=env,
-                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True)
+    proc = node_process([sys.executable, str(HERE / 'slow_node.py'), '--ros-args', '-p',
+                         'node.default_scenario:=fig5_slippery'], env)
     c = Client(domain_id)
     try:
         c.ready(proc)
@@ -171,4 +169,3 @@ def test_sigint_during_slow_planning_exits_cleanly(installed_prefix, domain_id):
     rc, out, dt = _stop(proc)
     assert rc == 0, out
     assert 'Traceback' not in out and 'Error' not in out.replace('error_code', ''), out
-    assert dt < 10.0

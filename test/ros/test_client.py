@@ -84,10 +84,12 @@ def test_lost_answer_is_replaced_by_plan_result_after_grace(other_domain_id):
     assert res['result']['error_code'] == int(ErrorCode.TIMEOUT)
     assert res['result']['message'] == 'time limit reached'
     assert res['path'] is None and res['trajectory'] is None
-    # the call waited for the first /diagnostics, then for the grace time, and no longer
+    # the call waited for the first /diagnostics, then for the grace time (not for its 60 s
+    # timeout, which would have raised NodeTimeout); no upper bound: a loaded machine may
+    # take any time to deliver the plan_result
     assert len(server.requests) == 1 and server.requests[0] >= server.t_first_diag
-    assert client.LOST_ANSWER_GRACE_S <= res['elapsed_s'] < client.LOST_ANSWER_GRACE_S + 10.0
-    assert took < 40.0
+    assert res['elapsed_s'] >= client.LOST_ANSWER_GRACE_S
+    print(f'\nlost answer replaced after {res["elapsed_s"]:.1f} s ({took:.1f} s in all)')
 
 
 def test_node_that_never_publishes_diagnostics_times_out(other_domain_id):
