@@ -19,7 +19,9 @@ from test.ros.conftest import stop_process
 from test.ros.harness import pose, request
 from rover_kinoplan.ros.conversions import status_values
 
-pytestmark = pytest.mark.timeout(300)
+# generous: the installed copy compiles its kernels on its first start (its numba cache
+# entries are per install path), which takes minutes on a loaded machine
+pytestmark = pytest.mark.timeout(900)
 HERE = pathlib.Path(__file__).resolve().parent
 
 
@@ -56,7 +58,7 @@ class Client:
             time.sleep(0.05)
         raise AssertionError(f'timed out waiting for {what}')
 
-    def ready(self, proc, timeout=120.0):
+    def ready(self, proc, timeout=600.0):
         self.wait(self.cli.service_is_ready, timeout, 'get_plan', proc)
         self.wait(lambda: self.node.count_publishers('/rover_kinoplan/plan_result') > 0 and
                   self.node.count_publishers('/rover_kinoplan/progress') > 0, 30.0,

@@ -6,7 +6,8 @@ import sys
 
 import pytest
 
-pytestmark = pytest.mark.timeout(300)
+# generous: a cold kernel compile of the installed copy takes minutes on a loaded machine
+pytestmark = pytest.mark.timeout(900)
 KEYS = {'status', 'error_code', 'error_msg', 'planning_time_s', 'trajectory_duration_s',
         'path_length_m', 'goal_reached', 'final_pose', 'stats'}
 STATS = {'subgoals_processed', 'subgoals_on_path', 'subgoals_not_reached', 'cells_expanded',
@@ -24,8 +25,8 @@ def test_demo_writes_result_and_picture_and_stops_node(installed_prefix, tmp_pat
     # node that never answers fails with the demo's error line and the node's log
     p = subprocess.run([sys.executable, '-m', 'rover_kinoplan.demo', '--out', str(out),
                         '--prefix', str(installed_prefix['prefix']), '--time-limit', '3',
-                        '--timeout', '100'],
-                       capture_output=True, text=True, timeout=280)
+                        '--timeout', '500'],
+                       capture_output=True, text=True, timeout=700)
     assert p.returncode in (0, 2), p.stdout + p.stderr + '\nnode.log:\n' + _node_log(out)
     data = json.loads((out / 'result.json').read_text())
     assert set(data) == KEYS and set(data['stats']) == STATS
@@ -64,8 +65,8 @@ def test_demo_refuses_an_answer_from_a_node_it_did_not_start(installed_prefix, d
     out = tmp_path / 'demo'
     p = subprocess.run([sys.executable, '-m', 'rover_kinoplan.demo', '--out', str(out),
                         '--prefix', str(installed_prefix['prefix']), '--time-limit', '3',
-                        '--timeout', '100', '--domain-id', str(domain_id)],
-                       capture_output=True, text=True, timeout=280,
+                        '--timeout', '500', '--domain-id', str(domain_id)],
+                       capture_output=True, text=True, timeout=700,
                        env=dict(os.environ, ROS_DOMAIN_ID=str(domain_id)))
     assert p.returncode == 1, p.stdout + p.stderr
     assert p.stderr.count('\n') == 1, p.stderr
