@@ -14,6 +14,35 @@ STATS = {'subgoals_processed', 'subgoals_on_path', 'subgoals_not_reached', 'cell
          'sim_steps'}
 
 
+def _run_demo(args, timeout, env=None) -> subprocess.CompletedProcess:
+    """``python -m rover_kinoplan.demo ARGS`` in its own process group.
+
+    On a timeout the whole group is stopped (SIGINT, SIGKILL after 10 s): ``subprocess.run``
+    would kill only the demo, and the node it started would stay running on its domain.
+    """
+    import os
+    import signal
+    proc = subprocess.Popen([sys.executable, '-m', 'rover_kinoplan.demo', *args],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                            env=env, start_new_session=True)
+    try:
+        out, err = proc.communicate(timeout=timeout)
+    except subprocess.TimeoutExpired:
+        os.killpg(proc.pid, signal.SIGINT)
+        try:
+            out, err = proc.communicate(timeout=10.0)
+        except subprocess.TimeoutExpired:
+            os.killpg(proc.pid, signal.SIGKILL)
+            out, err = proc.communicate()
+        raise AssertionError(f'the demo ran past {timeout} s:\n{out}\n{err}') from None
+    finally:
+        try:                 # anything of the group still running (the node): gone
+            os.killpg(proc.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+    return subprocess.CompletedProcess(proc.args, proc.returncode, out, err)
+
+
 def _node_log(out) -> str:
     log = out / 'node.log'
     return log.read_text()[-4000:] if log.is_file() else '(no node.log)'
@@ -23,10 +52,8 @@ def test_demo_writes_result_and_picture_and_stops_node(installed_prefix, tmp_pat
     out = tmp_path / 'demo'
     # the demo's own --timeout ends a wait for the node well before the subprocess limit, so a
     # node that never answers fails with the demo's error line and the node's log
-    p = subprocess.run([sys.executable, '-m', 'rover_kinoplan.demo', '--out', str(out),
-                        '--prefix', str(installed_prefix['prefix']), '--time-limit', '3',
-                        '--timeout', '500'],
-                       capture_output=True, text=True, timeout=700)
+    p = _run_demo(['--out', str(out), '--prefix', str(installed_prefix['prefix']),
+                   '--time-limit', '3', '--timeout', '500'], 700)
     assert p.returncode in (0, 2), p.stdout + p.stderr + '\nnode.log:\n' + _node_log(out)
     data = json.loads((out / 'result.json').read_text())
     assert set(data) == KEYS and set(data['stats']) == STATS
@@ -38,9 +65,7 @@ def test_demo_writes_result_and_picture_and_stops_node(installed_prefix, tmp_pat
 
 
 def test_demo_without_install_fails_with_one_line(tmp_path):
-    p = subprocess.run([sys.executable, '-m', 'rover_kinoplan.demo', '--out',
-                        str(tmp_path / 'o'), '--prefix', str(tmp_path / 'none')],
-                       capture_output=True, text=True, timeout=120)
+    p = _run_demo(['--out', str(tmp_path / 'o'), '--prefix', str(tmp_path / 'none')], 120)
     assert p.returncode == 1
     assert p.stderr.count('\n') == 1 and 'not found' in p.stderr
 
@@ -63,11 +88,9 @@ def test_demo_refuses_an_answer_from_a_node_it_did_not_start(installed_prefix, d
         assert other.poll() is None and time.monotonic() < end, other.log_path.read_text()
         time.sleep(0.1)
     out = tmp_path / 'demo'
-    p = subprocess.run([sys.executable, '-m', 'rover_kinoplan.demo', '--out', str(out),
-                        '--prefix', str(installed_prefix['prefix']), '--time-limit', '3',
-                        '--timeout', '500', '--domain-id', str(domain_id)],
-                       capture_output=True, text=True, timeout=700,
-                       env=dict(os.environ, ROS_DOMAIN_ID=str(domain_id)))
+    p = _run_demo(['--out', str(out), '--prefix', str(installed_prefix['prefix']),
+                   '--time-limit', '3', '--timeout', '500', '--domain-id', str(domain_id)],
+                  700, env=dict(os.environ, ROS_DOMAIN_ID=str(domain_id)))
     assert p.returncode == 1, p.stdout + p.stderr
     assert p.stderr.count('\n') == 1, p.stderr
     assert 'not only the one started here' in p.stderr, p.stderr
