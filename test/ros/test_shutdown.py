@@ -1,6 +1,6 @@
 """Issue 15 item 15: the installed ``planner_node`` starts and stops quietly.
 
-SIGINT at any moment of start-up (while Python still imports rclpy/numba, during rclpy.init,
+SIGINT at any moment of start-up from the entry script on (while it still imports rclpy/numba, during rclpy.init,
 during the warm-up) exits 0 without a traceback; a normal SIGINT shutdown, also one during a
 plan, never prints "Failed to publish log message to rosout" (the context was shut down before
 the node); start-up errors go through the logger; every result is logged at INFO.
@@ -33,12 +33,32 @@ def _kill(proc):
         proc.communicate(timeout=30.0)
 
 
+def _wait_past_interpreter_start(proc, timeout=120.0):
+    """Wait until the entry script runs: its first import loads numpy's extension module.
+
+    Why: a SIGINT while CPython itself still starts (importing ``site`` and the ``.pth``
+    files) is a "Fatal Python error: init_import_site" before any line of ours runs; on a
+    loaded machine 0.2 s after ``Popen`` can be that early. The delays count from here.
+    """
+    maps = f'/proc/{proc.pid}/maps'
+    end = time.monotonic() + timeout
+    while time.monotonic() < end and proc.poll() is None:
+        try:
+            with open(maps) as f:
+                if '_multiarray_umath' in f.read():
+                    return
+        except OSError:
+            pass
+        time.sleep(0.005)
+
+
 @pytest.mark.parametrize('delay', [0.2, 0.5, 1.0, 1.5, 3.0])
 def test_sigint_during_start_up_exits_0_without_traceback(installed_prefix, domain_id, delay):
     proc = subprocess.Popen([str(installed_prefix['planner_node'])],
                             env=_env(installed_prefix, domain_id), stdout=subprocess.PIPE,
                             stderr=subprocess.PIPE, text=True)
     try:
+        _wait_past_interpreter_start(proc)
         time.sleep(delay)            # the stimulus: SIGINT this soon after the start
         rc, out, err = _finish(proc)
     finally:
