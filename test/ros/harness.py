@@ -60,6 +60,40 @@ def flat_cloud_arrays(n=61, r=0.1, z=0.0):
     return np.full((n, n), z, dtype=np.float64), r
 
 
+class SpunNode:
+    """A node in its own context, spun by a single-threaded executor in a daemon thread, as
+    if it ran in another process (publishers and clients of the tests).
+
+    :param domain_id: ROS domain
+    :param name: node name
+    """
+
+    def __init__(self, domain_id: int, name: str):
+        self.ctx = rclpy.Context()
+        rclpy.init(context=self.ctx, domain_id=domain_id)
+        self.node = rclpy.create_node(name, context=self.ctx)
+        self.ex = SingleThreadedExecutor(context=self.ctx)
+        self.ex.add_node(self.node)
+
+    def start(self) -> None:
+        """Start spinning (after the subclass created its entities)."""
+        self.th = threading.Thread(target=self._spin, daemon=True)
+        self.th.start()
+
+    def _spin(self):
+        try:
+            self.ex.spin()
+        except Exception:          # context shut down by close()
+            pass
+
+    def close(self):
+        self.ex.shutdown(timeout_sec=5.0)
+        self.node.destroy_node()
+        rclpy.try_shutdown(context=self.ctx)
+        if getattr(self, 'th', None) is not None:
+            self.th.join(timeout=5.0)
+
+
 class Harness:
     """A running node plus a client; call :meth:`close` (or use as a context manager)."""
 

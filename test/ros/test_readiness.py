@@ -21,13 +21,11 @@ import threading
 import time
 
 import pytest
-import rclpy
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from nav_msgs.srv import GetPlan
-from rclpy.executors import SingleThreadedExecutor
 
 from rover_kinoplan.ros.conversions import status_values
-from test.ros.harness import pose, request
+from test.ros.harness import SpunNode, pose, request
 from test.ros.test_blackbox import _env
 
 pytestmark = pytest.mark.timeout(900)
@@ -35,13 +33,11 @@ NODE_STATUS = 'rover_kinoplan: node'
 KERNELS_READY = re.compile(r'\[(\d+\.\d+)\] \[rover_kinoplan\]: planner kernels ready')
 
 
-class Watcher:
+class Watcher(SpunNode):
     """Client in its own context: records /diagnostics and plan results with receipt times."""
 
     def __init__(self, domain_id):
-        self.ctx = rclpy.Context()
-        rclpy.init(context=self.ctx, domain_id=domain_id)
-        self.node = rclpy.create_node('readiness_client', context=self.ctx)
+        super().__init__(domain_id, 'readiness_client')
         self.lock = threading.Lock()
         self.diag: list[tuple[float, DiagnosticStatus]] = []
         self.results: list[DiagnosticStatus] = []
@@ -49,16 +45,7 @@ class Watcher:
         self.node.create_subscription(DiagnosticStatus, '/rover_kinoplan/plan_result',
                                       self._on_result, 50)
         self.cli = self.node.create_client(GetPlan, '/rover_kinoplan/get_plan')
-        self.ex = SingleThreadedExecutor(context=self.ctx)
-        self.ex.add_node(self.node)
-        self.th = threading.Thread(target=self._spin, daemon=True)
-        self.th.start()
-
-    def _spin(self):
-        try:
-            self.ex.spin()
-        except Exception:          # context shut down by close()
-            pass
+        self.start()
 
     def _on_diag(self, msg):
         try:
@@ -107,13 +94,6 @@ class Watcher:
         v = self.wait(find, 30.0, f'plan_result {key}', proc)
         v['poses'] = len(fut.result().plan.poses)
         return v
-
-    def close(self):
-        self.ex.shutdown(timeout_sec=5.0)
-        self.node.destroy_node()
-        rclpy.try_shutdown(context=self.ctx)
-        self.th.join(timeout=5.0)
-
 
 def _start(installed_prefix, domain_id, tmp_path, scenario, *extra):
     env = _env(installed_prefix, domain_id)

@@ -12,15 +12,13 @@ import time
 
 import numpy as np
 import pytest
-import rclpy
 from nav_msgs.msg import OccupancyGrid
-from rclpy.executors import SingleThreadedExecutor
 from rclpy.qos import (DurabilityPolicy, QoSProfile, ReliabilityPolicy,
                        qos_profile_sensor_data)
 from sensor_msgs.msg import PointCloud2
 
 from rover_kinoplan.ros import conversions as cv
-from test.ros.harness import NS, Harness
+from test.ros.harness import NS, Harness, SpunNode
 
 pytestmark = pytest.mark.timeout(240)
 
@@ -34,31 +32,13 @@ def _ramp(n=31):
     return 0.01 * jj.astype(np.float64)
 
 
-class Publisher:
+class Publisher(SpunNode):
     """A separate publishing node (own context), spun in a thread like any other process."""
 
     def __init__(self, domain_id, msg_type, topic, qos):
-        import threading
-        self.ctx = rclpy.Context()
-        rclpy.init(context=self.ctx, domain_id=domain_id)
-        self.node = rclpy.create_node('qos_test_publisher', context=self.ctx)
+        super().__init__(domain_id, 'qos_test_publisher')
         self.pub = self.node.create_publisher(msg_type, topic, qos)
-        self.ex = SingleThreadedExecutor(context=self.ctx)
-        self.ex.add_node(self.node)
-        self.th = threading.Thread(target=self._spin, daemon=True)
-        self.th.start()
-
-    def _spin(self):
-        try:
-            self.ex.spin()
-        except Exception:          # context shut down by close()
-            pass
-
-    def close(self):
-        self.ex.shutdown(timeout_sec=5.0)
-        self.node.destroy_node()
-        rclpy.try_shutdown(context=self.ctx)
-        self.th.join(timeout=5.0)
+        self.start()
 
 
 def _publish_until_accepted(h, pub, msg, what, timeout=60.0):
