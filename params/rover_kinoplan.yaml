@@ -93,6 +93,13 @@
       speed_gain_i: 20.0  # integral gain of the body-speed tracking torque [N*m/m] [0, 10000]
       yaw_gain: 50.0  # proportional gain of the yaw-rate tracking torque (right wheels +, left wheels -) [N*m*s/rad] [0, 10000]
       yaw_gain_i: 100.0  # integral gain of the yaw-rate tracking torque [N*m/rad] [0, 10000]
+      feedback_form: 'torque'  # how the local planner closes its body speed / yaw-rate loop: "torque" = PI torques added to the inverse dynamics (speed_gain, yaw_gain*); "rate" = PI corrections of the wheel-rate reference the inverse dynamics tracks (rate_*; experimental, measured worse: see planning/control.py) [-] {torque, rate}
+      rate_speed_gain: 1.0  # feedback_form "rate": body-speed correction of the wheel-rate reference per m/s of speed error [-] [0, 100]
+      rate_speed_gain_i: 2.0  # feedback_form "rate": integral gain of the body-speed correction [1/s] [0, 1000]
+      rate_yaw_gain: 1.0  # feedback_form "rate": yaw-rate correction of the wheel-rate reference per rad/s of yaw-rate error [-] [0, 100]
+      rate_yaw_gain_i: 2.0  # feedback_form "rate": integral gain of the yaw-rate correction [1/s] [0, 1000]
+      rate_speed_correction_max: 0.1  # feedback_form "rate": bound on the body-speed correction (the longitudinal slip it may ask for) [m/s] [0, 10]
+      rate_yaw_correction_max: 0.3  # feedback_form "rate": bound on the yaw-rate correction [rad/s] [0, 10]
       clearance_margin: 0.05  # the search keeps the body box this far from the terrain spheres and obstacle discs (the collision constraint of a replay checks 0) [m] [0, 1]
       constraint_margin: 0.8  # the search checks slip velocities, roll and pitch against this fraction of their bounds [-] [0.1, 1]
       torque_slew_rate: 1000.0  # largest change rate of a planned wheel torque [N*m/s] [1, 1000000]

@@ -86,6 +86,28 @@ class PlannerConfig:
                             'torque (right wheels +, left wheels -)', lo=0.0, hi=1e4)
     yaw_gain_i: float = param(100.0, 'N*m/rad', 'integral gain of the yaw-rate tracking torque',
                               lo=0.0, hi=1e4)
+    feedback_form: str = param('torque', '-', 'how the local planner closes its body speed / '
+                               'yaw-rate loop: "torque" = PI torques added to the inverse '
+                               'dynamics (speed_gain, yaw_gain*); "rate" = PI corrections of '
+                               'the wheel-rate reference the inverse dynamics tracks '
+                               '(rate_*; experimental, measured worse: see '
+                               'planning/control.py)',
+                               choices=('torque', 'rate'))
+    rate_speed_gain: float = param(1.0, '-', 'feedback_form "rate": body-speed correction of '
+                                   'the wheel-rate reference per m/s of speed error', lo=0.0,
+                                   hi=100.0)
+    rate_speed_gain_i: float = param(2.0, '1/s', 'feedback_form "rate": integral gain of the '
+                                     'body-speed correction', lo=0.0, hi=1000.0)
+    rate_yaw_gain: float = param(1.0, '-', 'feedback_form "rate": yaw-rate correction of the '
+                                 'wheel-rate reference per rad/s of yaw-rate error', lo=0.0,
+                                 hi=100.0)
+    rate_yaw_gain_i: float = param(2.0, '1/s', 'feedback_form "rate": integral gain of the '
+                                   'yaw-rate correction', lo=0.0, hi=1000.0)
+    rate_speed_correction_max: float = param(0.1, 'm/s', 'feedback_form "rate": bound on the '
+                                             'body-speed correction (the longitudinal slip it '
+                                             'may ask for)', lo=0.0, hi=10.0)
+    rate_yaw_correction_max: float = param(0.3, 'rad/s', 'feedback_form "rate": bound on the '
+                                           'yaw-rate correction', lo=0.0, hi=10.0)
     clearance_margin: float = param(0.05, 'm', 'the search keeps the body box this far from the '
                                     'terrain spheres and obstacle discs (the collision '
                                     'constraint of a replay checks 0)', lo=0.0, hi=1.0)

@@ -14,6 +14,10 @@
   profile.  With k = 0, β = 1 and no body feedback the paper's law is recovered exactly.
 * :func:`smooth_torques` — optional first-order low-pass (``planner.torque_smoothing_time``,
   0 = off, the default) and slew limit of the commanded torques.
+* :func:`rate_references`, :func:`rate_tracking_torques` — the opt-in ``"rate"`` feedback
+  form (``planner.feedback_form``, experimental): the body loops shift a per-wheel spin-rate
+  reference instead of adding torques, so that with β = 1 they act through a bounded
+  wheel-rate error rather than as an open-loop wheel acceleration.
 
 Deviation from the paper, measured (issue 13 item 2; BENCHMARKS.md "Wheel-torque
 smoothness"): the planner ships β = 0.5 (``planner.terrain_torque_gain``) with the body PI
@@ -29,6 +33,17 @@ leaves half of the restoring torque, which the PI loops need; the price is left/
 antiphase chatter of the planned torques (high-passed correlation −0.8, TV 7–11 N·m/s,
 nearly all of it faster than 1 s).  The torque filter (τ = 0.2 s) or halved yaw gains did
 not remove the antiphase without breaking fig5 or narrow_passage.
+
+The ``"rate"`` form does not fix this either (measured, BENCHMARKS.md): any wheel-rate
+term k (θ̇_ref − θ̇) at β = 1 — even with all body gains 0, so that θ̇_ref is only the
+wheel's own rate advanced along the nominal accelerations — makes the search fail more
+motions on slip.  Our reading (not isolated further): it takes away what makes the paper's
+law work on these terrains: its terrain torque is compensated one filter lag late,
+so a wheel whose slip grows still feels the growing restoring torque for a moment and gives
+way, and the part of a nominal acceleration that the ground cannot deliver goes into wheel
+drift instead of slip.  Held to the nominal profile, the wheel slips instead: on the 3 m flat
+straight of the test suite k = 0.5 N·m·s/rad alone raises the search from 53,780 to 720,720
+physics steps, with slip_long the most common failed constraint.
 
 Wheel order is FL, FR, ML, MR, RL, RR: even indices are left wheels.  Sign conventions: the
 wheel spin rate is positive when rolling forward; I_y θ̈ = u + T_y.
@@ -87,6 +102,47 @@ def wheel_torques(ref, wheel, gains, feedback, contact, t_y, rate, out, front_si
         ud = front_sign * u_diff if w < 2 else u_diff
         u += -ud if left else ud
         if abs(u) > u_max:   # the paper's "max(|u|, u_max)" is a typo for min
+            u = math.copysign(u_max, u)
+            saturated += 1
+        out[w] = u
+    return saturated
+
+
+@njit(cache=True, inline='always')
+def rate_tracking_torques(acc, wheel, gains, ref_rate, contact, t_y, rate, out):
+    """Inverse-dynamics torques that track a per-wheel spin-rate reference (``"rate"`` form).
+
+    u_j = −β T_j,y + I_y θ̈_j + k (θ̇_ref,j − θ̇_j), θ̈_r,l = (ṽ ± ω̃ d/2)/R, saturated to
+    ±u_max and 0 on wheels without contact.  θ̇_ref,j is the wheel's own rate at the start of
+    the motion integrated along the nominal accelerations, plus the change of the body loop's
+    correction (:func:`rate_references`) since then: unlike a reference computed from the
+    body speed it keeps the slip the wheel already has, which is the traction the body needs
+    (a kinematic reference takes that slip away at the start of every motion).  With k = 0
+    and β = 1 this is the paper's law exactly.
+
+    :param acc: (ṽ [m/s²], ω̃ [rad/s²]) nominal accelerations
+    :param wheel: (R [m], d [m], I_y [kg·m²], u_max [N·m])
+    :param gains: (k [N·m·s/rad], β [-])
+    :param ref_rate: spin-rate reference per wheel [rad/s], array (n_w,)
+    :param contact: per wheel, > 0.5 in contact, array (n_w,)
+    :param t_y: terrain torque per wheel [N·m], array (n_w,)
+    :param rate: wheel spin rates [rad/s], array (n_w,)
+    :param out: torques written here [N·m], array (n_w,)
+    :return: number of wheels whose torque was saturated
+    """
+    vdot, wdot = acc
+    radius, track, inertia, u_max = wheel
+    k_rate, beta = gains
+    acc_r = (vdot + wdot * 0.5 * track) / radius
+    acc_l = (vdot - wdot * 0.5 * track) / radius
+    saturated = 0
+    for w in range(out.shape[0]):
+        if contact[w] < 0.5:
+            out[w] = 0.0
+            continue
+        a = acc_l if (w % 2) == 0 else acc_r
+        u = -beta * t_y[w] + inertia * a + k_rate * (ref_rate[w] - rate[w])
+        if abs(u) > u_max:
             u = math.copysign(u_max, u)
             saturated += 1
         out[w] = u
@@ -160,6 +216,49 @@ def body_feedback(v_ref, w_ref, v, omega, dt, gains, integ, i_max, leak):
     if gains[3] > 0.0:
         integ[1] = min(i_max / gains[3], max(-i_max / gains[3], integ[1]))
     return (gains[0] * ev + gains[1] * integ[0], gains[2] * ew + gains[3] * integ[1])
+
+
+@njit(cache=True, inline='always')
+def rate_references(v_ref, w_ref, v, omega, dt, gains, integ, bounds, leak):
+    """PI tracking of the body speed and yaw rate, as corrected wheel-rate references.
+
+    The ``"rate"`` feedback form: instead of torques added on top of the inverse dynamics
+    (:func:`body_feedback`), the loops shift the reference (v, ω) from which
+    :func:`wheel_torques` takes the wheel-rate reference θ̇_ref,r/l = (v_c ± ω_c d/2)/R:
+
+        v_c = v_ref + clip(k_v e_v + k_vi ∫e_v, ±Δv_max)
+        ω_c = ω_ref + clip(k_ω e_ω + k_ωi ∫e_ω, ±Δω_max)
+
+    Why: with the paper's full terrain compensation −T_y (β = 1) a torque added on top is an
+    open-loop wheel acceleration u/I_y (I_y is small), so the PI torques spin the wheels up.
+    A shifted rate reference is tracked by the wheel-rate term k (θ̇_ref − θ̇) instead, a
+    stable first-order loop of bandwidth k/I_y, and the bounds cap the slip the body loop can
+    ask for (a lasting wheel-rate difference is what a skid-steered turn needs).
+
+    :param v_ref: reference speed [m/s]
+    :param w_ref: reference yaw rate [rad/s]
+    :param v: measured speed [m/s]
+    :param omega: measured yaw rate [rad/s]
+    :param dt: control tick [s]
+    :param gains: (k_v [-], k_vi [1/s], k_ω [-], k_ωi [1/s])
+    :param integ: integrals of the speed [m] and yaw-rate [rad] errors (2,), updated in place
+    :param bounds: (Δv_max [m/s], Δω_max [rad/s]), bounds on the corrections and on their
+        integral parts (anti wind-up)
+    :param leak: time constant of the integral leak [s] (0 = no leak)
+    :return: (v_c [m/s], ω_c [rad/s])
+    """
+    ev = v_ref - v
+    ew = w_ref - omega
+    decay = max(0.0, 1.0 - dt / leak) if leak > 0.0 else 1.0
+    integ[0] = integ[0] * decay + ev * dt
+    integ[1] = integ[1] * decay + ew * dt
+    if gains[1] > 0.0:
+        integ[0] = min(bounds[0] / gains[1], max(-bounds[0] / gains[1], integ[0]))
+    if gains[3] > 0.0:
+        integ[1] = min(bounds[1] / gains[3], max(-bounds[1] / gains[3], integ[1]))
+    dv = min(bounds[0], max(-bounds[0], gains[0] * ev + gains[1] * integ[0]))
+    dw = min(bounds[1], max(-bounds[1], gains[2] * ew + gains[3] * integ[1]))
+    return v_ref + dv, w_ref + dw
 
 
 @njit(cache=True)

@@ -39,7 +39,8 @@ from rover_kinoplan.physics.outputs import (body_attitude, body_planar, wheel_in
 from rover_kinoplan.physics.timestep import (LIM_SLIP_LAT, LIM_SLIP_LONG, LIM_TY_GAIN, log_row,
                                          make_work, no_violations)
 from rover_kinoplan.physics.tick import control_tick
-from rover_kinoplan.planning.control import (accel_bounds, body_feedback, smooth_torques,
+from rover_kinoplan.planning.control import (accel_bounds, body_feedback, rate_references,
+                                            rate_tracking_torques, smooth_torques,
                                             smoothing_gain, wheel_torques, yaw_rate_limit)
 from rover_kinoplan.planning.csc import FIRST_TURN, csc_first_arc, csc_shortest
 
@@ -55,8 +56,11 @@ HYST = 0.15
 # physics' own are read from the model's P)
 (M_RHO, M_KRATE, M_MASS, M_IZ, M_REST_V, M_REST_W, M_DOMAIN, M_CONV, M_CX, M_CTH, M_CV, M_CW,
  M_ACC, M_WACC, M_VNOM, M_CDT, M_TYTAU, M_BETA, M_KV, M_KVI, M_KW, M_KWI, M_SLEW, M_LEAK,
- M_SLONG_CHK, M_SLAT_CHK, M_USMOOTH) = range(27)
-M_SIZE = 27
+ M_SLONG_CHK, M_SLAT_CHK, M_USMOOTH, M_FORM, M_RKV, M_RKVI, M_RKW, M_RKWI, M_RDV,
+ M_RDW) = range(34)
+M_SIZE = 34
+#: values of the M_FORM slot (``planner.feedback_form``)
+FORM_TORQUE, FORM_RATE = 0.0, 1.0
 # slots of the sub-goal vector G
 G_X, G_Y, G_TH, G_V, G_W, G_TOLXY, G_TOLTH, G_ISGOAL, G_DIR = range(9)
 
@@ -91,6 +95,10 @@ def motion_params(config) -> np.ndarray:
     mp[M_SLEW] = pc.torque_slew_rate
     mp[M_USMOOTH] = smoothing_gain(ph.control_dt, pc.torque_smoothing_time)
     mp[M_LEAK] = pc.integral_leak_time
+    mp[M_FORM] = FORM_RATE if pc.feedback_form == 'rate' else FORM_TORQUE
+    mp[M_RKV], mp[M_RKVI] = pc.rate_speed_gain, pc.rate_speed_gain_i
+    mp[M_RKW], mp[M_RKWI] = pc.rate_yaw_gain, pc.rate_yaw_gain_i
+    mp[M_RDV], mp[M_RDW] = pc.rate_speed_correction_max, pc.rate_yaw_correction_max
     # tick-mean slip bounds of the search, with the planner's constraint margin
     mp[M_SLONG_CHK] = ph.slip_long_max * pc.constraint_margin
     mp[M_SLAT_CHK] = ph.slip_lat_max * pc.constraint_margin
@@ -332,6 +340,12 @@ def simulate_motion_k(mp, P, ter, xs, xi, ctrl, motion, rows):
     work.limits[LIM_SLIP_LAT] = mp[M_SLAT_CHK]
     du = mp[M_SLEW] * cdt
     gains = np.array([mp[M_KV], mp[M_KVI], mp[M_KW], mp[M_KWI]])
+    rate_form = mp[M_FORM] == FORM_RATE
+    rgains = np.array([mp[M_RKV], mp[M_RKVI], mp[M_RKW], mp[M_RKWI]])
+    rbounds = (mp[M_RDV], mp[M_RDW])
+    base = np.zeros(nw)
+    ref_rate = np.zeros(nw)
+    dv0, dw0 = 0.0, 0.0
     wheel = (P[P_WHEEL_R], 2.0 * P[P_HALF_TRACK], P[P_WHEEL_I], P[P_U_MAX])
     for tick in range(max_ticks):
         # reference profile: the nominal acceleration, clamped to the velocity bounds
@@ -345,10 +359,31 @@ def simulate_motion_k(mp, P, ter, xs, xi, ctrl, motion, rows):
         wd_eff = (w_new - w_ref) / cdt
         w_ref = w_new
         _, _, _, v_now, om_now = body_planar(P, xs)
-        uc, ud = body_feedback(v_ref, w_ref, v_now, om_now, cdt, gains,
-                               integ, 0.5 * P[P_U_MAX], mp[M_LEAK])
-        wheel_torques((a_eff, wd_eff, v_ref, w_ref), wheel, (mp[M_KRATE], mp[M_BETA]),
-                      (uc, ud), contact, ty_lowpass, rate, u, -1.0 if v_ref < 0.0 else 1.0)
+        if rate_form:
+            # the wheels' own rates advanced along the nominal accelerations, shifted by the
+            # change of the body loop's correction, tracked by the rate term (control.py)
+            v_c, w_c = rate_references(v_ref, w_ref, v_now, om_now, cdt, rgains, integ,
+                                       rbounds, mp[M_LEAK])
+            if tick == 0:
+                # the wheels' rates at the start already hold the slip they drive with and
+                # the correction of the motion before: start the reference there
+                base[:] = rate
+                dv0, dw0 = v_c - v_ref, w_c - w_ref
+            half = 0.5 * wheel[1]
+            for w in range(nw):
+                sgn = -1.0 if (w % 2) == 0 else 1.0
+                base[w] += (a_eff + sgn * wd_eff * half) / wheel[0] * cdt
+                # (flipping the front axle's yaw share when reversing, as front_sign does
+                # for the torque form, was measured worse on fig5 and narrow_passage)
+                ref_rate[w] = base[w] + (v_c - v_ref - dv0
+                                         + sgn * (w_c - w_ref - dw0) * half) / wheel[0]
+            rate_tracking_torques((a_eff, wd_eff), wheel, (mp[M_KRATE], mp[M_BETA]), ref_rate,
+                                  contact, ty_lowpass, rate, u)
+        else:
+            uc, ud = body_feedback(v_ref, w_ref, v_now, om_now, cdt, gains,
+                                   integ, 0.5 * P[P_U_MAX], mp[M_LEAK])
+            wheel_torques((a_eff, wd_eff, v_ref, w_ref), wheel, (mp[M_KRATE], mp[M_BETA]),
+                          (uc, ud), contact, ty_lowpass, rate, u, -1.0 if v_ref < 0.0 else 1.0)
         # first-order filter and slew-rate limit: abrupt torque steps trigger stick/slide
         # switching of single wheels (which makes the open-loop torques sensitive to the
         # physics step) and are more than a real drive can follow

@@ -5,7 +5,8 @@ import math
 import numpy as np
 import pytest
 
-from rover_kinoplan.planning.control import (accel_bounds, body_feedback, smooth_torques,
+from rover_kinoplan.planning.control import (accel_bounds, body_feedback, rate_references,
+                                             rate_tracking_torques, smooth_torques,
                                              smoothing_gain, wheel_torques, yaw_rate_limit)
 
 R, D, I, UMAX = 0.2, 0.8, 0.06, 30.0
@@ -132,3 +133,41 @@ def test_torque_filter_off_is_the_identity_and_the_slew_limit_still_applies():
     u = np.array([0.1, 3.0, 2.0, -3.0, 4.0, 5.3])
     smooth_torques(u, prev, 1.0, 0.5)
     assert np.array_equal(u, [0.1, 1.5, 2.0, 2.5, 4.0, 5.3]) and np.array_equal(prev, u)
+
+
+def test_rate_form_feedback_shifts_the_wheel_rate_reference_within_its_bounds():
+    # v_ref 0.4, measured 0.3 m/s; ω_ref 0.1, measured 0: one 10 ms tick with k_v = 1,
+    # k_vi = 2 /s, k_ω = 1, k_ωi = 2 /s gives v_c = 0.4 + 0.1 + 2·0.001 and
+    # ω_c = 0.1 + 0.1 + 2·0.001
+    integ = np.zeros(2)
+    gains = np.array([1.0, 2.0, 1.0, 2.0])
+    v_c, w_c = rate_references(0.4, 0.1, 0.3, 0.0, 0.01, gains, integ, (0.1, 0.3), 0.0)
+    assert v_c == pytest.approx(0.4 + 0.1) and w_c == pytest.approx(0.1 + 0.1 + 0.002)
+    # (v_c is clipped: 0.102 m/s > Δv_max = 0.1 m/s)
+    for _ in range(10_000):
+        v_c, w_c = rate_references(0.4, 0.1, 0.3, 0.0, 0.01, gains, integ, (0.1, 0.3), 0.0)
+    # the integral parts are bounded (anti wind-up) and so are the corrections
+    assert integ[0] * 2.0 == pytest.approx(0.1) and integ[1] * 2.0 == pytest.approx(0.3)
+    assert v_c == pytest.approx(0.5) and w_c == pytest.approx(0.4)
+
+
+def test_rate_form_with_the_paper_law_adds_only_the_wheel_rate_loop():
+    # β = 1: u = −T_y + I_y θ̈_nom + k (θ̇_ref − θ̇); ṽ = 0.1 m/s², ω̃ = 0.25 rad/s²
+    # → θ̈_l = (0.1 − 0.1)/0.2 = 0, θ̈_r = (0.1 + 0.1)/0.2 = 1 rad/s²
+    ty = np.array([-2.0, -1.5, -1.0, -1.2, -0.5, -0.8])
+    ref = np.array([2.0, 2.2] * 3)
+    out = np.zeros(6)
+    n = rate_tracking_torques((0.1, 0.25), WHEEL, (2.0, 1.0), ref, np.ones(6), ty, ref, out)
+    # a wheel on its reference rate gets exactly the paper's torque
+    assert n == 0 and np.allclose(out, -ty + I * np.array([0.0, 1.0] * 3))
+    # 0.5 rad/s below the reference: + k·0.5 = 1 N·m; no contact: 0; saturation at u_max
+    rate = ref - 0.5
+    contact = np.array([1, 1, 1, 1, 0, 1], float)
+    ty[5] = -40.0
+    n = rate_tracking_torques((0.1, 0.25), WHEEL, (2.0, 1.0), ref, contact, ty, rate, out)
+    assert np.allclose(out[:4], -ty[:4] + I * np.array([0.0, 1.0] * 2) + 1.0)
+    assert out[4] == 0.0 and out[5] == UMAX and n == 1
+    # β = 1, k = 0: the paper's law exactly, whatever the reference
+    rate_tracking_torques((0.1, 0.25), WHEEL, (0.0, 1.0), ref + 7.0, np.ones(6), ty[:6] * 0.1,
+                          rate, out)
+    assert np.allclose(out, -ty * 0.1 + I * np.array([0.0, 1.0] * 3))
