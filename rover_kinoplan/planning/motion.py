@@ -33,7 +33,7 @@ from typing import NamedTuple
 
 from rover_kinoplan.physics.layout import (P_DT, P_G, P_HALF_TRACK, P_N_AXLES,
                                            P_SLIP_LAT_MAX, P_U_MAX, P_V_MAX, P_WHEEL_I,
-                                           P_WHEEL_R, P_YAW_RATE_MAX)
+                                           P_WHEEL_R, P_YAW_RATE_MAX, VIOLATION_NAMES)
 from rover_kinoplan.physics.outputs import (body_attitude, body_planar, wheel_in_contact,
                                             wheel_outputs, wheel_slip)
 from rover_kinoplan.physics.timestep import (LIM_SLIP_LAT, LIM_SLIP_LONG, LIM_TY_GAIN, log_row,
@@ -45,9 +45,22 @@ from rover_kinoplan.planning.control import (accel_bounds, body_feedback, rate_r
 from rover_kinoplan.planning.csc import FIRST_TURN, csc_first_arc, csc_shortest
 
 END_FAIL, END_NEW_CELL, END_REACHED = 0, 1, 2
-#: why a motion ended (4th value returned by :func:`simulate_motion_k`)
-WHY_NONE, WHY_VIOLATION, WHY_DOMAIN, WHY_BACKUP, WHY_DIVERGING, WHY_STRAYING, WHY_TICKS = \
-    range(7)
+#: why a motion ended (4th value returned by :func:`simulate_motion_k`); a violated
+#: constraint is reported as WHY_VIOLATION + its code (``physics.layout.VIOLATION_NAMES``)
+WHY_NONE, WHY_DOMAIN, WHY_BACKUP, WHY_DIVERGING, WHY_STRAYING, WHY_TICKS = range(6)
+WHY_VIOLATION = 16
+_WHY_NAMES = ('none', 'domain', 'backup', 'diverging', 'straying', 'ticks')
+
+
+def why_name(why: int) -> str:
+    """Name of the reason a motion ended (the 4th value of :func:`simulate_motion_k`).
+
+    :param why: WHY_* code, or WHY_VIOLATION + a violation code
+    :return: e.g. ``'diverging'``, or the violated constraint, e.g. ``'slip_long'``
+    """
+    if why >= WHY_VIOLATION:
+        return VIOLATION_NAMES[why - WHY_VIOLATION]
+    return _WHY_NAMES[why]
 
 #: hysteresis of the new-cell end condition [cells]
 HYST = 0.15
@@ -390,8 +403,9 @@ def simulate_motion_k(mp, P, ter, xs, xi, ctrl, motion, rows):
         smooth_torques(u, u_prev, mp[M_USMOOTH], du)
         log_row(P, xs, u, rows[tick])
         # (1) a constraint violated: any step of the tick, or the tick-mean slip
-        if control_tick(P, ter, work, xs, xi, u, True, True) >= 0:
-            return END_FAIL, tick + 1, aligned, WHY_VIOLATION
+        violated = control_tick(P, ter, work, xs, xi, u, True, True)
+        if violated >= 0:
+            return END_FAIL, tick + 1, aligned, WHY_VIOLATION + violated
         x, y, yaw, v, om = body_planar(P, xs)
         # V(q_i) reached with the desired velocity?
         if (math.hypot(x - g[G_X], y - g[G_Y]) <= g[G_TOLXY]
