@@ -10,6 +10,12 @@ curvature bounds), the wheel torques come from inverse dynamics (:func:`.control
 and the physics kernels advance the rover, with the constraints of docs/DESIGN.md §5 checked
 after every physics step.  No Python runs inside a motion.
 
+The yaw-rate bound of the reference is θ̇_max, the curvature (7) and the lateral friction (6)
+of the wheels in contact, evaluated every tick (:func:`.control.accel_bounds` at the reference
+speed, :func:`.control.yaw_rate_limit`).  A straight motion coasts over frictionless ground:
+wheels on μ_s = 0 get only the torque that keeps their spin on the ground speed
+(:func:`coast_frictionless`), so μ = 0 strips are crossed by momentum (paper §4).
+
 End conditions (paper §4.2.1): (1) a constraint is violated (slip velocities
 as control-tick means, see :mod:`rover_kinoplan.physics.constraints`); (2) n_fs physics steps;
 (3) the rover leaves the local domain (farther than ``domain_margin`` from the canonical path
@@ -225,6 +231,36 @@ def nominal_accelerations_k(mp, P, xs, g, n):
 
 
 @njit(cache=True, inline='always')
+def coast_frictionless(contact, mu, s_long, gain, u_max, u, u_prev):
+    """Torque of every wheel that stands on frictionless ground (μ_s = 0): only what keeps
+    its rim speed on the ground speed, in place.
+
+    Why: such a wheel transmits no force, so the drive torque of the inverse dynamics and of
+    the PI loops only changes its spin, and the longitudinal slip it makes (1 N·m for one
+    10 ms tick spins a 0.06 kg·m² wheel of R = 0.2 m up by 0.03 m/s) grows until the slip
+    bound fails — the search then never crosses a μ = 0 strip.  With no terrain torque the
+    wheel is a pure inertia, I_y θ̈ = u, so u = I_y s / (R τ) removes the slip velocity s with
+    time constant τ while the wheels that still grip drive the body (paper §4: the rover
+    crosses μ = 0 by straight-line motion, coasting).  The torque bypasses the slew limit:
+    it is small (30 N·m per m/s of slip at τ = 2 ticks) and on this wheel it moves nothing
+    but the wheel itself.
+
+    :param contact: per wheel, > 0.5 when in contact, array (n_w,)
+    :param mu: static friction under each wheel [-], array (n_w,)
+    :param s_long: longitudinal slip velocity of each wheel's patch, ground speed minus rim
+        speed (> 0: the wheel turns too slowly) [m/s], array (n_w,)
+    :param gain: I_y / (R τ) [N·m·s/m]
+    :param u_max: torque bound [N·m]
+    :param u: torques to apply [N·m], array (n_w,), modified
+    :param u_prev: the filter/slew state (last applied torques) [N·m], array (n_w,), modified
+    """
+    for w in range(u.shape[0]):
+        if contact[w] > 0.5 and mu[w] <= 0.0:
+            u[w] = min(u_max, max(-u_max, gain * s_long[w]))
+            u_prev[w] = u[w]
+
+
+@njit(cache=True, inline='always')
 def _key(mp, x, y, yaw, v, om, key):
     # cells centred on integer multiples of their edge, so that rest (v = ω = 0) and
     # straight headings sit in cell centres rather than on cell borders
@@ -333,14 +369,22 @@ def simulate_motion_k(mp, P, ter, xs, xi, ctrl, motion, rows):
     du = mp[M_SLEW] * cdt
     gains = np.array([mp[M_KV], mp[M_KVI], mp[M_KW], mp[M_KWI]])
     wheel = (P[P_WHEEL_R], 2.0 * P[P_HALF_TRACK], P[P_WHEEL_I], P[P_U_MAX])
+    rover = (mp[M_MASS], mp[M_IZ], P[P_WHEEL_R], 2.0 * P[P_HALF_TRACK], P[P_U_MAX], P[P_G])
+    bounds = np.zeros(6)
+    slong = np.zeros(nw)
+    # frictionless wheels: slip removed with τ = 2 control ticks (see coast_frictionless)
+    coast_gain = P[P_WHEEL_I] / (P[P_WHEEL_R] * 2.0 * cdt)
     for tick in range(max_ticks):
         # reference profile: the nominal acceleration, clamped to the velocity bounds
         v_new = min(vlim, max(-vlim, v_ref + vdot * cdt))
         a_eff = (v_new - v_ref) / cdt
         v_ref = v_new
-        # the yaw-rate bound comes from the curvature / lateral friction at the current state
+        # the yaw-rate bound: θ̇_max, the curvature (7) and the lateral friction (6) of the
+        # wheels in contact now, at the reference speed (a_y = v ω)
         wheel_outputs(P, xs, contact, normal, mu, ty, rate, slat)
-        wl = yaw_rate_limit(v_ref, mp[M_RHO], P[P_YAW_RATE_MAX], -1e9, 1e9)
+        roll, pitch = body_attitude(P, xs)
+        accel_bounds(rover, roll, pitch, v_ref, mp[M_RHO], contact, normal, mu, bounds)
+        wl = yaw_rate_limit(v_ref, mp[M_RHO], P[P_YAW_RATE_MAX], bounds[4], bounds[5])
         w_new = min(wl, max(-wl, w_ref + wdot * cdt))
         wd_eff = (w_new - w_ref) / cdt
         w_ref = w_new
@@ -353,6 +397,15 @@ def simulate_motion_k(mp, P, ter, xs, xi, ctrl, motion, rows):
         # switching of single wheels (which makes the open-loop torques sensitive to the
         # physics step) and are more than a real drive can follow
         smooth_torques(u, u_prev, mp[M_USMOOTH], du)
+        # a straight motion coasts over frictionless ground (see coast_frictionless); a
+        # turning one keeps its torques and fails there on the slip bound as before: it
+        # cannot follow its yaw-rate reference without lateral grip, and pruning it early
+        # keeps the search out of μ = 0 patches it cannot steer on (fig7_obstacles:
+        # 1.85 M sim_steps with every motion coasting, 0.58 M with straight ones only)
+        if wdot == 0.0 and abs(w_ref) <= mp[M_REST_W]:
+            for w in range(nw):
+                slong[w] = wheel_slip(P, xs, w)[0]
+            coast_frictionless(contact, mu, slong, coast_gain, P[P_U_MAX], u, u_prev)
         log_row(P, xs, u, rows[tick])
         # (1) a constraint violated: any step of the tick, or the tick-mean slip
         if control_tick(P, ter, work, xs, xi, u, True, True) >= 0:
