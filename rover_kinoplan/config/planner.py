@@ -66,11 +66,21 @@ class PlannerConfig:
     wheel_rate_gain: float = param(2.0, 'N*m*s/rad', 'wheel-rate feedback added to the '
                                    'inverse-dynamics torque to track the nominal profile',
                                    lo=0.0, hi=1e4)
+    # Why 0.5 and not the bounds (4)-(8) themselves (7.8 m/s^2 and 11.8 rad/s^2 at mu_s
+    # 0.8): a motion ends in the next 5D cell, and at a nominal acceleration a the speed
+    # crosses a cell_v cell every cell_v / a seconds, so larger caps cut motions short and
+    # the local searches grow (BENCHMARKS.md "Nominal acceleration caps": both caps at 1.0
+    # give fig7_obstacles 2.3x the sim_steps, at 2.0 fig5/fig7/sand_crossing take 5-60x and
+    # paths 1.2-2x longer)
     accel_max: float = param(0.5, 'm/s^2', 'cap on the magnitude of the nominal translation '
-                             'accelerations (extremes of inequalities (4)-(5))', lo=0.01,
-                             hi=50.0)
+                             'accelerations (extremes of inequalities (4)-(5)); also the '
+                             'braking rate of the desired-speed profile and of the velocity '
+                             'cost of a cell; 0.5 measured best on the Table 1 tasks',
+                             lo=0.01, hi=50.0)
     yaw_accel_max: float = param(0.5, 'rad/s^2', 'cap on the magnitude of the nominal yaw '
-                                 'accelerations (extremes of inequality (8))', lo=0.01, hi=50.0)
+                                 'accelerations (extremes of inequality (8)); also the rate of '
+                                 'the yaw-rate cost of a cell; 0.5 measured best with '
+                                 'accel_max', lo=0.01, hi=50.0)
     torque_filter_time: float = param(0.01, 's', 'time constant of the low-pass filter on the '
                                       'terrain torque T_y fed to the inverse dynamics', lo=1e-4,
                                       hi=10.0)
