@@ -3,7 +3,8 @@
 ``Planner(terrain, config).plan(start, goal, budget, ...)`` validates the request first
 (non-finite → INVALID_REQUEST, off the map → START/GOAL_OUTSIDE_MAP, footprint occupied →
 INVALID_START/INVALID_GOAL), answers start == goal with a settled one-row trajectory, answers
-a goal outside the start's free component (flood fill) with NO_VALID_PATH at once, and
+a goal outside the start's free component (flood fill) or on a plane too steep to stand on
+in any heading (:meth:`Planner.goal_plane_tilt`) with NO_VALID_PATH at once, and
 otherwise runs the two-level search: the high-level A* (:mod:`.high_level`) with the
 physics-based local planner (:mod:`.low_level`).  The time limit and the cancel callable are
 polled between sub-goals and between the simulated motions of every cell expansion.
@@ -136,6 +137,73 @@ class Planner:
                 f'goal ({goal.x:.2f}, {goal.y:.2f}): rover footprint is occupied'
         return None
 
+    #: largest deviation from a plane [m] for which :meth:`goal_plane_tilt` trusts the plane
+    PLANE_TOLERANCE = 0.005
+
+    def max_rest_tilt(self) -> float:
+        """Largest ground tilt at which the rover can stand in some heading [rad].
+
+        At rest on a plane of tilt τ the body lies parallel to it, with cos τ = cos φ cos ψ
+        (roll φ, pitch ψ); both within their bounds needs τ ≤ acos(cos φ_max cos ψ_max)
+        (39.6° for 0.5 rad each).  A deviation ε of the ground from the plane
+        (:attr:`PLANE_TOLERANCE`) can tilt the body by up to atan(2ε / L) more (L the
+        wheelbase), which is added as a margin.
+        """
+        rv = self.config.rover
+        return (math.acos(math.cos(rv.roll_max) * math.cos(rv.pitch_max))
+                + math.atan(2.0 * self.PLANE_TOLERANCE / rv.length))
+
+    def goal_plane_tilt(self, goal: Pose2D, tol_xy: float) -> float | None:
+        """Tilt of the ground the rover must stand on to end within ``tol_xy`` of the goal,
+        when that ground is a plane.
+
+        Why: the goal is to be reached at rest, and on ground too steep to stand on in any
+        heading no search can succeed — it would only run to its time limit exploring the
+        slope below (suite tasks infeasible-03..05).  Only a plane is judged, because there
+        the body tilt is known exactly; anything else (relief, unknown cells, obstacles
+        nearby that the body could lean on) returns None and leaves the answer to the
+        search.
+
+        :param goal: the goal pose
+        :param tol_xy: goal radius [m]
+        :return: the plane's tilt [rad] over the disc of radius ``tol_xy`` + the rover's
+            contact reach (half its diagonal over the wheel rims) around the goal, or None
+            when that ground is not a plane within :attr:`PLANE_TOLERANCE`
+        """
+        rv = self.config.rover
+        reach = math.hypot(0.5 * rv.length + rv.wheel_radius,
+                           0.5 * (rv.track + rv.wheel_width))
+        radius = tol_xy + reach
+        # the window also covers a wheelbase around the disc, for the obstacle test
+        outer = radius + rv.length
+        grid = self.terrain.grid
+        z = grid.elevation
+        res = grid.resolution
+        ny, nx = z.shape
+        i0 = max(0, int(math.floor((goal.x - outer - grid.origin[0]) / res)))
+        i1 = min(nx - 1, int(math.ceil((goal.x + outer - grid.origin[0]) / res)))
+        j0 = max(0, int(math.floor((goal.y - outer - grid.origin[1]) / res)))
+        j1 = min(ny - 1, int(math.ceil((goal.y + outer - grid.origin[1]) / res)))
+        if i1 <= i0 or j1 <= j0:
+            return None
+        xs = grid.origin[0] + res * np.arange(i0, i1 + 1)
+        ys = grid.origin[1] + res * np.arange(j0, j1 + 1)
+        X, Y = np.meshgrid(xs, ys)
+        Z = z[j0:j1 + 1, i0:i1 + 1]
+        dist = np.hypot(X - goal.x, Y - goal.y)
+        # an obstacle or a blocked cell near the goal could prop the body up: no proof
+        if self.terrain.occupancy[j0:j1 + 1, i0:i1 + 1][dist <= outer].any():
+            return None
+        inside = dist <= radius
+        if inside.sum() < 3 or not np.isfinite(Z[inside]).all():
+            return None
+        A = np.stack([X[inside] - goal.x, Y[inside] - goal.y, np.ones(int(inside.sum()))],
+                     axis=1)
+        coef, *_ = np.linalg.lstsq(A, Z[inside], rcond=None)
+        if np.abs(A @ coef - Z[inside]).max() > self.PLANE_TOLERANCE:
+            return None
+        return math.atan(math.hypot(coef[0], coef[1]))
+
     # -- planning -----------------------------------------------------------------------------
     def plan(self, start: Pose2D, goal: Pose2D, budget: Budget, *,
              cancel: Callable[[], bool] | None = None,
@@ -171,6 +239,12 @@ class Planner:
         if not self.free.connected((start.x, start.y), (goal.x, goal.y)):
             return _result(t0, goal, PlannerStatus.NO_VALID_PATH,
                            'goal is not connected to the start in the free space')
+        tilt = self.goal_plane_tilt(goal, tol_xy)
+        if tilt is not None and tilt > self.max_rest_tilt():
+            return _result(t0, goal, PlannerStatus.NO_VALID_PATH,
+                           f'the ground around the goal is a plane tilted {math.degrees(tilt):.1f}'
+                           f' deg: at rest on it |roll| or |pitch| exceeds its bound in every '
+                           f'heading (largest tilt {math.degrees(self.max_rest_tilt()):.1f} deg)')
 
         rs = curve_space(self.config.rover.rho_min)
         goal_q = np.array([goal.x, goal.y, goal.theta])
