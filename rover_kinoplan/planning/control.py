@@ -184,6 +184,32 @@ def smooth_torques(u, u_prev, alpha, du):
 
 
 @njit(cache=True, inline='always')
+def _leaky_integrals(ev, ew, dt, gains, integ, bound_v, bound_w, leak):
+    """Advance the leaky error integrals of the speed and yaw-rate PI loops, in place.
+
+    Leaky (time constant ``leak``): a wound-up yaw integral makes the two sides fight each
+    other with large opposite torques when nearly at rest. Each integral is clipped so that
+    its term k_i ∫e stays within its bound (anti wind-up).
+
+    :param ev: speed error [m/s]
+    :param ew: yaw-rate error [rad/s]
+    :param dt: control tick [s]
+    :param gains: (k_v, k_vi, k_ω, k_ωi); only the integral gains k_vi, k_ωi are used
+    :param integ: integrals of the speed [m] and yaw-rate [rad] errors (2,), updated in place
+    :param bound_v: bound on k_vi ∫e_v (unit of the loop's output)
+    :param bound_w: bound on k_ωi ∫e_ω (unit of the loop's output)
+    :param leak: time constant of the integral leak [s] (0 = no leak)
+    """
+    decay = max(0.0, 1.0 - dt / leak) if leak > 0.0 else 1.0
+    integ[0] = integ[0] * decay + ev * dt
+    integ[1] = integ[1] * decay + ew * dt
+    if gains[1] > 0.0:
+        integ[0] = min(bound_v / gains[1], max(-bound_v / gains[1], integ[0]))
+    if gains[3] > 0.0:
+        integ[1] = min(bound_w / gains[3], max(-bound_w / gains[3], integ[1]))
+
+
+@njit(cache=True, inline='always')
 def body_feedback(v_ref, w_ref, v, omega, dt, gains, integ, i_max, leak):
     """PI tracking of the body speed and yaw rate, as wheel torques.
 
@@ -206,15 +232,7 @@ def body_feedback(v_ref, w_ref, v, omega, dt, gains, integ, i_max, leak):
     """
     ev = v_ref - v
     ew = w_ref - omega
-    # leaky integrals (time constant ``leak``): a wound-up yaw integral makes the two sides
-    # fight each other with large opposite torques when nearly at rest
-    decay = max(0.0, 1.0 - dt / leak) if leak > 0.0 else 1.0
-    integ[0] = integ[0] * decay + ev * dt
-    integ[1] = integ[1] * decay + ew * dt
-    if gains[1] > 0.0:
-        integ[0] = min(i_max / gains[1], max(-i_max / gains[1], integ[0]))
-    if gains[3] > 0.0:
-        integ[1] = min(i_max / gains[3], max(-i_max / gains[3], integ[1]))
+    _leaky_integrals(ev, ew, dt, gains, integ, i_max, i_max, leak)
     return (gains[0] * ev + gains[1] * integ[0], gains[2] * ew + gains[3] * integ[1])
 
 
@@ -249,13 +267,7 @@ def rate_references(v_ref, w_ref, v, omega, dt, gains, integ, bounds, leak):
     """
     ev = v_ref - v
     ew = w_ref - omega
-    decay = max(0.0, 1.0 - dt / leak) if leak > 0.0 else 1.0
-    integ[0] = integ[0] * decay + ev * dt
-    integ[1] = integ[1] * decay + ew * dt
-    if gains[1] > 0.0:
-        integ[0] = min(bounds[0] / gains[1], max(-bounds[0] / gains[1], integ[0]))
-    if gains[3] > 0.0:
-        integ[1] = min(bounds[1] / gains[3], max(-bounds[1] / gains[3], integ[1]))
+    _leaky_integrals(ev, ew, dt, gains, integ, bounds[0], bounds[1], leak)
     dv = min(bounds[0], max(-bounds[0], gains[0] * ev + gains[1] * integ[0]))
     dw = min(bounds[1], max(-bounds[1], gains[2] * ew + gains[3] * integ[1]))
     return v_ref + dv, w_ref + dw
