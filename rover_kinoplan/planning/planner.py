@@ -4,7 +4,8 @@
 (non-finite → INVALID_REQUEST, off the map → START/GOAL_OUTSIDE_MAP, footprint occupied →
 INVALID_START/INVALID_GOAL), answers start == goal with a settled one-row trajectory, answers
 a goal outside the start's free component (flood fill) or on a plane too steep to stand on
-in any heading (:meth:`Planner.goal_plane_tilt`) with NO_VALID_PATH at once, and
+in any heading (:meth:`Planner.goal_plane_tilt`) or beyond frictionless ground that cannot
+be crossed on momentum (:attr:`Planner.momentum`) with NO_VALID_PATH at once, and
 otherwise runs the two-level search: the high-level A* (:mod:`.high_level`) with the
 physics-based local planner (:mod:`.low_level`).  The time limit and the cancel callable are
 polled between sub-goals and between the simulated motions of every cell expansion.
@@ -28,8 +29,10 @@ from rover_kinoplan.config import KinoplanConfig
 from rover_kinoplan.planning.body_check import check_trajectory
 from rover_kinoplan.planning.budget import Budget
 from rover_kinoplan.planning.freespace import FreeSpace
+from rover_kinoplan.planning.momentum import MomentumReach
 from rover_kinoplan.planning.high_level import HighLevelSearch
 from rover_kinoplan.planning import motion
+from rover_kinoplan.physics.api import static_sinkage
 from rover_kinoplan.physics.layout import P_CLEAR_MIN
 from rover_kinoplan.planning.low_level import BranchState, PhysicsLocalPlanner, state_row
 from rover_kinoplan.planning.progress import PlanProgress
@@ -55,6 +58,7 @@ class Planner:
         self.search_model = _search_model(self.config)
         self.packed = physics.pack_terrain(terrain, self.config.rover.wheel_radius)
         self.free = FreeSpace(terrain, self.config.rover)
+        self._momentum: MomentumReach | None = None
 
     # -- validation ---------------------------------------------------------------------------
     def _footprint_ok(self, p: Pose2D) -> bool:
@@ -204,6 +208,19 @@ class Planner:
             return None
         return math.atan(math.hypot(coef[0], coef[1]))
 
+    @property
+    def momentum(self) -> MomentumReach:
+        """The energy-bounded flood fill over frictionless ground (:mod:`.momentum`), built
+        on first use (a few ms; nothing at all on a map without μ = 0 ground)."""
+        if self._momentum is None:
+            moduli = np.asarray(self.terrain.regions.soil_modulus)
+            soft = moduli[moduli > 0.0]
+            soil = static_sinkage(self.model, float(soft.min())) if soft.size else 0.0
+            self._momentum = MomentumReach(self.terrain, self.config.rover, self.config.physics,
+                                           self.free.free, static_sinkage(self.model, 0.0),
+                                           soil)
+        return self._momentum
+
     # -- planning -----------------------------------------------------------------------------
     def plan(self, start: Pose2D, goal: Pose2D, budget: Budget, *,
              cancel: Callable[[], bool] | None = None,
@@ -245,6 +262,9 @@ class Planner:
                            f'the ground around the goal is a plane tilted {math.degrees(tilt):.1f}'
                            f' deg: at rest on it |roll| or |pitch| exceeds its bound in every '
                            f'heading (largest tilt {math.degrees(self.max_rest_tilt()):.1f} deg)')
+        why = self.momentum.goal_unreachable(start, goal, tol_xy)
+        if why is not None:
+            return _result(t0, goal, PlannerStatus.NO_VALID_PATH, why)
 
         rs = curve_space(self.config.rover.rho_min)
         goal_q = np.array([goal.x, goal.y, goal.theta])
