@@ -185,11 +185,22 @@ def build_terrain(elevation, resolution: float, origin=(0.0, 0.0), *, labels=Non
     ny, nx = grid.shape
     jj, ii = np.meshgrid(np.arange(nx), np.arange(ny))
     sx, sy = grid.index_to_world(ii, jj)
+    x0, y0 = grid.origin
+    res = grid.resolution
     for ob in obs:
         lo, hi = ob.footprint.min(axis=0), ob.footprint.max(axis=0)
-        box = (sx >= lo[0]) & (sx <= hi[0]) & (sy >= lo[1]) & (sy <= hi[1])
-        pts = np.stack([sx[box], sy[box]], axis=1)
-        occupancy[box] |= points_in_polygon(pts, ob.footprint)
+        # the samples of the footprint's bounding box, found in the rows and columns around
+        # it (one sample wider each side against rounding) instead of over the whole map
+        j0 = max(0, int(math.floor((lo[0] - x0) / res)) - 1)
+        j1 = min(nx, int(math.ceil((hi[0] - x0) / res)) + 2)
+        i0 = max(0, int(math.floor((lo[1] - y0) / res)) - 1)
+        i1 = min(ny, int(math.ceil((hi[1] - y0) / res)) + 2)
+        if j1 <= j0 or i1 <= i0:
+            continue
+        wx, wy = sx[i0:i1, j0:j1], sy[i0:i1, j0:j1]
+        box = (wx >= lo[0]) & (wx <= hi[0]) & (wy >= lo[1]) & (wy <= hi[1])
+        pts = np.stack([wx[box], wy[box]], axis=1)
+        occupancy[i0:i1, j0:j1][box] |= points_in_polygon(pts, ob.footprint)
     blocked.setflags(write=False)
     occupancy.setflags(write=False)
     return Terrain(grid, regions, spheres, obs, blocked, occupancy, config)

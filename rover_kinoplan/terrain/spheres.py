@@ -66,51 +66,89 @@ def sphere_centers(grid: ElevationGrid, radius: float) -> tuple[np.ndarray, np.n
     return np.ascontiguousarray(centers), valid
 
 
-# nogil: on a large received map this loop runs for seconds in the node's map callback;
-# holding the GIL there would stall every other callback (a bad request waited 3.5 s)
+#: grid rows of one band of :func:`_envelope_gap` (bounds its buffer: band rows × oversample
+#: × fine columns floats, 16 MB for 64 rows of a 1000-column grid at oversample 4)
+BAND_ROWS = 64
+
+
+# nogil: on a large received map this loop runs for a second or more in the node's map
+# callback; holding the GIL there would stall every other callback (a bad request waited 3.5 s)
 @njit(cache=True, nogil=True)
 def _envelope_gap(elev, centers, valid, radius, res, oversample, reach):
-    """Max |envelope - bilinear| over a fine sampling (``oversample`` points per interval)."""
+    """Max |envelope - bilinear| over a fine sampling (``oversample`` points per interval).
+
+    Sphere-major: each sphere raises the envelope top of the fine points within its disc, one
+    band of :data:`BAND_ROWS` grid rows at a time (the spheres that reach a band lie within
+    ``reach`` rows of it).  Each fine point sees exactly the spheres with d² < r², as a
+    point-major scan would, so the maximum is the same to the bit; the work is the spheres'
+    disc areas, not the fine points times a (2·reach + 2)² window (16× less at 0.1 m grid
+    and 0.2 m spheres).
+    """
     ny, nx = elev.shape
     worst = 0.0
     r2 = radius * radius
     n_fy = (ny - 1) * oversample + 1
     n_fx = (nx - 1) * oversample + 1
-    for fi in range(n_fy):
-        gi = fi / oversample
-        i0 = min(int(gi), ny - 2)
-        ty = gi - i0
-        for fj in range(n_fx):
-            gj = fj / oversample
-            j0 = min(int(gj), nx - 2)
-            tx = gj - j0
-            z00 = elev[i0, j0]
-            z01 = elev[i0, j0 + 1]
-            z10 = elev[i0 + 1, j0]
-            z11 = elev[i0 + 1, j0 + 1]
-            h = (1 - ty) * ((1 - tx) * z00 + tx * z01) + ty * ((1 - tx) * z10 + tx * z11)
-            if not math.isfinite(h):
-                continue
-            px = gj * res
-            py = gi * res
-            top = -1e300
-            for i in range(max(0, i0 - reach), min(ny, i0 + reach + 2)):
-                for j in range(max(0, j0 - reach), min(nx, j0 + reach + 2)):
-                    k = i * nx + j
-                    if not valid[k]:
+    step = res / oversample
+    band_f = BAND_ROWS * oversample
+    top = np.empty((band_f, n_fx))
+    # fine-point coordinates, computed once with the point-major scan's arithmetic
+    fx = np.empty(n_fx)
+    for fj in range(n_fx):
+        fx[fj] = (fj / oversample) * res
+    for f0 in range(0, n_fy, band_f):
+        f1 = min(n_fy, f0 + band_f)
+        top[:, :] = -1e300
+        g0 = max(0, f0 // oversample - reach)
+        g1 = min(ny, (f1 - 1) // oversample + reach + 2)
+        for i in range(g0, g1):
+            for j in range(nx):
+                k = i * nx + j
+                if not valid[k]:
+                    continue
+                cx = centers[k, 0]
+                cy = centers[k, 1]
+                cz = centers[k, 2]
+                lo_i = max(f0, int(math.floor((cy - radius) / step)) - 1)
+                hi_i = min(f1 - 1, int(math.ceil((cy + radius) / step)) + 1)
+                for fi in range(lo_i, hi_i + 1):
+                    dy = (fi / oversample) * res - cy
+                    w2 = r2 - dy * dy
+                    if w2 <= 0.0:
                         continue
-                    dx = px - centers[k, 0]
-                    dy = py - centers[k, 1]
-                    d2 = dx * dx + dy * dy
-                    if d2 < r2:
-                        zt = centers[k, 2] + math.sqrt(r2 - d2)
-                        if zt > top:
-                            top = zt
-            if top == -1e300:
-                return math.inf   # a hole in the envelope: no sphere reaches this point
-            gap = abs(top - h)
-            if gap > worst:
-                worst = gap
+                    # the chord of the disc on this fine row, one point wider on each side
+                    # (the d² < r² test below decides, as in a point-major scan)
+                    w = math.sqrt(w2)
+                    lo_j = max(0, int(math.floor((cx - w) / step)) - 1)
+                    hi_j = min(n_fx - 1, int(math.ceil((cx + w) / step)) + 1)
+                    for fj in range(lo_j, hi_j + 1):
+                        dx = fx[fj] - cx
+                        d2 = dx * dx + dy * dy
+                        if d2 < r2:
+                            zt = cz + math.sqrt(r2 - d2)
+                            if zt > top[fi - f0, fj]:
+                                top[fi - f0, fj] = zt
+        for fi in range(f0, f1):
+            gi = fi / oversample
+            i0 = min(int(gi), ny - 2)
+            ty = gi - i0
+            for fj in range(n_fx):
+                gj = fj / oversample
+                j0 = min(int(gj), nx - 2)
+                tx = gj - j0
+                z00 = elev[i0, j0]
+                z01 = elev[i0, j0 + 1]
+                z10 = elev[i0 + 1, j0]
+                z11 = elev[i0 + 1, j0 + 1]
+                h = (1 - ty) * ((1 - tx) * z00 + tx * z01) + ty * ((1 - tx) * z10 + tx * z11)
+                if not math.isfinite(h):
+                    continue
+                t = top[fi - f0, fj]
+                if t == -1e300:
+                    return math.inf   # a hole in the envelope: no sphere reaches this point
+                gap = abs(t - h)
+                if gap > worst:
+                    worst = gap
     return worst
 
 
