@@ -27,6 +27,7 @@ from rover_kinoplan.physics.layout import (OB_COUNT, OB_FIRST, OB_NPOLY, OB_POLY
                                            T_BOUND_W, T_NX, T_NY, T_RES, T_SPHERE_R, T_X0,
                                            T_Y0)
 from rover_kinoplan.physics.rigid import add_force_at, point_velocity
+from rover_kinoplan.physics.world import OBSTACLE_QUERY_REACH
 
 
 @njit(cache=True, inline='always')
@@ -57,6 +58,30 @@ def sphere_window_bounds(ter, i0, i1, j0, j1):
             break
         ic += 2 * bw + 1
     return zmax, offmax
+
+
+@njit(cache=True, inline='always')
+def obstacle_range(ter, x, y, need):
+    """The obstacles that may lie within ``need`` of (x, y) (module ``world``, ``obk``).
+
+    :param need: reach the caller needs beyond an obstacle's bounding radius [m]
+    :return: ``(listed, lo, hi)``: obstacle ``ter.obk_list[q]`` for q in lo..hi−1 when
+        ``listed``, else every obstacle b = q in 0..m−1 (more reach than the buckets cover,
+        a point outside them, or no buckets)
+    """
+    obk = ter.obk
+    m = ter.obs.shape[0]
+    if obk.shape[0] < 5 or need > OBSTACLE_QUERY_REACH:
+        return False, 0, m
+    side = obk[2]
+    nbx = int(obk[3])
+    nby = int(obk[4])
+    fj = (x - obk[0]) / side
+    fi = (y - obk[1]) / side
+    if not (0.0 <= fj < nbx and 0.0 <= fi < nby):
+        return False, 0, m
+    q = int(fi) * nbx + int(fj)
+    return True, ter.obk_start[q], ter.obk_start[q + 1]
 
 
 @njit(cache=True, inline='always')
@@ -128,7 +153,9 @@ def wheel_obstacles(P, ter, xs, w, R, F, T):
         return
     fx /= fn
     fy /= fn
-    for b in range(obs.shape[0]):
+    listed, lo, hi = obstacle_range(ter, cx, cy, rad)
+    for q in range(lo, hi):
+        b = ter.obk_list[q] if listed else q
         if cz - rad >= obs[b, OB_TOP]:
             continue
         _, _, d = _segment_disc(cx, cy, fx, fy, rad, obs[b, 0], obs[b, 1])
@@ -203,7 +230,12 @@ def body_clearance(P, ter, xs, Rb, cap):
             c = dist - rs
             if c < best:
                 best = c
-    for b in range(obs.shape[0]):
+    # an obstacle is needed when its bounding disc's clearance to the footprint is below
+    # best + 1e-9 ≤ cap + 1e-9, i.e. its centre within r + the footprint's half diagonal +
+    # cap + 1e-9 of the box centre
+    listed, lo, hi = obstacle_range(ter, bx, by, math.hypot(hx, hy) + max(best, 0.0) + 1e-6)
+    for q in range(lo, hi):
+        b = ter.obk_list[q] if listed else q
         if zlow >= obs[b, OB_TOP]:
             continue
         # every fine disc lies inside the obstacle's bounding disc, so none is nearer than

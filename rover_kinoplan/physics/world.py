@@ -17,6 +17,14 @@ touch Python objects.  Layout (slot names in :mod:`.layout`):
 - ``obs`` (m, 8): per coarse disc of an obstacle: cx, cy, r [m], top z [m], first fine disc,
   fine disc count, first footprint vertex, vertex count; ``obs_fine`` (f + v, 3): the
   finest-level discs cx, cy, r [m], then the footprint polygon vertices x, y, 0 [m]
+- ``obk`` (5,): the obstacle buckets: x0, y0 of the first bucket [m], bucket side [m],
+  buckets along x and y; ``obk_start`` (nbx·nby + 1,) int64 and ``obk_list`` int64: the
+  obstacles of bucket q are ``obk_list[obk_start[q]:obk_start[q + 1]]``, ascending.  An
+  obstacle is in every bucket within :data:`OBSTACLE_QUERY_REACH` of its bounding disc, so
+  a wheel or the body, asking from inside one bucket for what may lie within that reach of
+  it, reads one short list instead of every obstacle (a step on a map with 400 boulders
+  cost 4× one without them); the kernels fall back to every obstacle when they need more
+  reach or ask from outside the buckets, so the answer is always the full scan's.
 """
 
 from __future__ import annotations
@@ -45,6 +53,16 @@ class KernelTerrain(NamedTuple):
     sphi: np.ndarray
     obs: np.ndarray
     obs_fine: np.ndarray
+    obk: np.ndarray
+    obk_start: np.ndarray
+    obk_list: np.ndarray
+
+
+#: side of an obstacle bucket [m]
+OBSTACLE_BUCKET = 1.0
+#: reach a bucket list covers around its bucket [m]: the default wheel radius (0.2 m) and
+#: the body footprint's half diagonal plus the clearance cap (0.61 + 0.05 m) are within it
+OBSTACLE_QUERY_REACH = 1.0
 
 
 @dataclass(frozen=True)
@@ -155,5 +173,37 @@ def pack_terrain(terrain, wheel_radius: float | None = None) -> PackedTerrain:
     obs[:, L.OB_POLY] += n_fine
     obs_fine = np.array(fine + polys, dtype=np.float64).reshape(-1, 3)
     tp[L.T_NOBS] = len(obs)
-    return PackedTerrain(KernelTerrain(tp, surf, sph, sphi, obs, obs_fine),
-                         terrain)
+    obk, obk_start, obk_list = _obstacle_buckets(obs, grid)
+    return PackedTerrain(KernelTerrain(tp, surf, sph, sphi, obs, obs_fine, obk, obk_start,
+                                       obk_list), terrain)
+
+
+def _obstacle_buckets(obs: np.ndarray, grid) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Buckets of :data:`OBSTACLE_BUCKET` side over the map; obstacle b is listed in every
+    bucket whose square comes within its bounding radius + :data:`OBSTACLE_QUERY_REACH` of
+    its centre (a box test: a superset, which only lengthens the lists).
+
+    :param obs: the ``obs`` rows (m, 8)
+    :param grid: the elevation grid (its extent sets the bucket grid)
+    :return: ``(obk (5,), obk_start (nbx·nby + 1,) int64, obk_list (k,) int64)``
+    """
+    ny, nx = grid.shape
+    x0, y0 = grid.origin
+    res = grid.resolution
+    side = OBSTACLE_BUCKET
+    nbx = max(1, int(math.ceil((nx - 1) * res / side)) + 1)
+    nby = max(1, int(math.ceil((ny - 1) * res / side)) + 1)
+    lists = [[] for _ in range(nbx * nby)]
+    for b in range(len(obs)):
+        reach = obs[b, 2] + OBSTACLE_QUERY_REACH
+        j0 = max(0, int(math.floor((obs[b, 0] - reach - x0) / side)))
+        j1 = min(nbx - 1, int(math.floor((obs[b, 0] + reach - x0) / side)))
+        i0 = max(0, int(math.floor((obs[b, 1] - reach - y0) / side)))
+        i1 = min(nby - 1, int(math.floor((obs[b, 1] + reach - y0) / side)))
+        for i in range(i0, i1 + 1):
+            for j in range(j0, j1 + 1):
+                lists[i * nbx + j].append(b)
+    start = np.zeros(nbx * nby + 1, dtype=np.int64)
+    start[1:] = np.cumsum([len(q) for q in lists])
+    flat = np.array([b for q in lists for b in q], dtype=np.int64)
+    return np.array([x0, y0, side, nbx, nby], dtype=np.float64), start, flat
