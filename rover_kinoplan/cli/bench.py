@@ -1,5 +1,8 @@
 """``rover-kinoplan bench physics|planner|replay|suite [--json]`` (docs/DESIGN.md §7).
 
+``bench planner --large [--budget S] [--runs N]`` plans the 100 m × 100 m map of
+:mod:`rover_kinoplan.bench.large` instead of the built-ins.
+
 Each benchmark lives in :mod:`rover_kinoplan.bench` and yields one dict per case; this module
 only prints them — one JSON object per line with ``--json``, else an aligned text table.
 ``bench suite`` (the generated tasks of :mod:`rover_kinoplan.bench.suite`) takes
@@ -38,10 +41,15 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help='only this case / scenario (repeatable; suite: a task id)')
     p.add_argument('--family', action='append', default=None,
                    help='suite: only this family (repeatable; default all)')
-    p.add_argument('--budget', type=float, default=SUITE_BUDGET_S,
-                   help=f'suite: planning time limit per task [s] (default {SUITE_BUDGET_S:g})')
+    p.add_argument('--budget', type=float, default=None,
+                   help=f'suite: planning time limit per task [s] (default {SUITE_BUDGET_S:g}); '
+                        'planner --large: per run')
     p.add_argument('--jobs', type=int, default=None,
                    help='suite: tasks planned at once, one process each (default: all cores)')
+    p.add_argument('--large', action='store_true',
+                   help='planner: the 100 m x 100 m map at 0.1 m (1 M cells) and its 60 m route '
+                        'instead of the built-ins (--budget: its planning time limit, default '
+                        '60 s)')
     p.add_argument('--write', type=pathlib.Path, default=None, metavar='DIR',
                    help='suite: write the selected tasks as scenario files into DIR and exit')
     p.set_defaults(func=run)
@@ -51,9 +59,18 @@ def run(args: argparse.Namespace) -> int:
     """Run the chosen benchmark and print its rows."""
     if args.which == 'suite':
         return _suite(args)
+    if args.large and args.which != 'planner':
+        raise KinoplanError('--large applies to bench planner only')
+    if args.budget is not None and not args.budget > 0:
+        raise KinoplanError(f'--budget must be positive, got {args.budget:g}')
+    log = lambda msg: print(msg, file=sys.stderr, flush=True)  # noqa: E731
+    if args.large:
+        from rover_kinoplan.bench import large
+        for row in large.run(runs=args.runs, log=log, budget=args.budget):
+            _print(row, args.json)
+        return 0
     bench = importlib.import_module(f'rover_kinoplan.bench.{args.which}')
-    for row in bench.run(runs=args.runs, cases=args.case,
-                         log=lambda msg: print(msg, file=sys.stderr, flush=True)):
+    for row in bench.run(runs=args.runs, cases=args.case, log=log):
         _print(row, args.json)
     return 0
 
@@ -73,14 +90,15 @@ def _suite(args: argparse.Namespace) -> int:
         for tid in ids:
             print(make(tid).write(args.write))
         return 0
-    if not args.budget > 0:
-        raise KinoplanError(f'--budget must be positive, got {args.budget:g}')
+    budget = SUITE_BUDGET_S if args.budget is None else args.budget
+    if not budget > 0:
+        raise KinoplanError(f'--budget must be positive, got {budget:g}')
     jobs = (os.cpu_count() or 1) if args.jobs is None else args.jobs
     if jobs < 1:
         raise KinoplanError(f'--jobs must be >= 1, got {jobs}')
     bar = _Bar(len(ids)) if sys.stderr.isatty() else None
     rows = []
-    for row in run_suite(ids, args.budget, jobs,
+    for row in run_suite(ids, budget, jobs,
                          on_done=bar.update if bar is not None else None):
         rows.append(row)
         if bar is not None:
