@@ -43,6 +43,8 @@ G = 9.81
 #: contact plane's tilt, pitch and roll rates (unbounded by the constraints), and the work
 #: the frictionless normal forces can do on curved ground
 MARGIN = 0.02
+#: most frictionless footprint-free cells the bound searches (a 50 m × 50 m lake at 0.1 m)
+MAX_CELLS = 250_000
 
 
 def contact_reach(rover: RoverConfig) -> float:
@@ -150,7 +152,10 @@ class MomentumReach:
             dist = ndimage.distance_transform_edt(~friction) * res if friction.any() \
                 else np.full(friction.shape, np.inf)
             self.no_grip = dist > reach
-        self.active = bool((self.no_grip & self.free).any())
+        n_free = int((self.no_grip & self.free).sum())
+        # the widest-path search runs in Python, ~2 µs a cell: beyond MAX_CELLS frictionless
+        # cells it would cost more than it can save, so the bound abstains there
+        self.active = 0 < n_free <= MAX_CELLS
         if not self.active:
             return
         z = np.asarray(self.grid.elevation, float)

@@ -153,3 +153,15 @@ def test_the_threshold_sits_between_coasting_and_the_margins():
         sc = band(3.0, rise).scenario()
         why = Planner(sc.terrain, sc.config).momentum.goal_unreachable(sc.start, sc.goal, 0.5)
         assert (why is None) == open_, rise
+
+
+def test_a_map_of_ice_is_left_to_the_search(monkeypatch):
+    """Beyond ``MAX_CELLS`` frictionless cells the bound abstains (its search runs in
+    Python); below, the same lake is proved."""
+    from rover_kinoplan.planning import momentum
+    sc = make('infeasible-07').scenario()
+    assert Planner(sc.terrain, sc.config).momentum.active
+    monkeypatch.setattr(momentum, 'MAX_CELLS', 100)
+    pl = Planner(sc.terrain, sc.config)
+    assert not pl.momentum.active
+    assert pl.momentum.goal_unreachable(sc.start, sc.goal, 0.5) is None
