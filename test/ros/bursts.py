@@ -1,9 +1,18 @@
 """Bursts of parallel ~/get_plan requests from several client processes (issue 15 item 11).
 
-Each client process, per burst, makes a fresh rclpy context and node with a GetPlan client and
-subscriptions to ``~/plan_result`` (latched QoS) and ``/diagnostics`` — what mission scripts
-do — waits for the service like ROS clients do (``wait_for_service``), then all clients fire
-their requests at once (``call_async``, behind a barrier).  The node runs the slow test
+Each burst starts its clients as fresh processes, as mission scripts start.  Each makes an
+rclpy context and node with a GetPlan client and subscriptions to ``~/plan_result`` (latched
+QoS) and ``/diagnostics``, waits for the service like ROS clients do (``wait_for_service``),
+then all clients fire their requests at once (``call_async``, behind a barrier).
+
+Why a process per burst: Fast DDS builds a participant's GUID prefix from the host, the
+process id and a participant id that is reused once a participant is deleted.  A process
+that shuts its context down and makes a new one therefore gets the same endpoint GUIDs again.
+The node's middleware may still be removing the old endpoints when the new ones, with the
+same GUIDs, match.  Then every answer to that client is dropped: measured once in a CI run,
+one client lost all 5 answers of 8 bursts in a row.  That is a different failure from the
+first-answer race of a fresh client, which the node's repeats cover
+(``rover_kinoplan/ros/answers.py``).  The node runs the slow test
 planner, so one request per burst plans (until the coordinator cancels it) and the others are
 answered BUSY (252) at once.  An answer is *lost* when its future never completes within a
 generous wait although the node reported the request (its request counter on /diagnostics
@@ -35,10 +44,11 @@ ANSWER_WAIT_S = 60.0
 
 
 def _client(domain_id: int, index: int, bursts: int, per_client: int, barrier, fired,
-            answered, out) -> None:
-    """One client process: ``bursts`` rounds, each in a fresh context; puts one dict per
-    round on ``out``: ``{'client', 'burst', 'sent', 'lost' (goal stamps never answered),
-    'results_seen' (goal stamps seen on ~/plan_result)}``; ``{'error': text}`` on failure."""
+            answered, out, first_burst: int = 0) -> None:
+    """One client process: ``bursts`` rounds from burst ``first_burst`` on, each in a fresh
+    context; puts one dict per round on ``out``: ``{'client', 'burst', 'sent', 'lost' (goal
+    stamps never answered), 'results_seen' (goal stamps seen on ~/plan_result)}``;
+    ``{'error': text}`` on failure."""
     import rclpy
     from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
     from nav_msgs.srv import GetPlan
@@ -49,7 +59,7 @@ def _client(domain_id: int, index: int, bursts: int, per_client: int, barrier, f
     latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
     try:
-        for b in range(bursts):
+        for b in range(first_burst, first_burst + bursts):
             ctx = rclpy.Context()
             rclpy.init(context=ctx, domain_id=domain_id)
             node = rclpy.create_node(f'burst_client_{index}', context=ctx)
@@ -198,16 +208,21 @@ def run_bursts(domain_id: int, bursts: int = 10, clients: int = 4, per_client: i
         # Events are made per burst (an Event cannot be re-armed race-free across processes)
         fired = [sp.Event() for _ in range(bursts)]
         answered = [sp.Event() for _ in range(bursts)]
-        procs = [sp.Process(target=_burst_client_main,
-                            args=(domain_id, i, bursts, per_client, barrier, fired, answered,
-                                  out), daemon=True)
-                 for i in range(clients)]
-        for p in procs:
-            p.start()
         rows, lost, per_burst = [], [], []
         base = control.requests()
         n = clients * per_client
         for b in range(bursts):
+            # fresh client processes for every burst (module docstring); the last burst's
+            # have reported and are shutting down
+            for p in procs:
+                p.join(timeout=30.0)
+            batch = [sp.Process(target=_burst_client_main,
+                                args=(domain_id, i, b, per_client, barrier, fired[b],
+                                      answered[b], out), daemon=True)
+                     for i in range(clients)]
+            procs += batch
+            for p in batch:
+                p.start()
             barrier.wait(timeout=300.0)
             # every request of this burst reported (plan_result published) but the one that
             # plans: its BUSY siblings are answered at once
@@ -246,21 +261,9 @@ def run_bursts(domain_id: int, bursts: int = 10, clients: int = 4, per_client: i
         control.close()
 
 
-def _burst_client_main(domain_id, index, bursts, per_client, barrier, fired, answered, out):
-    """Process entry (spawn): per-burst events are lists indexed by burst."""
-    _client(domain_id, index, bursts, per_client, barrier, _Seq(fired), _Seq(answered), out)
-
-
-class _Seq:
-    """``wait()`` on the next event of a list at each call (one per burst)."""
-
-    def __init__(self, events):
-        self._events, self._i = events, 0
-
-    def wait(self, timeout=None):
-        e = self._events[self._i]
-        self._i += 1
-        return e.wait(timeout)
+def _burst_client_main(domain_id, index, burst, per_client, barrier, fired, answered, out):
+    """Process entry (spawn): one client for burst ``burst``, with that burst's events."""
+    _client(domain_id, index, 1, per_client, barrier, fired, answered, out, first_burst=burst)
 
 
 def start_slow_node(domain_id: int, log: pathlib.Path, extra_args=()) -> subprocess.Popen:
