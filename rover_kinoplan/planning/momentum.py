@@ -18,12 +18,16 @@ set on the footprint-free grid: a goal it does not reach is unreachable (the sui
 μ = 0 lakes, :mod:`rover_kinoplan.bench.suite.infeasible`), a goal it reaches may still be
 unreachable.
 
-Height of G.  With every wheel on the ground, G lies h cos τ above a point of the plane
-through the wheel contacts inside their hull (τ the body tilt, h the height of G above flat
-ground at rest, :func:`com_height_flat`), so min z − δ + h cos τ ≤ z_G ≤ max z + δ + h over
-the ground within the rover's contact reach (δ: the sinkage margin).  The tilt of the
-contact plane is bounded by the height range over the reach: tan τ ≤ Δz·√(1/d² + 1/L²)
-(track d, wheelbase L).
+Height of G.  With every wheel on the ground, G lies h cos τ above the foot P of the normal
+through it on the plane of the wheel contacts (τ the body tilt, h the height of G above flat
+ground at rest, :func:`com_height_flat`); P is h sin τ sideways of the reference point.  Over
+the contact reach around each cell the ground is fitted by a least-squares plane
+(:func:`local_planes`: height c at the cell, slope, largest residual r); the contact plane
+lies within r of it, so its tilt is at most the fitted one plus atan(2r/d) (track d) and
+
+    c − r − δ + h cos τ − h sin τ tan τ  ≤  z_G  ≤  c + r + δ + h + h sin τ tan τ (+ MARGIN)
+
+with δ the largest static sinkage (:class:`MomentumReach` ``g_lo``, ``g_hi``).
 """
 
 from __future__ import annotations
