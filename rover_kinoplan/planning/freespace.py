@@ -68,7 +68,8 @@ class FreeSpace:
         self.free = self.clearance >= self.radius
         self._labels, _ = ndimage.label(self.free)
 
-    def _index(self, x: float, y: float) -> tuple[int, int] | None:
+    def index(self, x: float, y: float) -> tuple[int, int] | None:
+        """Nearest grid sample (row i, column j) of a position, or None off the grid."""
         fi, fj = self.grid.world_to_index(x, y)
         i, j = int(round(float(fi))), int(round(float(fj)))
         ny, nx = self.free.shape
@@ -83,7 +84,7 @@ class FreeSpace:
         :param y: disc centre y [m]
         :return: False off the map, near blocked samples or near the map border
         """
-        ij = self._index(x, y)
+        ij = self.index(x, y)
         return ij is not None and bool(self.free[ij])
 
     def pose_free(self, x: float, y: float, theta: float) -> bool:
@@ -98,7 +99,7 @@ class FreeSpace:
         :param b: (x, y) [m]
         :return: True when a disc path may exist (necessary, not sufficient, condition)
         """
-        ia, ib = self._index(a[0], a[1]), self._index(b[0], b[1])
+        ia, ib = self.index(a[0], a[1]), self.index(b[0], b[1])
         if ia is None or ib is None:
             return False
         la, lb = self._labels[ia], self._labels[ib]

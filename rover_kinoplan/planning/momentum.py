@@ -134,19 +134,20 @@ class MomentumReach:
         ``regions.soil_modulus``)
     :param rover: rover parameters
     :param physics: physics parameters
-    :param free: footprint-free mask (ny, nx) of the reference point
-        (:attr:`.freespace.FreeSpace.free`)
+    :param free: the planner's free space (:class:`.freespace.FreeSpace`: its footprint-free
+        mask of the reference point and its position → sample lookup)
     :param sinkage: static wheel penetration on rigid ground [m]
     :param soil_sinkage: largest static wheel penetration on the terrain's soils [m]
     """
 
-    def __init__(self, terrain, rover: RoverConfig, physics: PhysicsConfig, free: np.ndarray,
+    def __init__(self, terrain, rover: RoverConfig, physics: PhysicsConfig, free,
                  sinkage: float, soil_sinkage: float):
         self.grid = terrain.grid
         res = self.grid.resolution
         reg = terrain.regions
         friction = (np.asarray(reg.mu_static) > 0.0) | (np.asarray(reg.mu_kinetic) > 0.0)
-        self.free = np.asarray(free, bool)
+        self._space = free
+        self.free = np.asarray(free.free, bool)
         #: no wheel can touch ground with friction: every friction sample (a wheel may use
         #: the neighbouring samples of its contact point) is beyond the contact reach
         reach = contact_reach(rover) + res * math.sqrt(2.0)
@@ -260,13 +261,12 @@ class MomentumReach:
         """
         if not self.active:
             return None
-        g = self.grid
-        fi, fj = g.world_to_index(start.x, start.y)
-        ny, nx = self.free.shape
-        si, sj = int(round(float(fi))), int(round(float(fj)))
-        if not (0 <= si < ny and 0 <= sj < nx):
+        start_ij = self._space.index(start.x, start.y)
+        if start_ij is None:
             return None
-        reached = self.reached((si, sj))
+        reached = self.reached(start_ij)
+        g = self.grid
+        ny, nx = self.free.shape
         res = g.resolution
         gi, gj = g.world_to_index(goal.x, goal.y)
         r = int(math.ceil(tol_xy / res)) + 1

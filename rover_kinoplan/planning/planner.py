@@ -217,7 +217,7 @@ class Planner:
             soft = moduli[moduli > 0.0]
             soil = static_sinkage(self.model, float(soft.min())) if soft.size else 0.0
             self._momentum = MomentumReach(self.terrain, self.config.rover, self.config.physics,
-                                           self.free.free, static_sinkage(self.model, 0.0),
+                                           self.free, static_sinkage(self.model, 0.0),
                                            soil)
         return self._momentum
 

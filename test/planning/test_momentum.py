@@ -38,9 +38,7 @@ def band(width, rise_deg, name='band'):
 
 
 def _reached(planner, start):
-    m = planner.momentum
-    fi, fj = planner.terrain.grid.world_to_index(start.x, start.y)
-    return m.reached((int(round(float(fi))), int(round(float(fj)))))
+    return planner.momentum.reached(planner.free.index(start.x, start.y))
 
 
 def _inside(planner, reached, log):
