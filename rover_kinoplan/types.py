@@ -98,8 +98,10 @@ class PlanStats:
     subgoals_on_path: int = 0        # sub-goals lying on the returned trajectory
     subgoals_not_reached: int = 0    # sub-goals the local planner failed to reach
     cells_expanded: int = 0          # local 5D cells expanded (CellExpansion calls)
-    sim_steps: int = 0               # physics steps simulated during the search
+    sim_steps: int = 0               # physics steps simulated (search and shortcut pass)
     planning_time_s: float = 0.0     # wall-clock run time [s]
+    shortcuts_tried: int = 0         # local searches of the shortcut pass on candidates
+    shortcuts_taken: int = 0         # shortcuts taken into the plan
 
     def as_dict(self) -> dict[str, int]:
         """The ``stats`` object of ``result.json`` (planning time is reported beside it)."""
@@ -107,7 +109,9 @@ class PlanStats:
                 'subgoals_on_path': self.subgoals_on_path,
                 'subgoals_not_reached': self.subgoals_not_reached,
                 'cells_expanded': self.cells_expanded,
-                'sim_steps': self.sim_steps}
+                'sim_steps': self.sim_steps,
+                'shortcuts_tried': self.shortcuts_tried,
+                'shortcuts_taken': self.shortcuts_taken}
 
 
 @dataclass

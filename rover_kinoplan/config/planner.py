@@ -53,6 +53,18 @@ class PlannerConfig:
                                       lo=0.01, hi=20.0)
     cells_per_subgoal: int = param(30, '-', 'local cell expansions allowed per sub-goal',
                                    lo=1, hi=1_000_000)
+    # the shortcut pass after the search (planning/shortcut.py, issue 14 item 4)
+    shortcut_tries: int = param(8, '-', 'local searches the shortcut pass after the search '
+                                'may spend on candidate shortcuts of the plan (0 = no pass)',
+                                lo=0, hi=10_000)
+    shortcut_min_saving: float = param(0.5, 'm', 'a shortcut is tried when it is estimated '
+                                       'to save at least this much plan cost (driven length + '
+                                       'reversal_penalty per reversal)', lo=0.0, hi=1000.0)
+    shortcut_max_length: float = param(8.0, 'm', 'longest Dubins path the shortcut pass '
+                                       'tries as one local search', lo=0.1, hi=1000.0)
+    shortcut_cells_per_m: float = param(16.0, '1/m', 'local cell expansions of a shortcut '
+                                        'search per metre of its Dubins path (at least '
+                                        'cells_per_subgoal)', lo=0.1, hi=10_000.0)
     threads: int = param(0, '-', 'local searches run at once: 1 = one at a time; n > 1 = the '
                          'next best sub-goals on the open list are searched ahead on n '
                          'threads in all (0 = min(2, CPU cores)); the plan does not depend '

@@ -111,14 +111,18 @@ class PhysicsLocalPlanner:
             max(abs(s.omega), abs(g[motion.G_W])) / pc.yaw_accel_max
         return length + v_cost + w_cost
 
-    def connect(self, state, sg: SubGoal, should_stop) -> LocalResult | None:
+    def connect(self, state, sg: SubGoal, should_stop,
+                budget: int | None = None) -> LocalResult | None:
         """Search a feasible trajectory from ``state`` into V(sg.q) with sg's velocity.
 
         :param state: :class:`BranchState` (or a bare RoverState) at the parent (not modified)
         :param sg: the sub-goal
         :param should_stop: returns True when the planner must stop (polled per motion)
+        :param budget: cell expansions allowed (default ``planner.cells_per_subgoal``; the
+            shortcut pass gives a longer path a larger budget)
         :return: the reached result, or None (not reachable / stopped)
         """
+        budget = self.budget if budget is None else int(budget)
         if isinstance(state, BranchState):
             state, controller0 = state.rover, state.controller
         else:
@@ -140,7 +144,7 @@ class PhysicsLocalPlanner:
             canon = np.ascontiguousarray(np.vstack([ahead, canon]))
         heap = [(self._priority(state, goal), 0, root)]
         expansions = 0
-        while heap and expansions < self.budget:
+        while heap and expansions < budget:
             _, _, cell = heapq.heappop(heap)
             expansions += 1
             self.cells_expanded += 1

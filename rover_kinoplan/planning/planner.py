@@ -7,8 +7,10 @@ a goal outside the start's free component (flood fill) or on a plane too steep t
 in any heading (:meth:`Planner.goal_plane_tilt`) or beyond frictionless ground that cannot
 be crossed on momentum (:attr:`Planner.momentum`) with NO_VALID_PATH at once, and
 otherwise runs the two-level search: the high-level A* (:mod:`.high_level`) with the
-physics-based local planner (:mod:`.low_level`).  The time limit and the cancel callable are
-polled between sub-goals and between the simulated motions of every cell expansion.
+physics-based local planner (:mod:`.low_level`), and on success the shortcut pass
+(:mod:`.shortcut`), which re-simulates the plan past needless detours and manoeuvres.  The
+time limit and the cancel callable are polled between sub-goals and between the simulated
+motions of every cell expansion.
 
 The budget (time limit, iteration bound) comes with each request (:class:`.budget.Budget`);
 the planner never reads it from its configuration, so one planner serves any budget.
@@ -37,6 +39,7 @@ from rover_kinoplan.physics.layout import P_CLEAR_MIN
 from rover_kinoplan.planning.low_level import BranchState, PhysicsLocalPlanner, state_row
 from rover_kinoplan.planning.progress import PlanProgress
 from rover_kinoplan.planning.ompl_adapter import curve_space
+from rover_kinoplan.planning.shortcut import Link, ShortcutReport, Shortcutter
 from rover_kinoplan.types import PlannerStatus, PlanResult, PlanStats, Pose2D
 
 _STOP_STATUS = {'timeout': PlannerStatus.TIMEOUT, 'canceled': PlannerStatus.CANCELED,
@@ -278,8 +281,34 @@ class Planner:
             (start.x, start.y, start.theta), goal_q, should_stop=watch.should_stop,
             max_iterations=int(budget.max_iterations), on_processed=watch.on_processed,
             speculative=ahead)
+        links = [Link(n.subgoal, n.result) for n in out.chain()]
+        shortened, report = links, ShortcutReport()
+        if out.goal_node is not None:
+            shortened, report = self._shortcut(links, [local, *ahead], watch.should_stop)
         watch.report()
-        return self._assemble(out, t0, t_start, goal, budget)
+        return self._assemble(out, links, shortened, report, t0, t_start, goal, budget)
+
+    def _shortcut(self, links: list[Link], planners: list[PhysicsLocalPlanner],
+                  should_stop) -> tuple[list[Link], ShortcutReport]:
+        """The shortcut pass over a plan that reaches the goal (:mod:`.shortcut`).
+
+        :param links: the plan, link 0 the start
+        :param planners: the search's local planners (one per thread)
+        :param should_stop: the search's stop poll (time limit, cancel)
+        :return: the shortened plan and the pass's report (with the ``work`` of all its
+            local searches)
+        """
+        pc = self.config.planner
+        before = np.sum([p.work() for p in planners], axis=0)
+        cut = Shortcutter(
+            planners, self.free.pose_free, curve_space(self.config.rover.rho_min, 'dubins'),
+            speed=pc.nominal_speed, penalty=pc.reversal_penalty, rest_speed=pc.rest_speed,
+            tries=pc.shortcut_tries, min_saving=pc.shortcut_min_saving,
+            max_length=pc.shortcut_max_length, step=0.5 * pc.h_xy,
+            cells=pc.cells_per_subgoal, cells_per_m=pc.shortcut_cells_per_m)
+        shortened, report = cut.shorten(links, should_stop)
+        report.work = (np.sum([p.work() for p in planners], axis=0) - before).astype(np.int64)
+        return shortened, report
 
     def _local_planners(self) -> list[PhysicsLocalPlanner]:
         """One local planner per search thread (``planner.threads``; 0 = min(2, CPU cores)).
@@ -311,12 +340,16 @@ class Planner:
             goal_reach_factor=pc.goal_reach_factor, retries=pc.subgoal_retries,
             reversal_penalty=pc.reversal_penalty)
 
-    def _assemble(self, out, t0: float, t_start: float, goal: Pose2D,
+    def _assemble(self, out, links: list[Link], shortened: list[Link],
+                  report: ShortcutReport, t0: float, t_start: float, goal: Pose2D,
                   budget: Budget) -> PlanResult:
         """The result of a search: its trajectory (to the goal, else to the best partial
         node), Table 1 counts and search tree, status and message from how it ended.
 
         :param out: the :class:`~.high_level.SearchOutcome`
+        :param links: the search's plan (to the goal, else to the best partial node)
+        :param shortened: the plan after the shortcut pass (``links`` when none ran)
+        :param report: the pass's report
         :param t0: clock reading when the plan started [s]
         :param t_start: time of the start state [s] (the trajectory's clock starts at 0)
         :param goal: the goal pose
@@ -326,20 +359,23 @@ class Planner:
         stats.subgoals_processed = len(out.processed)
         stats.subgoals_not_reached = out.unreached
         # the work of the local searches whose results the search used: the same for any
-        # thread count (searches done ahead and never needed are not counted)
-        stats.cells_expanded, stats.sim_steps = (int(v) for v in out.work)
-        chain = out.chain()
-        stats.subgoals_on_path = len(chain) - 1
-        # segment rows hold the state at the start of each tick and the torques applied
-        # during it (the physics rollout log convention); the final state closes with zeros
-        rows = [n.result.segment for n in chain[1:]]
-        rows.append(state_row(chain[-1].result.state.rover)[None, :])
-        traj = np.concatenate(rows, axis=0)
-        traj[:, 0] -= t_start
+        # thread count (searches done ahead and never needed are not counted); the shortcut
+        # pass's work is all counted (its batches do not depend on the thread count)
+        work = out.work + report.work
+        stats.cells_expanded, stats.sim_steps = (int(v) for v in work)
+        stats.shortcuts_tried, stats.shortcuts_taken = report.tries, report.taken
+        traj = _trajectory(shortened, t_start)
         tree = _tree(out)
+        stats.subgoals_on_path = len(shortened) - 1
         if out.goal_node is not None:
             # the true obstacle shapes (fcl) vouch for the disc-cover search's body poses
             hit = check_trajectory(self.terrain, self.model, traj)
+            if hit is not None and shortened is not links:
+                # a shortcut the disc cover let through: the search's own plan instead
+                stats.shortcuts_taken = 0
+                stats.subgoals_on_path = len(links) - 1
+                traj = _trajectory(links, t_start)
+                hit = check_trajectory(self.terrain, self.model, traj)
             if hit is not None:
                 return _result(t0, goal, PlannerStatus.NO_VALID_PATH, hit.message, traj, tree,
                                stats)
@@ -353,6 +389,22 @@ class Planner:
                'exhausted': 'every reachable sub-goal was explored without reaching the goal'
                }[reason]
         return _result(t0, goal, _STOP_STATUS[reason], msg, traj, tree, stats)
+
+
+def _trajectory(links: list[Link], t_start: float) -> np.ndarray:
+    """The trajectory rows of a plan, array (n, 15), its clock starting at 0.
+
+    Segment rows hold the state at the start of each tick and the torques applied during it
+    (the physics rollout log convention); the final state closes with zeros.
+
+    :param links: the plan, link 0 the start
+    :param t_start: time of the start state [s]
+    """
+    rows = [link.result.segment for link in links[1:]]
+    rows.append(state_row(links[-1].result.state.rover)[None, :])
+    traj = np.concatenate(rows, axis=0)
+    traj[:, 0] -= t_start
+    return traj
 
 
 def _result(t0: float, goal: Pose2D, status: PlannerStatus, message: str = '',

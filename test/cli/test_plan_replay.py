@@ -29,7 +29,8 @@ def test_plan_writes_the_three_files(planned, capsys):
     assert res['status'] == 'SUCCESS' and res['error_code'] == 0 and res['goal_reached']
     assert set(res['final_pose']) == {'x', 'y', 'theta'}
     assert set(res['stats']) == {'subgoals_processed', 'subgoals_on_path',
-                                 'subgoals_not_reached', 'cells_expanded', 'sim_steps'}
+                                 'subgoals_not_reached', 'cells_expanded', 'sim_steps',
+                                 'shortcuts_tried', 'shortcuts_taken'}
     with open(out / 'trajectory.csv') as f:
         rows = list(csv.reader(f))
     assert tuple(rows[0]) == TRAJECTORY_COLUMNS

@@ -30,11 +30,10 @@ def reversals(traj: np.ndarray, rest_speed: float) -> int:
 
     :param traj: trajectory rows (n, 15); column 7 is the forward speed v [m/s]
     :param rest_speed: speeds with |v| below this count as standing [m/s]
-    :return: sign changes of v between moving rows
+    :return: sign changes of v between moving rows (the shortcut pass counts them alike)
     """
-    v = traj[:, 7] if len(traj) else np.zeros(0)
-    s = np.sign(v[np.abs(v) > rest_speed])
-    return int(np.count_nonzero(s[1:] != s[:-1])) if len(s) > 1 else 0
+    from rover_kinoplan.planning.shortcut import count_reversals
+    return count_reversals(traj[:, 7] if len(traj) else np.zeros(0), rest_speed)
 
 
 def run_task(task_id: str, budget_s: float, threads: int = 0) -> dict:

@@ -1,0 +1,318 @@
+"""Shortcuts after the search (issue 14 item 4): drive past needless detours and manoeuvres.
+
+The A* over sub-goals (:mod:`.high_level`) builds its plan from extreme motions on a lattice,
+so a plan found early in a hard search keeps the detours of that search: a backup manoeuvre
+near the start that a gentler turn would have avoided, or a three-point turn at the goal
+because the last motions arrived at the wrong heading (fig6_large_slippery: 6 reversals, four
+of them within 0.8 m of the goal).
+
+:class:`Shortcutter` tries to replace a piece of the plan, from the state reached at link i
+to the sub-goal of link j > i + 1, by one local search along the shortest Dubins path between
+the two poses (driven in link j's direction).  The pieces after j start from another state
+then, so each of them is simulated again with its own sub-goal and canonical path; a
+shortcut is taken only when every later sub-goal is reached again and the whole plan costs
+less than before, cost = driven length + ``reversal_penalty`` per change of travel direction
+(the search's own measure, :func:`plan_cost`).  Every piece of the result is therefore a
+physics simulation from the exact state where the previous one ended, with every constraint
+checked, as in the search.
+
+Candidates are tried best first by their estimated saving (Dubins length instead of the
+piece's driven length and reversals), at most ``tries`` local searches of candidates per plan,
+so the pass is deterministic and bounded.  A pass cut short by the caller's stop (time limit,
+cancel) returns the best complete plan found so far.
+"""
+
+from __future__ import annotations
+
+import math
+import queue
+from concurrent.futures import ThreadPoolExecutor
+from concurrent.futures import wait as futures_wait
+from dataclasses import dataclass, field, replace
+from typing import Any, Callable
+
+import numpy as np
+
+from rover_kinoplan.planning.high_level import LocalResult, SubGoal
+from rover_kinoplan.planning.lookahead import POLL_S
+
+
+def count_reversals(v: np.ndarray, rest_speed: float) -> int:
+    """Number of changes of travel direction in a speed profile.
+
+    :param v: forward speeds [m/s], array (n,)
+    :param rest_speed: speeds with |v| below this count as standing [m/s]
+    :return: sign changes of v between moving samples
+    """
+    v = np.asarray(v, dtype=float)
+    s = np.sign(v[np.abs(v) > rest_speed])
+    return int(np.count_nonzero(s[1:] != s[:-1])) if len(s) > 1 else 0
+
+
+@dataclass
+class Link:
+    """One piece of a plan: the sub-goal and what the local planner reached for it.
+
+    :param subgoal: the sub-goal (the start's own for link 0)
+    :param result: the reached result (for link 0: the start state, no segment)
+    """
+
+    subgoal: SubGoal
+    result: LocalResult
+
+
+def plan_cost(links: list[Link], penalty: float, rest_speed: float) -> float:
+    """Cost of a plan [m]: driven length + ``penalty`` per reversal of the travel direction.
+
+    :param links: the plan, link 0 the start
+    :param penalty: cost of one reversal [m] (``planner.reversal_penalty``)
+    :param rest_speed: speeds below this count as standing [m/s]
+    """
+    length = sum(link.result.length for link in links[1:])
+    speeds = [link.result.segment[:, 7] for link in links[1:]]
+    v = np.concatenate(speeds) if speeds else np.zeros(0)
+    return length + penalty * count_reversals(v, rest_speed)
+
+
+@dataclass
+class ShortcutReport:
+    """What one pass did.
+
+    :param tries: local searches spent on candidate shortcuts
+    :param taken: shortcuts taken
+    :param cost_before: plan cost before the pass [m]
+    :param cost_after: plan cost after the pass [m]
+    :param stopped: the caller's stop ended the pass early
+    :param work: cells expanded and physics steps of all the pass's local searches, array
+        (2,) (filled in by the caller, who knows its planners' counters)
+    """
+
+    tries: int = 0
+    taken: int = 0
+    cost_before: float = 0.0
+    cost_after: float = 0.0
+    stopped: bool = False
+    work: np.ndarray = field(default_factory=lambda: np.zeros(2, dtype=np.int64))
+
+
+class Shortcutter:
+    """Shortcut pass over a finished plan.
+
+    Candidates are tried in batches of :attr:`BATCH`, on as many threads as there are
+    local planners (each search on a planner of its own); of a batch the cheapest success
+    is taken.  The batches do not depend on the number of planners, so neither does the plan.
+
+    :param locals_: the local planners (``connect(state, subgoal, should_stop, budget)``), one
+        per worker thread; independent instances
+    :param is_free: ``is_free(x, y, θ) -> bool``, the rover footprint is clear
+    :param curve: a forward-only (Dubins) :class:`~.ompl_adapter.CurveSpace` at ρ_min
+    :param speed: nominal speed at a sub-goal that is not a reversal [m/s]
+    :param penalty: cost of one reversal [m]
+    :param rest_speed: speeds below this count as standing [m/s]
+    :param tries: most candidate local searches per pass (0: the pass does nothing)
+    :param min_saving: least estimated saving for a candidate to be tried [m]
+    :param max_length: longest Dubins path tried as one local search [m]
+    :param step: spacing of the canonical path samples and of the footprint test [m]
+    :param cells: least cell expansions of a local search (the search's per sub-goal)
+    :param cells_per_m: cell expansions of a local search per metre of its path [1/m]
+    :cvar BATCH: candidates tried at a time
+    :cvar REPAIR_SKIP: how many later sub-goals a re-simulation may skip where one is not
+        reached again (:meth:`_resimulate`)
+    """
+
+    BATCH = 2
+    REPAIR_SKIP = 2
+
+    def __init__(self, locals_: list, is_free: Callable[[float, float, float], bool], curve, *,
+                 speed: float, penalty: float, rest_speed: float, tries: int,
+                 min_saving: float, max_length: float, step: float, cells: int,
+                 cells_per_m: float):
+        self.locals, self.is_free, self.curve = list(locals_), is_free, curve
+        self.speed, self.penalty, self.rest_speed = speed, penalty, rest_speed
+        self.tries, self.min_saving, self.max_length, self.step = \
+            tries, min_saving, max_length, step
+        self.cells, self.cells_per_m = cells, cells_per_m
+
+    # -- geometry --------------------------------------------------------------------------
+    def _dubins(self, q0, q1, direction: int) -> tuple[float, np.ndarray | None]:
+        """Shortest Dubins path from q0 to q1 driven in ``direction``, and its samples.
+
+        :return: (length [m], samples (n, 3) with the headings of the rover, or None when the
+            path is longer than ``max_length`` or a footprint along it is not free)
+        """
+        flip = 0.0 if direction > 0 else math.pi
+        a = (float(q0[0]), float(q0[1]), float(q0[2]) + flip)
+        b = (float(q1[0]), float(q1[1]), float(q1[2]) + flip)
+        length = self.curve.length(a, b)
+        if length > self.max_length:
+            return length, None
+        path = self.curve.sample(a, b, self.step)
+        path[:, 2] -= flip
+        if not all(self.is_free(float(p[0]), float(p[1]), float(p[2])) for p in path):
+            return length, None
+        return length, path
+
+    def _budget(self, length: float) -> int:
+        """Cell expansions for a local search along a path of ``length`` [m]:
+        ``cells_per_m`` per metre, at least the search's budget per sub-goal."""
+        return max(self.cells, int(math.ceil(self.cells_per_m * length)))
+
+    def _target(self, prev: int, sg: SubGoal, direction: int,
+                canonical: np.ndarray) -> SubGoal:
+        """Sub-goal ``sg`` driven to in ``direction`` along ``canonical`` after a link driven
+        in direction ``prev`` (0: from rest at the start): its pose and tolerances; at rest
+        if ``direction`` reverses ``prev`` (or it is the goal), else at the nominal velocity
+        of its own arc."""
+        reversal = prev != 0 and direction != prev
+        if sg.is_goal or reversal:
+            v = omega = 0.0
+        else:
+            v = direction * self.speed
+            omega = sg.turn * self.speed / self.curve.rho
+        return replace(sg, direction=direction, v=v, omega=omega, canonical=canonical,
+                       reversal=reversal and not sg.is_goal)
+
+    def _connect_dubins(self, local, last: Link, sg: SubGoal, should_stop) -> Link | None:
+        """Drive from the end of ``last`` to ``sg`` along the shortest Dubins path in sg's
+        direction (one local search); None when the path is not clear or the sub-goal is
+        not reached."""
+        length, path = self._dubins(last.result.pose, sg.q, sg.direction)
+        if path is None:
+            return None
+        target = self._target(last.subgoal.direction, sg, sg.direction, path)
+        res = local.connect(last.result.state, target, should_stop, self._budget(length))
+        return None if res is None else Link(target, res)
+
+    # -- the pass --------------------------------------------------------------------------
+    def _candidates(self, links: list[Link], tried: set) -> list:
+        """Shortcuts (estimated saving [m], i, j, direction, Dubins length [m], canonical)
+        not tried yet, best first.  The goal may be driven to in either direction (it is
+        reached at rest); any other sub-goal in its own."""
+        n = len(links)
+        # cost of the plan up to each link (length + reversals within it)
+        prefix = [plan_cost(links[:k + 1], self.penalty, self.rest_speed) for k in range(n)]
+        out = []
+        for i in range(n - 2):
+            pose = links[i].result.pose
+            prev = links[i].subgoal.direction
+            for j in range(i + 2, n):
+                sg = links[j].subgoal
+                for direction in ((1, -1) if sg.is_goal else (sg.direction,)):
+                    if (id(links[i].result), id(sg), direction) in tried:
+                        continue
+                    length, path = self._dubins(pose, sg.q, direction)
+                    if path is None:
+                        continue
+                    # an estimate: reversals at the joints of the new piece are not counted
+                    extra = self.penalty if (prev != 0 and direction != prev) else 0.0
+                    saving = prefix[j] - prefix[i] - (length + extra)
+                    if saving >= self.min_saving:
+                        out.append((saving, i, j, direction, length, path))
+        # best saving first (rounded, so that equal savings summed in another order tie);
+        # among equal ones the earliest start, then the longest shortcut
+        out.sort(key=lambda c: (-round(c[0], 9), c[1], -c[2], -c[3]))
+        return out
+
+    def _resimulate(self, local, links: list[Link], i: int, j: int, first: Link,
+                    should_stop) -> list[Link] | None:
+        """The plan with links i+1..j replaced by ``first`` and every later link simulated
+        again from its new start state.
+
+        A later sub-goal that its own local search no longer reaches from the new state is
+        tried once more along a Dubins path from where the rover is, and failing that the
+        next :attr:`REPAIR_SKIP` sub-goals the same way (the new state may already be past
+        it, or turned away from its arc).
+
+        :return: the new plan, or None when some later sub-goal is not reached
+        """
+        out = links[:i + 1] + [first]
+        k = j + 1
+        while k < len(links):
+            if should_stop():
+                return None
+            res = local.connect(out[-1].result.state, links[k].subgoal, should_stop)
+            if res is not None:
+                out.append(Link(links[k].subgoal, res))
+                k += 1
+                continue
+            for m in range(k, min(k + self.REPAIR_SKIP + 1, len(links))):
+                link = self._connect_dubins(local, out[-1], links[m].subgoal, should_stop)
+                if link is not None:
+                    out.append(link)
+                    k = m + 1
+                    break
+            else:
+                return None
+        return out
+
+    def _evaluate(self, local, links: list[Link], candidate, should_stop) -> list[Link] | None:
+        """The whole plan with one shortcut in it, or None where it fails (runs on a worker
+        thread with its own local planner)."""
+        _, i, j, direction, length, path = candidate
+        target = self._target(links[i].subgoal.direction, links[j].subgoal, direction, path)
+        res = local.connect(links[i].result.state, target, should_stop, self._budget(length))
+        if res is None:
+            return None
+        return self._resimulate(local, links, i, j, Link(target, res), should_stop)
+
+    def shorten(self, links: list[Link],
+                should_stop: Callable[[], Any]) -> tuple[list[Link], ShortcutReport]:
+        """Shorten a complete plan (its last link reaches the goal).
+
+        :param links: the plan, link 0 the start
+        :param should_stop: returns a truthy reason when the caller must stop (polled from
+            this thread only)
+        :return: the shortened plan (``links`` itself when no shortcut was taken) and a
+            report of the pass
+        """
+        cost = plan_cost(links, self.penalty, self.rest_speed)
+        report = ShortcutReport(cost_before=cost, cost_after=cost)
+        if self.tries <= 0 or len(links) < 3:
+            return links, report
+        tried: set = set()
+        keep = []           # what the ids in ``tried`` name stays alive, so ids stay unique
+        free = queue.SimpleQueue()
+        for local in self.locals:
+            free.put(local)
+        stopped = []                           # set by this thread, read by the workers
+        halt = lambda: bool(stopped)           # noqa: E731
+
+        def run(plan, candidate):
+            local = free.get()
+            try:
+                return self._evaluate(local, plan, candidate, halt)
+            finally:
+                free.put(local)
+
+        with ThreadPoolExecutor(max_workers=min(len(self.locals), self.BATCH)) as pool:
+            while report.tries < self.tries:
+                if should_stop():
+                    report.stopped = True
+                    break
+                batch = self._candidates(links, tried)[:min(self.BATCH,
+                                                            self.tries - report.tries)]
+                if not batch:
+                    break
+                for c in batch:
+                    tried.add((id(links[c[1]].result), id(links[c[2]].subgoal), c[3]))
+                    keep.append((links[c[1]].result, links[c[2]].subgoal))
+                report.tries += len(batch)
+                futures = [pool.submit(run, links, c) for c in batch]
+                while futures_wait(futures, timeout=POLL_S).not_done:
+                    if not stopped and should_stop():
+                        stopped.append(True)
+                if stopped:
+                    report.stopped = True
+                    break
+                best = None
+                for f in futures:
+                    new = f.result()
+                    if new is not None:
+                        new_cost = plan_cost(new, self.penalty, self.rest_speed)
+                        if new_cost < cost - 1e-9 and (best is None or new_cost < best[0]):
+                            best = (new_cost, new)
+                if best is not None:
+                    cost, links = best
+                    report.taken += 1
+                    report.cost_after = cost
+        return links, report

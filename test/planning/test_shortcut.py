@@ -1,0 +1,190 @@
+"""The shortcut pass (planning/shortcut.py) on a kinematic double of the local planner.
+
+The double drives every canonical path exactly; its state remembers where the canonical
+path of the piece that reached it began, so a test can make a later sub-goal unreachable
+from a state reached by a shortcut (what a different arrival state does in the physics).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from rover_kinoplan.planning.high_level import LocalResult, SubGoal
+from rover_kinoplan.planning.ompl_adapter import curve_space
+from rover_kinoplan.planning.shortcut import Link, Shortcutter, count_reversals, plan_cost
+
+SPEED, PENALTY, REST = 0.4, 4.8, 0.05
+
+
+class State:
+    """The double's rover state: the reached pose and where its piece's path began."""
+
+    def __init__(self, q, origin):
+        self.q, self.origin = np.asarray(q, float), origin
+
+
+class Double:
+    """Local planner double: follows sg.canonical exactly, unless ``refuse(state, sg)``."""
+
+    def __init__(self, refuse=lambda state, sg: False):
+        self.refuse = refuse
+        self.calls = []
+
+    def connect(self, state, sg, should_stop, budget=None):
+        self.calls.append((tuple(np.round(sg.q, 6)), budget))
+        if self.refuse(state, sg):
+            return None
+        path = np.asarray(sg.canonical, float)
+        length = float(np.hypot(*np.diff(path[:, :2], axis=0).T).sum())
+        seg = np.zeros((len(path) - 1, 15))
+        seg[:, 1:3], seg[:, 4] = path[1:, :2], path[1:, 2]
+        seg[:, 7] = sg.direction * SPEED
+        return LocalResult(State(sg.q, tuple(path[0, :2])), np.asarray(sg.q, float).copy(),
+                           sg.v, sg.omega, seg, length)
+
+
+def line(a, b, n=5):
+    return np.linspace(np.asarray(a, float), np.asarray(b, float), n)
+
+
+def build(double, xs, dirs, goal_last=True):
+    """A plan along the x axis through the sub-goals (x, 0, 0), driven in ``dirs``."""
+    start = np.zeros(3)
+    links = [Link(SubGoal(start, 0, 0, 0.0, 0.0, start[None, :], 0.2, 0.2),
+                  LocalResult(State(start, None), start.copy(), 0.0, 0.0, np.zeros((0, 15)),
+                              0.0))]
+    for k, (x, d) in enumerate(zip(xs, dirs)):
+        q = np.array([x, 0.0, 0.0])
+        prev = links[-1].subgoal
+        is_goal = goal_last and k == len(xs) - 1
+        rev = prev.direction != 0 and d != prev.direction
+        sg = SubGoal(q, d, 0, 0.0 if (rev or is_goal) else d * SPEED, 0.0,
+                     line(prev.q, q), 0.2, 0.2, is_goal=is_goal, reversal=rev and not is_goal)
+        links.append(Link(sg, double.connect(links[-1].result.state, sg, lambda: False)))
+    return links
+
+
+def cutter(planners, **kw):
+    args = dict(speed=SPEED, penalty=PENALTY, rest_speed=REST, tries=8, min_saving=0.5,
+                max_length=8.0, step=0.1, cells=30, cells_per_m=16.0)
+    args.update(kw)
+    return Shortcutter(planners, lambda x, y, th: True, curve_space(1.0, 'dubins'), **args)
+
+
+def xs_of(links):
+    return [round(float(link.subgoal.q[0]), 6) for link in links]
+
+
+def test_count_reversals_counts_sign_changes_of_moving_samples():
+    v = np.array([0.0, 0.1, 0.3, 0.02, -0.2, -0.3, -0.01, 0.04, 0.2, -0.1])
+    # moving: + + − − + −  → 3 changes; standing samples in between do not count
+    assert count_reversals(v, 0.05) == 3
+    assert count_reversals(np.zeros(4), 0.05) == 0
+    assert count_reversals(np.array([0.3]), 0.05) == 0
+
+
+def test_plan_cost_is_length_plus_penalty_per_reversal():
+    links = build(Double(), [1.0, 0.2, 1.4, 2.6, 3.8], [1, -1, 1, 1, 1])
+    # 1.0 + 0.8 + 1.2 + 1.2 + 1.2 driven, two reversals
+    assert plan_cost(links, PENALTY, REST) == pytest.approx(5.4 + 2 * PENALTY, abs=1e-12)
+
+
+def test_a_back_and_forth_becomes_one_straight_drive_to_the_goal():
+    double = Double()
+    links = build(double, [1.0, 0.2, 1.4, 2.6, 3.8], [1, -1, 1, 1, 1])
+    double.calls.clear()
+    new, report = cutter([double]).shorten(links, lambda: None)
+    assert xs_of(new) == [0.0, 3.8]
+    assert new[-1].subgoal.is_goal and new[-1].subgoal.v == 0.0
+    assert plan_cost(new, PENALTY, REST) == pytest.approx(3.8, abs=1e-9)
+    assert report.taken == 1 and report.tries == 2          # one batch of two candidates
+    assert report.cost_before == pytest.approx(5.4 + 2 * PENALTY, abs=1e-9)
+    assert report.cost_after == pytest.approx(3.8, abs=1e-9)
+    # the shortcut's canonical path is the Dubins path from the start to the goal
+    assert np.allclose(new[-1].subgoal.canonical[[0, -1]], [[0, 0, 0], [3.8, 0, 0]])
+    # a 3.8 m shortcut may expand 16 cells per metre: ceil(60.8) = 61 > 30
+    assert (3.8, 0.0, 0.0) in [c[0] for c in double.calls]
+    assert max(b for _, b in double.calls if b is not None) == 61
+
+
+def test_a_shortcut_whose_later_subgoals_fail_is_not_taken():
+    # pieces longer than 2 m are not tried; a state reached by a piece that began at the
+    # start cannot reach any sub-goal beyond x = 2 (not even along a Dubins repair)
+    def refuse(state, sg):
+        return state.origin is not None and state.origin[0] < 0.5 and sg.q[0] > 2.0
+    double = Double()
+    links = build(double, [1.0, 0.2, 1.4, 2.6, 3.8], [1, -1, 1, 1, 1])
+    double.refuse = refuse
+    double.calls.clear()
+    new, report = cutter([double], max_length=2.0).shorten(links, lambda: None)
+    # start → 1.4 was reached but its rest failed: the plan keeps the piece to 1.0, and a
+    # shortcut from there cuts the back-and-forth
+    assert (1.4, 0.0, 0.0) in [c[0] for c in double.calls]
+    assert xs_of(new)[:2] == [0.0, 1.0] and xs_of(new)[-1] == 3.8
+    assert plan_cost(new, PENALTY, REST) == pytest.approx(3.8, abs=1e-9)
+    assert report.taken >= 1
+
+
+def test_a_later_subgoal_not_reached_again_is_repaired_by_a_dubins_piece():
+    # the sub-goal at 2.6 refuses its own (original) canonical path after a shortcut, but
+    # is reached along a Dubins path from where the rover is
+    def refuse(state, sg):
+        return (abs(sg.q[0] - 2.6) < 1e-9 and state.origin is not None
+                and state.origin[0] < 0.5 and abs(sg.canonical[0, 0] - 1.4) < 1e-9
+                and len(sg.canonical) == 5)
+    double = Double()
+    links = build(double, [1.0, 0.2, 1.4, 2.6, 3.8], [1, -1, 1, 1, 1])
+    double.refuse = refuse
+    new, report = cutter([double], max_length=2.0, tries=1).shorten(links, lambda: None)
+    assert report.tries == 1 and report.taken == 1
+    assert xs_of(new) == [0.0, 1.4, 2.6, 3.8]
+    # the repaired piece runs along a Dubins path sampled at 0.1 m, not the 5-sample line
+    assert len(new[2].subgoal.canonical) > 5
+
+
+def test_the_plan_does_not_depend_on_the_number_of_local_planners():
+    def refuse(state, sg):
+        return state.origin is not None and state.origin[0] < 0.5 and sg.q[0] > 2.0
+    plans = []
+    for n in (1, 2):
+        doubles = [Double(refuse) for _ in range(n)]
+        links = build(Double(), [1.0, 0.2, 1.4, 2.6, 3.8, 2.9, 4.6], [1, -1, 1, 1, 1, -1, 1])
+        new, report = cutter(doubles, max_length=2.0).shorten(links, lambda: None)
+        plans.append((xs_of(new), round(plan_cost(new, PENALTY, REST), 9), report.tries,
+                      report.taken))
+    assert plans[0] == plans[1]
+
+
+def test_the_tries_bound_and_the_stop_are_kept():
+    links = build(Double(), [1.0, 0.2, 1.4, 2.6, 3.8], [1, -1, 1, 1, 1])
+    never = Double(lambda state, sg: True)
+    new, report = cutter([never], tries=3).shorten(links, lambda: None)
+    assert new is links and report.tries == 3 and report.taken == 0
+    new, report = cutter([Double()]).shorten(links, lambda: 'timeout')
+    assert new is links and report.stopped and report.taken == 0
+    new, report = cutter([Double()], tries=0).shorten(links, lambda: None)
+    assert new is links and report.tries == 0
+
+
+def test_nothing_is_tried_where_no_candidate_saves_enough():
+    links = build(Double(), [1.2, 2.4, 3.6], [1, 1, 1])
+    double = Double()
+    new, report = cutter([double]).shorten(links, lambda: None)
+    # straight on the axis already: a shortcut saves nothing (the Dubins path is as long)
+    assert new is links and report.tries == 0 and double.calls == []
+
+
+def test_a_goal_behind_is_reached_backward_without_an_overshoot():
+    # the plan drives past the goal and backs into it (fig7's ending); the shortcut ends
+    # at the goal forward, at rest, with no reversal
+    links = build(Double(), [1.2, 2.4, 3.0, 2.0], [1, 1, 1, -1])
+    new, report = cutter([Double()]).shorten(links, lambda: None)
+    assert xs_of(new)[-1] == 2.0 and new[-1].subgoal.is_goal
+    assert new[-1].subgoal.direction == 1
+    v = np.concatenate([link.result.segment[:, 7] for link in new[1:]])
+    assert count_reversals(v, REST) == 0
+    assert plan_cost(new, PENALTY, REST) == pytest.approx(2.0, abs=1e-9)
+    assert math.isclose(report.cost_before, 3.0 + 1.0 + PENALTY, abs_tol=1e-9)
