@@ -208,9 +208,11 @@ class Shortcutter:
                     saving = prefix[j] - prefix[i] - (length + extra)
                     if saving >= self.min_saving:
                         out.append((saving, i, j, direction, length, path))
-        # best saving first (rounded, so that equal savings summed in another order tie);
-        # among equal ones the earliest start, then the longest shortcut
-        out.sort(key=lambda c: (-round(c[0], 9), c[1], -c[2], -c[3]))
+        # best saving first, in steps of min_saving (the savings are estimates: the joints
+        # are not simulated yet); among equal ones the earliest start, then the shortcut
+        # that replaces the most links
+        unit = max(self.min_saving, 1e-9)
+        out.sort(key=lambda c: (-math.floor(c[0] / unit + 1e-9), c[1], -c[2], -c[3]))
         return out
 
     def _resimulate(self, local, links: list[Link], i: int, j: int, first: Link,
