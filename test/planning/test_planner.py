@@ -195,3 +195,39 @@ def test_connected_goal_plan_is_unchanged_by_the_flood_fill(config, monkeypatch)
     assert a.status is b.status is PlannerStatus.SUCCESS
     assert np.array_equal(a.trajectory, b.trajectory)
     assert a.stats.as_dict() == b.stats.as_dict()
+
+
+def test_a_shortened_plan_that_fails_the_body_check_falls_back_to_the_search_plan(
+        flat_terrain, config, monkeypatch):
+    """The fcl body check judges the shortened plan; where it fails, the search's own plan
+    is checked and returned (and no shortcut counts as taken); where that fails too, the
+    answer is NO_VALID_PATH with the check's message."""
+    from types import SimpleNamespace
+    from rover_kinoplan.planning import planner as planner_mod
+    from rover_kinoplan.planning.shortcut import ShortcutReport
+    start, goal = Pose2D(2.0, 3.0, 0.0), Pose2D(5.0, 3.0, 0.0)
+    ref = Planner(flat_terrain, config).plan(start, goal, budget())
+    assert ref.status is PlannerStatus.SUCCESS
+    # a pass that "takes" a shortcut: another plan object with the same links
+    monkeypatch.setattr(Planner, '_shortcut', lambda self, links, planners, stop:
+                        (list(links), ShortcutReport(tries=1, taken=1)))
+    real = planner_mod.check_trajectory
+    calls = []
+
+    def check(terrain, model, traj, fail=(0,)):
+        calls.append(len(traj))
+        if len(calls) - 1 in fail:
+            return SimpleNamespace(message='body hits obstacle 0 at t = 1.00 s')
+        return real(terrain, model, traj)
+
+    monkeypatch.setattr(planner_mod, 'check_trajectory', check)
+    res = Planner(flat_terrain, config).plan(start, goal, budget())
+    assert res.status is PlannerStatus.SUCCESS and len(calls) == 2
+    assert np.array_equal(res.trajectory, ref.trajectory)
+    assert res.stats.shortcuts_tried == 1 and res.stats.shortcuts_taken == 0
+    calls.clear()
+    monkeypatch.setattr(planner_mod, 'check_trajectory',
+                        lambda terrain, model, traj: check(terrain, model, traj, (0, 1)))
+    res = Planner(flat_terrain, config).plan(start, goal, budget())
+    assert res.status is PlannerStatus.NO_VALID_PATH and len(calls) == 2
+    assert res.message == 'body hits obstacle 0 at t = 1.00 s'

@@ -188,3 +188,65 @@ def test_a_goal_behind_is_reached_backward_without_an_overshoot():
     assert count_reversals(v, REST) == 0
     assert plan_cost(new, PENALTY, REST) == pytest.approx(2.0, abs=1e-9)
     assert math.isclose(report.cost_before, 3.0 + 1.0 + PENALTY, abs_tol=1e-9)
+
+
+# -- in the physics --------------------------------------------------------------------------
+
+def test_a_physics_back_and_forth_is_shortened_and_the_plan_replays_exactly(flat_terrain,
+                                                                            config):
+    """A plan of real local searches with a needless back-and-forth on flat ground (forward
+    1.2 m, back 0.8 m to rest, forward to the goal) is cut to one drive; the shortened plan's
+    torques, re-simulated open-loop with the true model, reproduce it to 1e-9 and end at rest
+    in the goal neighbourhood."""
+    from rover_kinoplan import physics
+    from rover_kinoplan.planning import Planner, motion
+    from rover_kinoplan.planning.low_level import BranchState
+    from rover_kinoplan.planning.planner import _trajectory
+    from rover_kinoplan.types import Pose2D
+
+    pl = Planner(flat_terrain, config)
+    pc = config.planner
+    local = pl._local_planners()[0]
+    start = Pose2D(2.0, 3.0, 0.0)
+    s0 = physics.init(pl.model, pl.packed, start)
+    q0 = np.array([start.x, start.y, start.theta])
+    links = [Link(SubGoal(q0, 0, 0, 0.0, 0.0, q0[None, :], pc.h_xy, pc.h_theta),
+                  LocalResult(BranchState(s0, motion.initial_filter(pl.model, s0)), q0, 0.0,
+                              0.0, np.zeros((0, 15)), 0.0))]
+    tol_xy, tol_th = pc.goal_tolerance_xy * pc.goal_margin, \
+        pc.goal_tolerance_theta * pc.goal_margin
+    for x, d, v, is_goal in ((3.2, 1, pc.nominal_speed, False), (2.4, -1, 0.0, False),
+                             (4.8, 1, 0.0, True)):
+        q = np.array([x, 3.0, 0.0])
+        prev = links[-1].subgoal.q
+        sg = SubGoal(q, d, 0, v, 0.0, line(prev, q), tol_xy if is_goal else pc.h_xy,
+                     tol_th if is_goal else pc.h_theta, is_goal=is_goal,
+                     reversal=d == -1)
+        res = local.connect(links[-1].result.state, sg, lambda: False)
+        assert res is not None, f'sub-goal {x} not reached'
+        links.append(Link(sg, res))
+    before = plan_cost(links, pc.reversal_penalty, pc.rest_speed)
+    v_before = np.concatenate([link.result.segment[:, 7] for link in links[1:]])
+    assert count_reversals(v_before, pc.rest_speed) == 2
+
+    cut = Shortcutter([local], pl.free.pose_free, curve_space(config.rover.rho_min, 'dubins'),
+                      speed=pc.nominal_speed, penalty=pc.reversal_penalty,
+                      rest_speed=pc.rest_speed, tries=pc.shortcut_tries,
+                      min_saving=pc.shortcut_min_saving, max_length=pc.shortcut_max_length,
+                      step=0.5 * pc.h_xy, cells=pc.cells_per_subgoal,
+                      cells_per_m=pc.shortcut_cells_per_m)
+    new, report = cut.shorten(links, lambda: None)
+    assert report.taken >= 1
+    after = plan_cost(new, pc.reversal_penalty, pc.rest_speed)
+    assert after < before - 2 * pc.reversal_penalty + 1e-9      # both reversals are gone
+    traj = _trajectory(new, float(s0.t))
+    assert count_reversals(traj[:, 7], pc.rest_speed) == 0
+    # continuity: every piece starts where the previous one ended (time and pose)
+    assert np.allclose(np.diff(traj[:, 0]), config.physics.control_dt, atol=1e-9)
+    # the true model replays the shortened plan's torques exactly
+    s = physics.init(pl.model, pl.packed, start)
+    ro = physics.rollout(pl.model, pl.packed, s, traj[:-1, 9:15], check=True)
+    assert ro.violation is None
+    assert np.allclose(ro.log[:, 1:9], traj[:, 1:9], atol=1e-9)
+    assert math.hypot(traj[-1, 1] - 4.8, traj[-1, 2] - 3.0) <= tol_xy
+    assert abs(traj[-1, 7]) <= pc.rest_speed
