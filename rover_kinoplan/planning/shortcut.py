@@ -17,8 +17,9 @@ physics simulation from the exact state where the previous one ended, with every
 checked, as in the search.
 
 Candidates are tried best first by their estimated saving (Dubins length instead of the
-piece's driven length and reversals), at most ``tries`` local searches of candidates per plan,
-so the pass is deterministic and bounded.  A pass cut short by the caller's stop (time limit,
+piece's driven length and reversals), two at a time; the pass ends at the first batch with
+no shortcut taken, or after ``tries`` local searches of candidates, so it is deterministic
+and bounded.  A pass cut short by the caller's stop (time limit,
 cancel) returns the best complete plan found so far.
 """
 
@@ -313,8 +314,12 @@ class Shortcutter:
                         new_cost = plan_cost(new, self.penalty, self.rest_speed)
                         if new_cost < cost - 1e-9 and (best is None or new_cost < best[0]):
                             best = (new_cost, new)
-                if best is not None:
-                    cost, links = best
-                    report.taken += 1
-                    report.cost_after = cost
+                if best is None:
+                    # the two best-ranked candidates left failed: the rest promise less
+                    # (measured: every shortcut taken on the built-ins and the suite came
+                    # from a batch whose predecessors all succeeded)
+                    break
+                cost, links = best
+                report.taken += 1
+                report.cost_after = cost
         return links, report

@@ -110,7 +110,7 @@ def test_a_back_and_forth_becomes_one_straight_drive_to_the_goal():
     assert max(b for _, b in double.calls if b is not None) == 61
 
 
-def test_a_shortcut_whose_later_subgoals_fail_is_not_taken():
+def test_a_shortcut_whose_later_subgoals_fail_is_not_taken_and_a_failed_batch_ends():
     # pieces longer than 2 m are not tried; a state reached by a piece that began at the
     # start cannot reach any sub-goal beyond x = 2 (not even along a Dubins repair)
     def refuse(state, sg):
@@ -120,12 +120,12 @@ def test_a_shortcut_whose_later_subgoals_fail_is_not_taken():
     double.refuse = refuse
     double.calls.clear()
     new, report = cutter([double], max_length=2.0).shorten(links, lambda: None)
-    # start → 1.4 was reached but its rest failed: the plan keeps the piece to 1.0, and a
-    # shortcut from there cuts the back-and-forth
-    assert (1.4, 0.0, 0.0) in [c[0] for c in double.calls]
-    assert xs_of(new)[:2] == [0.0, 1.0] and xs_of(new)[-1] == 3.8
-    assert plan_cost(new, PENALTY, REST) == pytest.approx(3.8, abs=1e-9)
-    assert report.taken >= 1
+    # the first batch: start → 1.4 is reached but 2.6 and the goal are not reached again
+    # after it (nor along a Dubins repair), and 1.0 → 2.6 fails at once; a batch with no
+    # shortcut taken ends the pass, so the plan stays as it was
+    asked = [c[0] for c in double.calls]
+    assert asked[0] == (1.4, 0.0, 0.0) and (2.6, 0.0, 0.0) in asked[1:]
+    assert new is links and report.tries == 2 and report.taken == 0
 
 
 def test_a_later_subgoal_not_reached_again_is_repaired_by_a_dubins_piece():
@@ -162,7 +162,9 @@ def test_the_tries_bound_and_the_stop_are_kept():
     links = build(Double(), [1.0, 0.2, 1.4, 2.6, 3.8], [1, -1, 1, 1, 1])
     never = Double(lambda state, sg: True)
     new, report = cutter([never], tries=3).shorten(links, lambda: None)
-    assert new is links and report.tries == 3 and report.taken == 0
+    assert new is links and report.tries == 2 and report.taken == 0    # one failed batch
+    new, report = cutter([Double()], tries=1).shorten(links, lambda: None)
+    assert report.tries == 1 and report.taken == 1
     new, report = cutter([Double()]).shorten(links, lambda: 'timeout')
     assert new is links and report.stopped and report.taken == 0
     new, report = cutter([Double()], tries=0).shorten(links, lambda: None)
