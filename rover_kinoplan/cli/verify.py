@@ -43,6 +43,14 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 class _Progress:
+    """Progress of the trials on stderr: a bar on a terminal, a line per trial otherwise.
+
+    The points of ``--sweep`` come after the ``total`` trials; how many there are depends
+    on the bisection, so they are counted on their own, without a total.
+
+    :param total: the number of trials (without the sweep's)
+    """
+
     def __init__(self, total: int):
         self.total, self.done, self.t0 = total, 0, time.monotonic()
         self.tty = sys.stderr.isatty()
@@ -50,16 +58,29 @@ class _Progress:
     def __call__(self, rec: dict) -> None:
         self.done += 1
         el = time.monotonic() - self.t0
-        if self.tty:
+        extra = f' ({rec["error"]})' if rec['outcome'] == 'crashed' else ''
+        if self.done > self.total:
+            n = self.done - self.total
+            if self.tty:
+                print(f'\rverify sweep: {n} trials {el:5.1f} s', end='', file=sys.stderr,
+                      flush=True)
+            else:
+                print(f'verify: sweep trial {rec["index"]} {rec["outcome"]}{extra} '
+                      f'[{n}, {el:.1f} s]', file=sys.stderr, flush=True)
+        elif self.tty:
             w = 30
             k = min(w, w * self.done // max(1, self.total))
             end = '\n' if self.done == self.total else ''
             print(f'\rverify [{"#" * k}{"." * (w - k)}] {self.done}/{self.total} '
                   f'{el:5.1f} s', end=end, file=sys.stderr, flush=True)
         else:
-            extra = f' ({rec["error"]})' if rec['outcome'] == 'crashed' else ''
             print(f'verify: trial {rec["index"]} {rec["outcome"]}{extra} '
                   f'[{self.done}/{self.total}, {el:.1f} s]', file=sys.stderr, flush=True)
+
+    def close(self) -> None:
+        """End the sweep's terminal line, if one was written."""
+        if self.tty and self.done > self.total:
+            print(file=sys.stderr, flush=True)
 
 
 def run(args: argparse.Namespace) -> int:
@@ -73,9 +94,10 @@ def run(args: argparse.Namespace) -> int:
         raise KinoplanError(f'--jobs must be at least 1, got {args.jobs}')
     sc = load_scenario(args.scenario)
     t0 = time.monotonic()
+    progress = _Progress(args.trials)
     rep = verify(sc, args.plan_dir, scenario_arg=args.scenario, trials=args.trials,
-                 seed=args.seed, jobs=args.jobs, do_sweep=args.sweep,
-                 progress=_Progress(args.trials))
+                 seed=args.seed, jobs=args.jobs, do_sweep=args.sweep, progress=progress)
+    progress.close()
     traces = rep.pop('_traces')
     rep['wall_time_s'] = time.monotonic() - t0
     out = pathlib.Path(args.plan_dir)

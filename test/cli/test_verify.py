@@ -88,3 +88,20 @@ def test_bad_input_is_one_line_and_exit_1(case, tiny_scenario, plan_dir, tmp_pat
               'columns': 'header', 'no_law': 'tracking_law', 'other_start': 'settled start',
               'trials0': '--trials', 'trials_neg': '--trials', 'jobs0': '--jobs'}[case]
     assert expect in err[0]
+
+
+def test_progress_counts_the_sweep_points_apart_from_the_trials(capsys):
+    from rover_kinoplan.cli.verify import _Progress
+    p = _Progress(2)
+    for i, outcome in ((0, 'success'), (1, 'hard_violation'), (0, 'success'), (3, 'crashed')):
+        rec = {'index': i, 'outcome': outcome}
+        if outcome == 'crashed':
+            rec['error'] = 'ValueError: x'
+        p(rec)
+    p.close()
+    lines = capsys.readouterr().err.splitlines()
+    assert [ln.split(' [')[0] for ln in lines] == [
+        'verify: trial 0 success', 'verify: trial 1 hard_violation',
+        'verify: sweep trial 0 success', 'verify: sweep trial 3 crashed (ValueError: x)']
+    assert lines[1].split(' [')[1].startswith('2/2,')
+    assert lines[2].split(' [')[1].startswith('1,') and lines[3].split(' [')[1].startswith('2,')
