@@ -9,6 +9,12 @@ extreme kinematic motions forward/backward × (left turn at ρ_min, straight, ri
 for ΔT — in neighbourhoods not visited yet, with free footprints along their arcs.  The goal
 itself is added (to be reached at rest) once it is within a motion's reach.
 
+Before the search answers that the open list is exhausted, every reached node is expanded
+once more with fallback motions (:meth:`HighLevelSearch.fallback_children`): half-length
+motions at half the nominal speed, and turns at twice ρ_min, from the pose the rover
+actually reached.  Only when these are exhausted too is there no plan (NO_VALID_PATH); a
+search that finds the goal before its open list runs dry never uses them.
+
 The local planner is an interface (:class:`LocalPlanner`) so this search can be tested with
 a kinematic double on tiny maps; the product uses the physics-based one (``low_level``).
 """
@@ -44,6 +50,8 @@ class SubGoal:
     :param tol_theta: neighbourhood yaw half-width to reach [rad]
     :param is_goal: True for the final goal (to be reached at rest)
     :param reversal: True when reaching q reverses the parent's direction of travel (a cusp)
+    :param length: nominal arc length of the motion to q [m] (None: one extreme motion,
+        ``motion_length``; fallback motions are shorter)
     """
 
     q: np.ndarray
@@ -56,6 +64,7 @@ class SubGoal:
     tol_theta: float
     is_goal: bool = False
     reversal: bool = False
+    length: float | None = None
 
 
 @dataclass
@@ -101,6 +110,8 @@ class Node:
     result: LocalResult | None = None
     processed: bool = False
     depth: int = 0
+    #: whether this node has had its fallback expansion
+    fallback: bool = False
 
     @property
     def g(self) -> float:
@@ -221,16 +232,19 @@ class _Frontier:
         self.retries = retries
         self._pushed = 0
 
-    def claim(self, sg: SubGoal) -> bool:
+    def claim(self, sg: SubGoal, fallback: bool = False) -> bool:
         """Whether a new sub-goal may join; if so its neighbourhood counts as visited.
 
         :param sg: the sub-goal
+        :param fallback: a fallback motion (its neighbourhood may have failed any number of
+            times: it is tried from another pose, shorter or gentler, as a last resort)
         :return: True for the goal (always) and for a sub-goal in a neighbourhood neither
             visited nor failed more than ``retries`` times
         """
         if sg.is_goal:
             return True
-        if self.visited.visited(sg.q) or self.failed.count(sg.q) > self.retries:
+        if self.visited.visited(sg.q) or (not fallback
+                                          and self.failed.count(sg.q) > self.retries):
             return False
         self.visited.add(sg.q)
         return True
@@ -304,14 +318,47 @@ class HighLevelSearch:
         # errors do not accumulate from motion to motion (narrow corridors).  The start has
         # no nominal pose of its own: it expands from where the rover stands.
         q = node.subgoal.q if node.parent is not None else node.result.pose
-        prev_dir = node.subgoal.direction
+        motions = [(d, t, None, self.rho) for d, t in MOTIONS]
+        return self._children(q, node.subgoal.direction, goal, motions, self.speed)
+
+    def fallback_children(self, node: Node, goal: np.ndarray) -> list[SubGoal]:
+        """The fallback expansion of a reached node, for when the open list runs dry.
+
+        What the lattice of :meth:`children` cannot reach may still be reachable by
+        shorter or gentler motions, or from where the rover actually stands: the six motions
+        at half the length, and the four turns at twice ρ_min (full length), all from the
+        reached pose, at half the nominal speed.  Their neighbourhoods may have failed
+        before (from other parents, by other motions); only visited ones are skipped.
+
+        :param node: the reached node
+        :param goal: goal pose (3,)
+        :return: the sub-goals whose arcs are collision-free, goal first when in reach
+        """
+        half = 0.5 * self.s
+        motions = [(d, t, half, self.rho) for d, t in MOTIONS]
+        motions += [(d, t, self.s, 2.0 * self.rho) for d, t in MOTIONS if t != 0]
+        return self._children(node.result.pose, node.subgoal.direction, goal, motions,
+                              0.5 * self.speed, reach_length=half)
+
+    def _children(self, q, prev_dir: int, goal: np.ndarray, motions, speed: float,
+                  reach_length: float | None = None) -> list[SubGoal]:
+        """Sub-goals at the ends of ``motions`` from q (see :meth:`children`).
+
+        :param q: the pose expanded from (3,)
+        :param prev_dir: direction of travel into q (0: the start)
+        :param goal: goal pose (3,)
+        :param motions: (direction, turn, arc length [m] or None for ``s``, turning radius
+            [m]) per motion
+        :param speed: nominal speed at a sub-goal that is not a reversal [m/s]
+        :param reach_length: motion length of the goal's reach test (default: ``s``)
+        """
         out = []
         step = 0.5 * self.h_xy
         # The goal joins as a sub-goal once it lies within reach of one motion.  Euclidean
         # reach (not Reeds–Shepp): with a turning radius of a few metres the exact goal pose
         # looks far for small lateral offsets that V(q_goal) tolerates anyway.
         dist = math.hypot(goal[0] - q[0], goal[1] - q[1])
-        reach = dist <= self.goal_reach * self.s
+        reach = dist <= self.goal_reach * (self.s if reach_length is None else reach_length)
         # ...and only when the heading error left outside V(q_goal) can be turned within that
         # distance at ρ_min (no turning on the spot: |ω| ≤ |v|/ρ_min).  A goal attempt that
         # must turn more costs a full cell budget and cannot succeed (a corridor exit facing
@@ -324,34 +371,58 @@ class HighLevelSearch:
             if self.is_free(float(goal[0]), float(goal[1]), float(goal[2])):
                 out.append(SubGoal(np.asarray(goal, float), fwd, 0, 0.0, 0.0, canon,
                                    self.goal_tol_xy, self.goal_tol_theta, is_goal=True))
-        for direction, turn in MOTIONS:
-            path = motion_samples(q, direction, turn, self.s, self.rho, step)
+        for direction, turn, length, rho in motions:
+            path = motion_samples(q, direction, turn, self.s if length is None else length,
+                                  rho, step)
             if not self._arc_free(path):
                 continue
             # A sub-goal reached by reversing the direction of motion is a cusp: the rover
             # is asked to arrive there at rest, otherwise at the nominal velocity of its arc.
             reversal = prev_dir != 0 and direction != prev_dir     # the start is at rest
-            v = 0.0 if reversal else direction * self.speed
-            omega = 0.0 if reversal else turn * self.speed / self.rho
+            v = 0.0 if reversal else direction * speed
+            omega = 0.0 if reversal else turn * speed / rho
             out.append(SubGoal(path[-1], direction, turn, v, omega, path, self.h_xy,
-                               self.h_theta, reversal=reversal))
+                               self.h_theta, reversal=reversal, length=length))
         return out
 
     def _priority(self, node: Node, sg: SubGoal, goal: np.ndarray) -> float:
         """f of a child: g of the parent + nominal arc to the sub-goal + weighted cost-to-go."""
-        arc = self.heuristic(node.result.pose, sg.q) if sg.is_goal else self.s
+        arc = self.heuristic(node.result.pose, sg.q) if sg.is_goal else \
+            (self.s if sg.length is None else sg.length)
         if sg.reversal:
             # a cusp stops the rover and costs a local search of its own: like the
             # direction-change penalty of Hybrid A*, it is taken only when it pays
             arc += self.reversal_penalty
         return node.g + arc + self.w * self.heuristic(sg.q, goal)
 
-    def _expand(self, node: Node, goal: np.ndarray, front: _Frontier) -> None:
-        """Put the children of a reached node in new neighbourhoods on the open list."""
-        for sg in self.children(node, goal):
-            if front.claim(sg):
+    def _expand(self, node: Node, goal: np.ndarray, front: _Frontier,
+                fallback: bool = False) -> int:
+        """Put the children (or the fallback children) of a reached node in new
+        neighbourhoods on the open list.
+
+        :return: how many joined the open list
+        """
+        if fallback:
+            node.fallback = True
+            subgoals = self.fallback_children(node, goal)
+        else:
+            subgoals = self.children(node, goal)
+        n = 0
+        for sg in subgoals:
+            if front.claim(sg, fallback):
                 front.push(self._priority(node, sg, goal),
                            Node(sg, node, node.g, depth=node.depth + 1))
+                n += 1
+        return n
+
+    def _fall_back(self, reached: list, goal: np.ndarray, front: _Frontier) -> bool:
+        """The fallback expansion of every reached node that has not had one, in the order
+        they were reached; whether any new sub-goal joined the open list."""
+        pushed = 0
+        for node in reached:
+            if not node.fallback:
+                pushed += self._expand(node, goal, front, fallback=True)
+        return pushed > 0
 
     def search(self, start_state: Any, start_pose, goal, *, should_stop: Callable[[], str | None],
                max_iterations: int = 100_000,
@@ -387,9 +458,10 @@ class HighLevelSearch:
         front = _Frontier(self.h_xy, self.h_theta, self.retries)
         front.visited.add(start_pose)
         self._expand(root, goal, front)
+        reached = [root]                   # for the fallback expansions, in reaching order
         stop = StopLatch(should_stop)
         with local_searches(self.local, speculative, front.open, stop) as searches:
-            while front.open:
+            while front.open or self._fall_back(reached, goal, front):
                 # between sub-goals: the caller's limits first, then the iteration bound
                 outcome.stop_reason = should_stop()
                 if outcome.stop_reason is None and len(outcome.processed) >= max_iterations:
@@ -411,6 +483,7 @@ class HighLevelSearch:
                     front.refuted(node.subgoal)
                     continue
                 outcome.reached += 1
+                reached.append(node)
                 front.visited.add(node.result.pose)
                 if node.subgoal.is_goal:
                     outcome.goal_node = outcome.best_node = node

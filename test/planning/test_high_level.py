@@ -234,3 +234,49 @@ def test_frontier_claims_neighbourhoods_and_pops_ties_in_push_order():
         front.push(f, name)
     assert [front.pop()[1] for _ in range(4)] == ['b', 'd', 'a', 'c']
     assert front.open == []
+
+
+class ShortReach(KinematicDouble):
+    """Reaches only sub-goals whose canonical path is at most ``reach`` long."""
+
+    def __init__(self, reach):
+        super().__init__()
+        self.reach = reach
+
+    def connect(self, state, sg, should_stop):
+        length = float(np.hypot(*np.diff(sg.canonical[:, :2], axis=0).T).sum())
+        if length > self.reach + 1e-9:
+            self.calls.append(tuple(np.round(sg.q, 6)))
+            return None
+        return super().connect(state, sg, should_stop)
+
+
+def test_when_every_full_motion_fails_half_motions_reach_the_goal():
+    # full motions (1 m) all fail; only the fallback's half motions (0.5 m) and goal
+    # attempts up to 0.75 m are reached: the plan steps along the axis by 0.5 m
+    out = make(ShortReach(0.75)).search(None, (0, 0, 0), (3.0, 0, 0), should_stop=never)
+    assert out.goal_node is not None and out.stop_reason is None
+    xs = [round(float(n.subgoal.q[0]), 6) for n in out.chain()]
+    assert xs == [0.0, 0.5, 1.0, 1.5, 2.0, 2.5, 3.0]
+    assert all(abs(n.subgoal.q[1]) < 1e-9 for n in out.chain())
+    # each fallback motion asks for half the nominal speed; the goal is reached at rest
+    assert [n.subgoal.v for n in out.chain()[1:-1]] == [0.2] * 5
+    assert all(n.subgoal.length == 0.5 for n in out.chain()[1:-1])
+    # the old search (no fallback) answered 'exhausted' here after the six full motions
+    assert out.unreached >= 6
+
+
+def test_exhaustion_comes_after_the_fallback_motions_and_no_twice():
+    # nothing is reachable: the 6 extreme motions, then the root's fallback expansion
+    # (6 half-length motions and 4 turns at 2 rho_min), then exhausted
+    local = KinematicDouble(refuse=lambda q: True)
+    out = make(local).search(None, (0, 0, 0), (5.0, 0, 0), should_stop=never)
+    assert out.goal_node is None and out.stop_reason == 'exhausted'
+    assert len(out.processed) == 16 and out.unreached == 16
+    lengths = sorted(n.subgoal.length or 1.0 for n in out.processed)
+    assert lengths == [0.5] * 6 + [1.0] * 10
+    gentle = [n.subgoal for n in out.processed if n.subgoal.length == 1.0]
+    # a turn of 1 m at 2 rho_min (2 m) turns 0.5 rad and asks for 0.4 / 2 rad/s
+    assert sorted(round(abs(sg.omega), 9) for sg in gentle) == [0.1] * 4
+    assert sorted(round(abs(float(sg.q[2])), 6) for sg in gentle) == [0.5] * 4
+    assert len(local.calls) == len(set(local.calls))
