@@ -81,7 +81,7 @@
       converge_tolerance: 0.5  # a CSC path counts as near the canonical path when its start lies within this distance of it [m] [0.01, 20]
       cells_per_subgoal: 30  # local cell expansions allowed per sub-goal [-] [1, 1000000]
       shortcut_tries: 8  # local searches the shortcut pass after the search may spend on candidate shortcuts of the plan (0 = no pass) [-] [0, 10000]
-      shortcut_min_saving: 0.5  # a shortcut is tried when it is estimated to save at least this much plan cost (driven length + reversal_penalty per reversal) [m] [0, 1000]
+      shortcut_min_saving: 1.0  # a shortcut is tried when it is estimated to save at least this much plan cost (driven length + reversal_penalty per reversal) [m] [0, 1000]
       shortcut_max_length: 8.0  # longest Dubins path the shortcut pass tries as one local search [m] [0.1, 1000]
       shortcut_cells_per_m: 16.0  # local cell expansions of a shortcut search per metre of its Dubins path (at least cells_per_subgoal) [1/m] [0.1, 10000]
       threads: 0  # local searches run at once: 1 = one at a time; n > 1 = the next best sub-goals on the open list are searched ahead on n threads in all (0 = min(2, CPU cores)); the plan does not depend on it [-] [0, 64]

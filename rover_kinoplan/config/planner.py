@@ -57,7 +57,7 @@ class PlannerConfig:
     shortcut_tries: int = param(8, '-', 'local searches the shortcut pass after the search '
                                 'may spend on candidate shortcuts of the plan (0 = no pass)',
                                 lo=0, hi=10_000)
-    shortcut_min_saving: float = param(0.5, 'm', 'a shortcut is tried when it is estimated '
+    shortcut_min_saving: float = param(1.0, 'm', 'a shortcut is tried when it is estimated '
                                        'to save at least this much plan cost (driven length + '
                                        'reversal_penalty per reversal)', lo=0.0, hi=1000.0)
     shortcut_max_length: float = param(8.0, 'm', 'longest Dubins path the shortcut pass '
