@@ -379,6 +379,11 @@ class Planner:
             if hit is not None:
                 return _result(t0, goal, PlannerStatus.NO_VALID_PATH, hit.message, traj, tree,
                                stats)
+            if report.stopped == 'canceled':
+                # a cancel is obeyed even after the goal was found (the caller no longer
+                # wants the answer); the plan found so far goes with it
+                return _result(t0, goal, PlannerStatus.CANCELED, 'planning was canceled',
+                               traj, tree, stats)
             return _result(t0, goal, PlannerStatus.SUCCESS, '', traj, tree, stats)
         reason = out.stop_reason or 'exhausted'
         msg = {'timeout': f'time limit of {float(budget.time_limit_s):g} s reached before the '

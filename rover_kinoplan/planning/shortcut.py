@@ -83,7 +83,8 @@ class ShortcutReport:
     :param taken: shortcuts taken
     :param cost_before: plan cost before the pass [m]
     :param cost_after: plan cost after the pass [m]
-    :param stopped: the caller's stop ended the pass early
+    :param stopped: why the caller's stop ended the pass early (its reason, e.g.
+        'timeout' or 'canceled'), else None
     :param work: cells expanded and physics steps of all the pass's local searches, array
         (2,) (filled in by the caller, who knows its planners' counters)
     """
@@ -92,7 +93,7 @@ class ShortcutReport:
     taken: int = 0
     cost_before: float = 0.0
     cost_after: float = 0.0
-    stopped: bool = False
+    stopped: str | None = None
     work: np.ndarray = field(default_factory=lambda: np.zeros(2, dtype=np.int64))
 
 
@@ -277,8 +278,10 @@ class Shortcutter:
         free = queue.SimpleQueue()
         for local in self.locals:
             free.put(local)
-        stopped = []                           # set by this thread, read by the workers
-        halt = lambda: bool(stopped)           # noqa: E731
+        stopped = []                 # the stop reason: set by this thread, read by workers
+
+        def halt() -> bool:
+            return bool(stopped)
 
         def run(plan, candidate):
             local = free.get()
@@ -289,8 +292,9 @@ class Shortcutter:
 
         with ThreadPoolExecutor(max_workers=min(len(self.locals), self.BATCH)) as pool:
             while report.tries < self.tries:
-                if should_stop():
-                    report.stopped = True
+                reason = should_stop()
+                if reason:
+                    report.stopped = reason
                     break
                 batch = self._candidates(links, tried)[:min(self.BATCH,
                                                             self.tries - report.tries)]
@@ -302,10 +306,12 @@ class Shortcutter:
                 report.tries += len(batch)
                 futures = [pool.submit(run, links, c) for c in batch]
                 while futures_wait(futures, timeout=POLL_S).not_done:
-                    if not stopped and should_stop():
-                        stopped.append(True)
+                    if not stopped:
+                        reason = should_stop()
+                        if reason:
+                            stopped.append(reason)
                 if stopped:
-                    report.stopped = True
+                    report.stopped = stopped[0]
                     break
                 best = None
                 for f in futures:

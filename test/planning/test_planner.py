@@ -231,3 +231,31 @@ def test_a_shortened_plan_that_fails_the_body_check_falls_back_to_the_search_pla
     res = Planner(flat_terrain, config).plan(start, goal, budget())
     assert res.status is PlannerStatus.NO_VALID_PATH and len(calls) == 2
     assert res.message == 'body hits obstacle 0 at t = 1.00 s'
+
+
+def test_a_cancel_during_the_shortcut_pass_answers_canceled_and_a_timeout_success(
+        flat_terrain, config, monkeypatch):
+    """The pass polls the search's stop: a cancel that arrives while it runs is obeyed
+    (CANCELED, with the plan found), the time limit only ends the pass (SUCCESS)."""
+    from rover_kinoplan.planning import shortcut
+    start, goal = Pose2D(2.0, 3.0, 0.0), Pose2D(5.0, 3.0, 0.0)
+    ref = Planner(flat_terrain, config).plan(start, goal, budget())
+    assert ref.status is PlannerStatus.SUCCESS and ref.stats.subgoals_on_path >= 2
+    in_pass = {'on': False}
+    original = shortcut.Shortcutter.shorten
+
+    def shorten(self, links, should_stop):
+        in_pass['on'] = True
+        return original(self, links, should_stop)
+
+    monkeypatch.setattr(shortcut.Shortcutter, 'shorten', shorten)
+    res = Planner(flat_terrain, config).plan(start, goal, budget(),
+                                             cancel=lambda: in_pass['on'])
+    assert res.status is PlannerStatus.CANCELED and res.message == 'planning was canceled'
+    assert np.array_equal(res.trajectory, ref.trajectory)
+    # a time limit reached in the pass: the plan found stands
+    monkeypatch.setattr(shortcut.Shortcutter, 'shorten', lambda self, links, stop: (
+        links, shortcut.ShortcutReport(stopped='timeout')))
+    res = Planner(flat_terrain, config).plan(start, goal, budget())
+    assert res.status is PlannerStatus.SUCCESS
+    assert np.array_equal(res.trajectory, ref.trajectory)
