@@ -415,12 +415,13 @@ class HighLevelSearch:
                 n += 1
         return n
 
-    def _fall_back(self, reached: list, goal: np.ndarray, front: _Frontier) -> bool:
-        """The fallback expansion of every reached node that has not had one, in the order
-        they were reached; whether any new sub-goal joined the open list."""
+    def _fall_back(self, root: Node, processed: list, goal: np.ndarray,
+                   front: _Frontier) -> bool:
+        """The fallback expansion of the start and of every reached node that has not had
+        one, in processing order; whether any new sub-goal joined the open list."""
         pushed = 0
-        for node in reached:
-            if not node.fallback:
+        for node in [root, *processed]:
+            if node.result is not None and not node.fallback:
                 pushed += self._expand(node, goal, front, fallback=True)
         return pushed > 0
 
@@ -458,10 +459,9 @@ class HighLevelSearch:
         front = _Frontier(self.h_xy, self.h_theta, self.retries)
         front.visited.add(start_pose)
         self._expand(root, goal, front)
-        reached = [root]                   # for the fallback expansions, in reaching order
         stop = StopLatch(should_stop)
         with local_searches(self.local, speculative, front.open, stop) as searches:
-            while front.open or self._fall_back(reached, goal, front):
+            while front.open or self._fall_back(root, outcome.processed, goal, front):
                 # between sub-goals: the caller's limits first, then the iteration bound
                 outcome.stop_reason = should_stop()
                 if outcome.stop_reason is None and len(outcome.processed) >= max_iterations:
@@ -483,7 +483,6 @@ class HighLevelSearch:
                     front.refuted(node.subgoal)
                     continue
                 outcome.reached += 1
-                reached.append(node)
                 front.visited.add(node.result.pose)
                 if node.subgoal.is_goal:
                     outcome.goal_node = outcome.best_node = node

@@ -174,16 +174,21 @@ class Shortcutter:
         return replace(sg, direction=direction, v=v, omega=omega, canonical=canonical,
                        reversal=reversal and not sg.is_goal)
 
+    def _drive(self, local, last: Link, sg: SubGoal, direction: int, length: float,
+               path: np.ndarray, should_stop) -> Link | None:
+        """One local search from the end of ``last`` to ``sg``, driven in ``direction``
+        along the Dubins ``path`` of ``length`` [m]; None when the sub-goal is not reached."""
+        target = self._target(last.subgoal.direction, sg, direction, path)
+        res = local.connect(last.result.state, target, should_stop, self._budget(length))
+        return None if res is None else Link(target, res)
+
     def _connect_dubins(self, local, last: Link, sg: SubGoal, should_stop) -> Link | None:
         """Drive from the end of ``last`` to ``sg`` along the shortest Dubins path in sg's
-        direction (one local search); None when the path is not clear or the sub-goal is
-        not reached."""
+        direction; None when the path is not clear or the sub-goal is not reached."""
         length, path = self._dubins(last.result.pose, sg.q, sg.direction)
         if path is None:
             return None
-        target = self._target(last.subgoal.direction, sg, sg.direction, path)
-        res = local.connect(last.result.state, target, should_stop, self._budget(length))
-        return None if res is None else Link(target, res)
+        return self._drive(local, last, sg, sg.direction, length, path, should_stop)
 
     # -- the pass --------------------------------------------------------------------------
     def _candidates(self, links: list[Link], tried: set) -> list:
@@ -253,11 +258,11 @@ class Shortcutter:
         """The whole plan with one shortcut in it, or None where it fails (runs on a worker
         thread with its own local planner)."""
         _, i, j, direction, length, path = candidate
-        target = self._target(links[i].subgoal.direction, links[j].subgoal, direction, path)
-        res = local.connect(links[i].result.state, target, should_stop, self._budget(length))
-        if res is None:
+        first = self._drive(local, links[i], links[j].subgoal, direction, length, path,
+                            should_stop)
+        if first is None:
             return None
-        return self._resimulate(local, links, i, j, Link(target, res), should_stop)
+        return self._resimulate(local, links, i, j, first, should_stop)
 
     def shorten(self, links: list[Link],
                 should_stop: Callable[[], Any]) -> tuple[list[Link], ShortcutReport]:
