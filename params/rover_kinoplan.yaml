@@ -108,6 +108,7 @@
       constraint_margin: 0.8  # the search checks slip velocities, roll and pitch against this fraction of their bounds [-] [0.1, 1]
       torque_slew_rate: 1000.0  # largest change rate of a planned wheel torque [N*m/s] [1, 1000000]
       torque_smoothing_time: 0.0  # time constant of the first-order low-pass filter on every planned wheel torque (the feed-forward a drive follows); 0 = no filter [s] [0, 10]
+      torque_smoothing_mode: 'wheel'  # what torque_smoothing_time filters: "wheel" every wheel torque, "yaw" only the left/right difference of each axle (the speed part passes unfiltered) [-] {wheel, yaw}
       subgoal_retries: 1  # times a neighbourhood whose sub-goal was not reached may be tried again from another parent [-] [0, 100]
       integral_leak_time: 1.0  # leak time constant of the body PI integrals (0 = no leak) [s] [0, 100]
       track_gain_x: 0.5  # closed-loop replay: speed correction per metre of along-track error [1/s] [0, 20]

@@ -19,6 +19,11 @@ from rover_kinoplan.types import TRAJECTORY_COLUMNS, WHEEL_NAMES, PlanResult, Po
 #: follows the terrain and the manoeuvre, faster variation is chatter a drive cannot follow
 SMOOTHNESS_SPLIT_HZ = 1.0
 
+#: a back-and-forth swing of an axle's left/right torque difference counts as chatter when
+#: both of its legs move the difference by at least this much [N·m] (a hysteresis: smaller
+#: wiggles are not counted)
+SWING_MIN_TORQUE = 1.0
+
 #: keys of ``result.json``, in file order (docs/DESIGN.md §6)
 RESULT_KEYS = ('status', 'error_code', 'error_msg', 'planning_time_s', 'trajectory_duration_s',
                'path_length_m', 'goal_reached', 'final_pose', 'stats', 'tracking_law',
@@ -53,6 +58,55 @@ def _moving_mean(x: np.ndarray, n: int) -> np.ndarray:
     return (c[hi] - c[lo]) / (hi - lo)[:, None]
 
 
+def _turning_points(d: np.ndarray, hyst: float) -> list[int]:
+    """Indices of the alternating maxima and minima of ``d`` that stand out by ``hyst``.
+
+    An extremum is confirmed once the series has moved back from it by at least ``hyst``;
+    consecutive points alternate between maxima and minima.
+
+    :param d: series, array (n,)
+    :param hyst: hysteresis, > 0 (same unit as d)
+    :return: indices into d, increasing
+    """
+    points = []
+    hi = lo = 0
+    trend = 0          # +1 rising (tracking a maximum), −1 falling, 0 not yet known
+    for i in range(1, len(d)):
+        if d[i] > d[hi]:
+            hi = i
+        if d[i] < d[lo]:
+            lo = i
+        if trend >= 0 and d[i] <= d[hi] - hyst:
+            points.append(hi)
+            trend, lo = -1, i
+        elif trend <= 0 and d[i] >= d[lo] + hyst:
+            points.append(lo)
+            trend, hi = 1, i
+    return points
+
+
+def swing_rate(d: np.ndarray, dt: float, window: float, hyst: float = SWING_MIN_TORQUE) -> float:
+    """Back-and-forth swings of a series per minute: an oscillation count.
+
+    A swing is a pair of opposite legs (turning points k, k+1, k+2) each of at least
+    ``hyst`` that together last at most ``window``.  A skid-steered turn in and out again
+    is two legs seconds apart and does not count; a yaw loop ringing at a few hertz counts
+    about 2·f swings per second.
+
+    :param d: series (an axle's left/right torque half-difference [N·m]), array (n,)
+    :param dt: sample interval [s]
+    :param window: longest swing counted [s]
+    :param hyst: smallest leg counted (same unit as d)
+    :return: swings per minute of the series' duration [1/min]; 0 for fewer than 2 samples
+    """
+    span = dt * (len(d) - 1)
+    if span <= 0.0:
+        return 0.0
+    p = _turning_points(np.asarray(d, dtype=float), hyst)
+    n = sum(1 for k in range(len(p) - 2) if (p[k + 2] - p[k]) * dt <= window + 1e-12)
+    return 60.0 * n / span
+
+
 def torque_smoothness(traj: np.ndarray) -> dict:
     """How smooth the planned wheel torques are: what a real drive would have to follow.
 
@@ -66,11 +120,16 @@ def torque_smoothness(traj: np.ndarray) -> dict:
       subtracting the slow part can add variation);
     * per axle, the correlation of the high-passed left and right torques
       Σ h_l h_r / √(Σ h_l² Σ h_r²) [-]: −1 when the two sides chatter in antiphase (a yaw
-      oscillation the body does not follow), +1 in phase, 0 uncorrelated.
+      oscillation the body does not follow), +1 in phase, 0 uncorrelated.  A skid-steered turn
+      is itself a left/right difference, so a quick turn in or out also pulls this towards −1;
+    * per axle, the antiphase *oscillation* count (:func:`swing_rate`): back-and-forth swings
+      of the left/right half-difference (u_r − u_l)/2 of at least :data:`SWING_MIN_TORQUE`
+      that last at most 1 / :data:`SMOOTHNESS_SPLIT_HZ` s, per minute [1/min].
 
     :param traj: trajectory, array (n, 15) in :data:`TRAJECTORY_COLUMNS` order, uniform ticks
     :return: ``{'torque_tv_max' [N·m/s], 'torque_tv' [N·m/s] (n_w,), 'hf_share_max' [-],
-        'hf_share' [-] (n_w,), 'lr_hf_corr_min' [-], 'lr_hf_corr' [-] (n_axles,)}``; lists
+        'hf_share' [-] (n_w,), 'lr_hf_corr_min' [-], 'lr_hf_corr' [-] (n_axles,),
+        'lr_swing_rate_max' [1/min], 'lr_swing_rate' [1/min] (n_axles,)}``; lists
         per wheel in :data:`WHEEL_NAMES` order, per axle front to rear; zeros for a
         trajectory of fewer than three rows
     """
@@ -80,23 +139,28 @@ def torque_smoothness(traj: np.ndarray) -> dict:
     span = float(traj[len(u) - 1, 0] - traj[0, 0]) if len(u) >= 2 else 0.0
     if span <= 0.0:
         return {'torque_tv_max': 0.0, 'torque_tv': [0.0] * nw, 'hf_share_max': 0.0,
-                'hf_share': [0.0] * nw, 'lr_hf_corr_min': 0.0, 'lr_hf_corr': [0.0] * (nw // 2)}
+                'hf_share': [0.0] * nw, 'lr_hf_corr_min': 0.0, 'lr_hf_corr': [0.0] * (nw // 2),
+                'lr_swing_rate_max': 0.0, 'lr_swing_rate': [0.0] * (nw // 2)}
     dt = span / (len(u) - 1)
     tv = np.abs(np.diff(u, axis=0)).sum(axis=0) / span
     hp = u - _moving_mean(u, max(1, int(round(1.0 / (SMOOTHNESS_SPLIT_HZ * dt)))))
     tv_hp = np.abs(np.diff(hp, axis=0)).sum(axis=0) / span
     share = np.where(tv > 0.0, tv_hp / np.maximum(tv, 1e-300), 0.0)
-    corr = []
+    corr, swings = [], []
     for a in range(nw // 2):
         left, right = hp[:, 2 * a], hp[:, 2 * a + 1]
         den = float(np.sqrt(np.dot(left, left) * np.dot(right, right)))
         corr.append(float(np.dot(left, right)) / den if den > 0.0 else 0.0)
+        swings.append(swing_rate(0.5 * (u[:, 2 * a + 1] - u[:, 2 * a]), dt,
+                                 1.0 / SMOOTHNESS_SPLIT_HZ))
     return {'torque_tv_max': float(tv.max()),
             'torque_tv': [float(v) for v in tv],
             'hf_share_max': float(share.max()),
             'hf_share': [float(v) for v in share],
             'lr_hf_corr_min': float(min(corr)),
-            'lr_hf_corr': corr}
+            'lr_hf_corr': corr,
+            'lr_swing_rate_max': float(max(swings)),
+            'lr_swing_rate': swings}
 
 
 def result_dict(result: PlanResult, tol_xy: float, tol_theta: float,

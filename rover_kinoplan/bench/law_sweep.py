@@ -37,7 +37,8 @@ def plan_counted(name: str, overrides: dict, time_limit: float | None = None) ->
     :param time_limit: planning budget [s] (default: the scenario's ``planner.time_limit``)
     :return: ``scenario``, ``overrides``, ``status``, ``planning_time_s`` [s], ``sim_steps``,
         ``duration_s`` [s], ``torque_tv_max`` [N·m/s], ``lr_hf_corr_min`` [-],
-        ``hf_share_max`` [-] and ``motion_ends`` ({reason: count})
+        ``hf_share_max`` [-], ``lr_swing_rate_max`` [1/min] and ``motion_ends``
+        ({reason: count})
     """
     sc = load_scenario(name)
     pc = dataclasses.replace(sc.config.planner, **overrides)
@@ -64,6 +65,7 @@ def plan_counted(name: str, overrides: dict, time_limit: float | None = None) ->
             'torque_tv_max': round(ts['torque_tv_max'], 2),
             'lr_hf_corr_min': round(ts['lr_hf_corr_min'], 2),
             'hf_share_max': round(ts['hf_share_max'], 2),
+            'lr_swing_rate_max': round(ts['lr_swing_rate_max'], 1),
             'motion_ends': dict(sorted(ends.items()))}
 
 

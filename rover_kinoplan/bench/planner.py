@@ -8,7 +8,7 @@ time and the Table 1 counts, the success count, simulated steps per second insid
 planner, search overhead = planning time ÷ time to simulate the final trajectory once, peak
 RSS, the paper's run time with the speed-up over it, and the smoothness of the planned wheel
 torques (:func:`rover_kinoplan.results.torque_smoothness`: ``torque_tv_max`` [N·m/s],
-``lr_hf_corr_min`` [-]).
+``lr_hf_corr_min`` [-], ``lr_swing_rate_max`` [1/min]).
 """
 
 from __future__ import annotations
@@ -59,6 +59,7 @@ print(json.dumps({'status': res.status.value, 'planning_time_s': st.planning_tim
                   'cells_expanded': st.cells_expanded, 'sim_steps': st.sim_steps,
                   'replay_sim_s': sim_s, 'torque_tv_max': sm['torque_tv_max'],
                   'lr_hf_corr_min': sm['lr_hf_corr_min'],
+                  'lr_swing_rate_max': sm['lr_swing_rate_max'],
                   'peak_rss_mb': resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0}))
 '''
 
@@ -121,6 +122,10 @@ def run(runs: int | None = None, cases=None, log=print, time_limit: float | None
                    r['torque_tv_max'] for r in ok)) if ok else None,
                'lr_hf_corr_min': float(statistics.median(
                    r['lr_hf_corr_min'] for r in ok)) if ok else None,
+               # back-and-forth left/right swings of ≥ 1 N·m within 1 s, per minute (the
+               # antiphase oscillation itself; a skid-steered turn in and out is not one)
+               'lr_swing_rate_max': float(statistics.median(
+                   r['lr_swing_rate_max'] for r in ok)) if ok else None,
                'paper_time_s': paper,
                # the speed-up only means something when the task was solved
                'speedup_vs_paper': paper / plan_t if paper and plan_t > 0 and ok else None}

@@ -142,6 +142,10 @@ class PlannerConfig:
                                          'low-pass filter on every planned wheel torque (the '
                                          'feed-forward a drive follows); 0 = no filter',
                                          lo=0.0, hi=10.0)
+    torque_smoothing_mode: str = param('wheel', '-', 'what torque_smoothing_time filters: '
+                                       '"wheel" every wheel torque, "yaw" only the '
+                                       'left/right difference of each axle (the speed part '
+                                       'passes unfiltered)', choices=('wheel', 'yaw'))
     subgoal_retries: int = param(1, '-', 'times a neighbourhood whose sub-goal was not reached '
                                  'may be tried again from another parent', lo=0, hi=100)
     integral_leak_time: float = param(1.0, 's', 'leak time constant of the body PI integrals '

@@ -13,7 +13,8 @@
   k (θ̇_ref − θ̇) (θ̇_ref from the integrated reference (v, ω)) keeps the wheels on the nominal
   profile.  With k = 0, β = 1 and no body feedback the paper's law is recovered exactly.
 * :func:`smooth_torques` — optional first-order low-pass (``planner.torque_smoothing_time``,
-  0 = off, the default) and slew limit of the commanded torques.
+  0 = off, the default) of every wheel torque or (``planner.torque_smoothing_mode: yaw``)
+  of each axle's left/right difference only, and slew limit of the commanded torques.
 * :func:`rate_references`, :func:`rate_tracking_torques` — the opt-in ``"rate"`` feedback
   form (``planner.feedback_form``, experimental): the body loops shift a per-wheel spin-rate
   reference instead of adding torques, so that with β = 1 they act through a bounded
@@ -32,7 +33,11 @@ skid-steered turns on the tight slip bounds and the backup manoeuvre are not rea
 leaves half of the restoring torque, which the PI loops need; the price is left/right
 antiphase chatter of the planned torques (high-passed correlation −0.8, TV 7–11 N·m/s,
 nearly all of it faster than 1 s).  The torque filter (τ = 0.2 s) or halved yaw gains did
-not remove the antiphase without breaking fig5 or narrow_passage.
+not remove the antiphase without breaking fig5 or narrow_passage.  The yaw-only filter
+(τ 0.06–0.12 s) does remove it from every built-in plan it finds (3.4–7.4 N·m/s, 0–22
+back-and-forth swings per minute against 17–70), but each τ changes the plans, and with
+them their closed-loop success and fig6's length, in no consistent direction; so it stays
+opt-in.
 
 The ``"rate"`` form does not fix this either (measured, BENCHMARKS.md): any wheel-rate
 term k (θ̇_ref − θ̇) at β = 1 — even with all body gains 0, so that θ̇_ref is only the
@@ -163,7 +168,7 @@ def smoothing_gain(dt: float, tau: float) -> float:
 
 
 @njit(cache=True, inline='always')
-def smooth_torques(u, u_prev, alpha, du):
+def smooth_torques(u, u_prev, alpha, du, yaw_only=False):
     """First-order low-pass and slew limit of the commanded torques, in place.
 
     Why: the inverse dynamics reacts to the terrain torque and the PI loops to the body's
@@ -171,11 +176,32 @@ def smooth_torques(u, u_prev, alpha, du):
     search would plan torques that chatter.  The filter state is the torque applied in the
     last tick, carried along a branch with the rest of the controller state.
 
-    :param u: commanded torques [N·m], array (n_w,); overwritten with the applied ones
+    With ``yaw_only`` (``planner.torque_smoothing_mode: yaw``) only each axle's left/right
+    half-difference d = (u_r − u_l)/2 is low-passed and the axle's mean c = (u_l + u_r)/2
+    passes unchanged (u_l = c − d_f, u_r = c + d_f); the slew limit then acts per wheel.  Why:
+    the chatter of the planned torques is nearly all in d (the yaw loop ringing when the
+    lateral contacts break away), while c carries the speed loop that brakes the rover into
+    its goal; filtering c as well made fig5 overshoot and back up into the goal (BENCHMARKS.md
+    "Wheel-torque smoothness").
+
+    :param u: commanded torques [N·m], array (n_w,), wheels ordered left, right per axle;
+        overwritten with the applied ones
     :param u_prev: torques applied in the last tick [N·m], array (n_w,); updated to ``u``
     :param alpha: filter gain per tick (:func:`smoothing_gain`), 1 = no filter
     :param du: largest change per tick [N·m]
+    :param yaw_only: filter the left/right difference of each axle only
     """
+    if yaw_only and alpha < 1.0:
+        for a in range(u.shape[0] // 2):
+            left, right = 2 * a, 2 * a + 1
+            c = 0.5 * (u[left] + u[right])
+            d_prev = 0.5 * (u_prev[right] - u_prev[left])
+            d = d_prev + alpha * (0.5 * (u[right] - u[left]) - d_prev)
+            u[left] = min(u_prev[left] + du, max(u_prev[left] - du, c - d))
+            u[right] = min(u_prev[right] + du, max(u_prev[right] - du, c + d))
+            u_prev[left] = u[left]
+            u_prev[right] = u[right]
+        return
     for w in range(u.shape[0]):
         # α = 1 exactly: no arithmetic, so that the unfiltered plans stay bit-identical
         f = u[w] if alpha >= 1.0 else u_prev[w] + alpha * (u[w] - u_prev[w])

@@ -76,10 +76,12 @@ HYST = 0.15
 (M_RHO, M_KRATE, M_MASS, M_IZ, M_REST_V, M_REST_W, M_DOMAIN, M_CONV, M_CX, M_CTH, M_CV, M_CW,
  M_ACC, M_WACC, M_VNOM, M_CDT, M_TYTAU, M_BETA, M_KV, M_KVI, M_KW, M_KWI, M_SLEW, M_LEAK,
  M_SLONG_CHK, M_SLAT_CHK, M_USMOOTH, M_FORM, M_RKV, M_RKVI, M_RKW, M_RKWI, M_RDV,
- M_RDW) = range(34)
-M_SIZE = 34
+ M_RDW, M_SMODE) = range(35)
+M_SIZE = 35
 #: values of the M_FORM slot (``planner.feedback_form``)
 FORM_TORQUE, FORM_RATE = 0.0, 1.0
+#: values of the M_SMODE slot (``planner.torque_smoothing_mode``)
+SMOOTH_WHEEL, SMOOTH_YAW = 0.0, 1.0
 # slots of the sub-goal vector G
 G_X, G_Y, G_TH, G_V, G_W, G_TOLXY, G_TOLTH, G_ISGOAL, G_DIR = range(9)
 
@@ -118,6 +120,7 @@ def motion_params(config) -> np.ndarray:
     mp[M_RKV], mp[M_RKVI] = pc.rate_speed_gain, pc.rate_speed_gain_i
     mp[M_RKW], mp[M_RKWI] = pc.rate_yaw_gain, pc.rate_yaw_gain_i
     mp[M_RDV], mp[M_RDW] = pc.rate_speed_correction_max, pc.rate_yaw_correction_max
+    mp[M_SMODE] = SMOOTH_YAW if pc.torque_smoothing_mode == 'yaw' else SMOOTH_WHEEL
     # tick-mean slip bounds of the search, with the planner's constraint margin
     mp[M_SLONG_CHK] = ph.slip_long_max * pc.constraint_margin
     mp[M_SLAT_CHK] = ph.slip_lat_max * pc.constraint_margin
@@ -444,7 +447,7 @@ def simulate_motion_k(mp, P, ter, xs, xi, ctrl, motion, rows):
         # first-order filter and slew-rate limit: abrupt torque steps trigger stick/slide
         # switching of single wheels (which makes the open-loop torques sensitive to the
         # physics step) and are more than a real drive can follow
-        smooth_torques(u, u_prev, mp[M_USMOOTH], du)
+        smooth_torques(u, u_prev, mp[M_USMOOTH], du, mp[M_SMODE] == SMOOTH_YAW)
         # a straight motion coasts over frictionless ground (see coast_frictionless); a
         # turning one keeps its torques and fails there on the slip bound as before: it
         # cannot follow its yaw-rate reference without lateral grip, and pruning it early

@@ -27,3 +27,12 @@ def test_rate_form_plans_the_tiny_scenario_and_counts_motion_ends(tiny_scenario,
     # the counting wrapper is removed again
     assert motion.simulate_motion is law_sweep.motion.simulate_motion
     assert motion.simulate_motion.__name__ == 'simulate_motion'
+
+
+def test_yaw_smoothing_plans_the_tiny_scenario_with_a_smooth_difference(tiny_scenario, capsys):
+    over = {'torque_smoothing_time': 0.08, 'torque_smoothing_mode': 'yaw'}
+    assert law_sweep.main(['--set', json.dumps(over), '--time-limit', '600',
+                           str(tiny_scenario)]) == 0
+    row = json.loads(capsys.readouterr().out.strip())
+    assert row['status'] == 'SUCCESS' and row['overrides'] == over
+    assert row['lr_swing_rate_max'] >= 0.0 and row['torque_tv_max'] >= 0.0

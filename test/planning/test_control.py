@@ -171,3 +171,45 @@ def test_rate_form_with_the_paper_law_adds_only_the_wheel_rate_loop():
     rate_tracking_torques((0.1, 0.25), WHEEL, (0.0, 1.0), ref + 7.0, np.ones(6), ty[:6] * 0.1,
                           rate, out)
     assert np.allclose(out, -ty * 0.1 + I * np.array([0.0, 1.0] * 3))
+
+
+def test_yaw_only_filter_passes_the_axle_mean_and_low_passes_the_difference():
+    alpha = smoothing_gain(0.01, 0.08)
+    prev = np.array([1.0, 3.0, -2.0, 2.0, 0.0, 0.0])      # differences 1, 2, 0
+    u = np.array([4.0, 0.0, 1.0, 5.0, -1.0, 1.0])          # means 2, 3, 0; differences −2, 2, 1
+    smooth_torques(u, prev, alpha, 1e9, True)
+    mean = 0.5 * (u[0::2] + u[1::2])
+    diff = 0.5 * (u[1::2] - u[0::2])
+    assert np.allclose(mean, [2.0, 3.0, 0.0], rtol=0, atol=1e-12)
+    assert np.allclose(diff, np.array([1.0, 2.0, 0.0])
+                       + alpha * (np.array([-2.0, 2.0, 1.0]) - [1.0, 2.0, 0.0]),
+                       rtol=0, atol=1e-12)
+    assert np.array_equal(prev, u)
+
+
+def test_yaw_only_difference_step_response_has_the_time_constant_and_the_slew_limit_holds():
+    dt, tau = 0.01, 0.08
+    alpha = smoothing_gain(dt, tau)
+    prev = np.zeros(6)
+    trace = []
+    for _ in range(40):
+        u = np.array([-10.0, 10.0] * 3) + 3.0      # a 10 N·m difference step on a 3 N·m mean
+        smooth_torques(u, prev, alpha, 1e9, True)
+        trace.append(0.5 * (u[1] - u[0]))
+        assert 0.5 * (u[0] + u[1]) == pytest.approx(3.0)
+    k = int(np.argmax(np.array(trace) >= 10.0 * (1.0 - math.exp(-1.0))))
+    t63 = np.interp(10.0 * (1.0 - math.exp(-1.0)), trace[k - 1:k + 1],
+                    dt * np.arange(k, k + 2))
+    assert t63 == pytest.approx(tau, rel=0.02)
+    # the per-wheel slew limit still bounds every wheel's change
+    prev = np.zeros(6)
+    u = np.array([-10.0, 10.0] * 3)
+    smooth_torques(u, prev, 1.0 - 1e-9, 0.5, True)
+    assert np.array_equal(u, [-0.5, 0.5] * 3)
+
+
+def test_yaw_only_without_a_filter_is_the_identity():
+    prev = np.array([0.0, 1.0, 2.0, 3.0, 4.0, 5.0])
+    u = np.array([0.1, 3.0, 2.0, -3.0, 4.0, 5.3])
+    smooth_torques(u, prev, 1.0, 0.5, True)
+    assert np.array_equal(u, [0.1, 1.5, 2.0, 2.5, 4.0, 5.3])
