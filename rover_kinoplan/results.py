@@ -29,7 +29,7 @@ RESULT_KEYS = ('status', 'error_code', 'error_msg', 'planning_time_s', 'trajecto
                'path_length_m', 'goal_reached', 'final_pose', 'stats', 'tracking_law',
                'torque_smoothness')
 #: keys that follow :data:`RESULT_KEYS` when the writer knows them (readers accept their absence)
-OPTIONAL_RESULT_KEYS = ('compile_time_s',)
+OPTIONAL_RESULT_KEYS = ('robustness', 'compile_time_s')
 
 
 def goal_reached(pose: Pose2D | None, goal: Pose2D, tol_xy: float, tol_theta: float) -> bool:
@@ -169,7 +169,9 @@ def result_dict(result: PlanResult, tol_xy: float, tol_theta: float,
 
     :param tracking_law: the law the plan ships with
         (:func:`rover_kinoplan.config.tracking.tracking_law`); with it the object has exactly
-        :data:`RESULT_KEYS`, without it every key but ``tracking_law``
+        :data:`RESULT_KEYS`, without it every key but ``tracking_law``; ``robustness`` (the
+        planner's own perturbed-world check, :func:`rover_kinoplan.planning.robustness.check`)
+        follows when the check ran
     """
     fp = result.final_pose
     reached = result.success and result.goal is not None and goal_reached(
@@ -186,6 +188,7 @@ def result_dict(result: PlanResult, tol_xy: float, tol_theta: float,
         'stats': result.stats.as_dict(),
         **({'tracking_law': tracking_law} if tracking_law is not None else {}),
         'torque_smoothness': torque_smoothness(result.trajectory),
+        **({'robustness': result.robustness} if result.robustness is not None else {}),
     }
 
 

@@ -126,6 +126,8 @@ class PlanResult:
     :param goal: the goal the plan was made for
     :param tree: search-tree snapshot for pictures/markers: ``{'subgoals': (k, 3),
         'reached': (m, 3), 'unreached': (j, 3)}`` arrays of (x, y, theta)
+    :param robustness: the planner's own perturbed-world check of a successful plan
+        (:func:`rover_kinoplan.planning.robustness.check`), or None when it did not run
     """
 
     status: PlannerStatus
@@ -134,6 +136,7 @@ class PlanResult:
     stats: PlanStats = field(default_factory=PlanStats)
     goal: Pose2D | None = None
     tree: dict = field(default_factory=dict)
+    robustness: dict | None = None
 
     @property
     def success(self) -> bool:

@@ -65,6 +65,18 @@ class PlannerConfig:
     shortcut_cells_per_m: float = param(16.0, '1/m', 'local cell expansions of a shortcut '
                                         'search per metre of its Dubins path (at least '
                                         'cells_per_subgoal)', lo=0.1, hi=10_000.0)
+    robust_trials: int = param(0, '-', 'after a plan is found, drive it this many times in '
+                               'perturbed worlds with its tracking law (the trials of '
+                               '`verify`, another seed) and report the outcome with the plan '
+                               '(result.json robustness, ~/plan_result); 0 = no check',
+                               lo=0, hi=1000)
+    robust_attempts: int = param(1, '-', 'with robust_trials > 0: plans tried in all; while '
+                                 'the check finds the plan fragile (a trial failed), plan '
+                                 'again with constraint_margin tightened by '
+                                 'robust_margin_step each time and keep the plan with the '
+                                 'most successful trials (1 = check only)', lo=1, hi=10)
+    robust_margin_step: float = param(0.1, '-', 'how much each further robustness attempt '
+                                      'tightens constraint_margin', lo=0.0, hi=0.9)
     threads: int = param(0, '-', 'local searches run at once: 1 = one at a time; n > 1 = the '
                          'next best sub-goals on the open list are searched ahead on n '
                          'threads in all (0 = min(2, CPU cores)); the plan does not depend '

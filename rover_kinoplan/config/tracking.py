@@ -5,7 +5,7 @@ planned trajectory. :func:`tracking_law` names the law and lists every parameter
 unit, as written into ``result.json`` (``tracking_law``); ``rover-kinoplan verify`` drives a
 plan with the parameters read back from there (:func:`law_vector`), so a plan is checked with
 the law it shipped with. The compiled law is
-:func:`rover_kinoplan.replay.closed_loop.drive_kernel`.
+:func:`rover_kinoplan.planning.tracking.drive_kernel`.
 """
 
 from __future__ import annotations

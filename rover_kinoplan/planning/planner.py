@@ -8,7 +8,10 @@ in any heading (:meth:`Planner.goal_plane_tilt`) or beyond frictionless ground t
 be crossed on momentum (:attr:`Planner.momentum`) with NO_VALID_PATH at once, and
 otherwise runs the two-level search: the high-level A* (:mod:`.high_level`) with the
 physics-based local planner (:mod:`.low_level`), and on success the shortcut pass
-(:mod:`.shortcut`), which re-simulates the plan past needless detours and manoeuvres.  The
+(:mod:`.shortcut`), which re-simulates the plan past needless detours and manoeuvres.  With
+``planner.robust_trials`` > 0 the plan is then driven in that many perturbed worlds with its
+tracking law (:mod:`.robustness`); while a trial fails, up to ``planner.robust_attempts`` − 1
+further searches with tightened constraint margins may replace it.  The
 time limit and the cancel callable are polled between sub-goals and between the simulated
 motions of every cell expansion.
 
@@ -18,6 +21,7 @@ the planner never reads it from its configuration, so one planner serves any bud
 
 from __future__ import annotations
 
+import copy
 import dataclasses
 import math
 import os
@@ -41,6 +45,9 @@ from rover_kinoplan.planning.progress import PlanProgress
 from rover_kinoplan.planning.ompl_adapter import curve_space
 from rover_kinoplan.planning.shortcut import Link, ShortcutReport, Shortcutter
 from rover_kinoplan.types import PlannerStatus, PlanResult, PlanStats, Pose2D
+
+#: the tightest constraint margin a robustness attempt plans with [-] (the schema's lower bound)
+_MIN_MARGIN = 0.1
 
 _STOP_STATUS = {'timeout': PlannerStatus.TIMEOUT, 'canceled': PlannerStatus.CANCELED,
                 'iterations': PlannerStatus.TIMEOUT, 'exhausted': PlannerStatus.NO_VALID_PATH}
@@ -269,15 +276,28 @@ class Planner:
         if why is not None:
             return _result(t0, goal, PlannerStatus.NO_VALID_PATH, why)
 
+        result = self._search(state, t_start, start, goal, budget, tol_xy, t0, cancel, progress)
+        if result.success and pc.robust_trials > 0:
+            result = self._robust(result, state, t_start, start, goal, budget, tol_xy, t0,
+                                  cancel, progress)
+        return result
+
+    def _search(self, state, t_start: float, start: Pose2D, goal: Pose2D, budget: Budget,
+                tol_xy: float, t0: float, cancel, progress) -> PlanResult:
+        """One two-level search and its shortcut pass, within ``budget`` counted from t0.
+
+        :param state: the settled start state (not modified)
+        :param t_start: its time [s]
+        """
         rs = curve_space(self.config.rover.rho_min)
         goal_q = np.array([goal.x, goal.y, goal.theta])
-        watch = PlanProgress(t0, limit, lambda pose: rs.length(pose, goal_q),
+        watch = PlanProgress(t0, float(budget.time_limit_s), lambda pose: rs.length(pose, goal_q),
                              rs.length((start.x, start.y, start.theta),
                                        (goal.x, goal.y, goal.theta)),
                              cancel=cancel, progress=progress)
         local, *ahead = self._local_planners()
         out = self._high_level(local, rs, tol_xy).search(
-            BranchState(state, motion.initial_filter(self.model, state)),
+            BranchState(state.copy(), motion.initial_filter(self.model, state)),
             (start.x, start.y, start.theta), goal_q, should_stop=watch.should_stop,
             max_iterations=int(budget.max_iterations), on_processed=watch.on_processed,
             speculative=ahead)
@@ -286,7 +306,91 @@ class Planner:
         if out.goal_node is not None:
             shortened, report = self._shortcut(links, [local, *ahead], watch.should_stop)
         watch.report()
-        return self._assemble(out, links, shortened, report, t0, t_start, goal, budget)
+        result = self._assemble(out, links, shortened, report, t0, t_start, goal, budget)
+        if result.success and self.config.planner.robust_trials > 0:
+            result = self._check(result, start, goal, watch.should_stop, len(ahead) + 1, t0)
+        return result
+
+    def _robust(self, result: PlanResult, state, t_start: float, start: Pose2D, goal: Pose2D,
+                budget: Budget, tol_xy: float, t0: float, cancel, progress) -> PlanResult:
+        """Plan again with tighter constraint margins while the check finds the plan fragile.
+
+        Attempt k (1 ≤ k < ``planner.robust_attempts``) searches with ``constraint_margin``
+        − k·``robust_margin_step`` (slip, roll and pitch bounds all tightened), in what is
+        left of the time limit, and is checked in the same perturbed worlds.  The passes stop
+        at the first plan that succeeds in every trial, at the time limit or at a cancel; the
+        plan with the most successful trials is returned (the earlier on a tie).  Its
+        ``robustness`` says which margin it was planned with and how many plans were
+        checked; ``sim_steps`` and ``cells_expanded`` count every attempt's work.
+        """
+        pc = self.config.planner
+        best, tried = result, [result]
+        for k in range(1, pc.robust_attempts):
+            rob = best.robustness
+            if rob['trials_run'] < rob['trials'] or rob['success'] == rob['trials']:
+                break               # out of time, or nothing left to gain
+            margin = pc.constraint_margin - k * pc.robust_margin_step
+            if margin < _MIN_MARGIN or (cancel is not None and cancel()):
+                break
+            if time.perf_counter() - t0 >= float(budget.time_limit_s):
+                break
+            alt = self._variant(margin)._search(state, t_start, start, goal, budget, tol_xy,
+                                                t0, cancel, progress)
+            tried.append(alt)
+            if alt.status is PlannerStatus.CANCELED:
+                break
+            if (alt.success and alt.robustness['trials_run'] == alt.robustness['trials']
+                    and alt.robustness['success'] > rob['success']):
+                best = alt
+        k_best = next(k for k, r in enumerate(tried) if r is best)
+        margin = round(pc.constraint_margin - k_best * pc.robust_margin_step, 9)
+        best.robustness = dict(best.robustness, attempts=len(tried),
+                               constraint_margin=float(margin))
+        best.stats.sim_steps = sum(r.stats.sim_steps for r in tried)
+        best.stats.cells_expanded = sum(r.stats.cells_expanded for r in tried)
+        best.stats.planning_time_s = time.perf_counter() - t0
+        if any(r.status is PlannerStatus.CANCELED for r in tried):
+            best.status, best.message = PlannerStatus.CANCELED, 'planning was canceled'
+        return best
+
+    def _variant(self, margin: float) -> 'Planner':
+        """This planner with another ``constraint_margin`` (terrain, models and free space
+        shared; only the search model and the configuration differ)."""
+        other = copy.copy(self)
+        other.config = dataclasses.replace(
+            self.config, planner=dataclasses.replace(self.config.planner,
+                                                     constraint_margin=margin))
+        other.search_model = _search_model(other.config)
+        return other
+
+    def _check(self, result: PlanResult, start: Pose2D, goal: Pose2D, should_stop,
+               threads: int, t0: float) -> PlanResult:
+        """The planner's own robustness check of a successful plan (:mod:`.robustness`):
+        ``planner.robust_trials`` trials in perturbed worlds, driven with the plan's
+        tracking law; the figures go with the result (``result.robustness``).
+
+        The time limit skips the trials not yet started (the plan stays SUCCESS); a cancel
+        answers CANCELED with the plan, as during the shortcut pass.  The check's time is
+        part of the planning time.
+        """
+        from rover_kinoplan.config.tracking import law_vector, tracking_law
+        from rover_kinoplan.planning import robustness
+        world = robustness.World(self.terrain, self.config, start, goal)
+        reasons = []
+
+        def stop():
+            why = should_stop()
+            if why is not None:
+                reasons.append(why)
+            return why is not None
+
+        result.robustness = robustness.check(
+            world, result.trajectory, law_vector(tracking_law(self.config)),
+            self.config.planner.robust_trials, threads=threads, should_stop=stop)
+        result.stats.planning_time_s = time.perf_counter() - t0
+        if 'canceled' in reasons:
+            result.status, result.message = PlannerStatus.CANCELED, 'planning was canceled'
+        return result
 
     def _shortcut(self, links: list[Link], planners: list[PhysicsLocalPlanner],
                   should_stop) -> tuple[list[Link], ShortcutReport]:

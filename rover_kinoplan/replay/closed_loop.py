@@ -21,7 +21,6 @@ the feedback steers it back. The constraints are evaluated as in ``replay``.
 from __future__ import annotations
 
 import dataclasses
-import math
 
 import numpy as np
 from numba import njit
@@ -29,121 +28,12 @@ from numba import njit
 from rover_kinoplan.config.tracking import ANTI_SPIN_FRACTION, ANTI_SPIN_GAIN
 from rover_kinoplan.physics.constraints import peaks_dict, violations_from
 from rover_kinoplan.physics.layout import N_VIOLATIONS, P_N_AXLES, P_SLIP_LONG_MAX, P_U_MAX
-from rover_kinoplan.physics.outputs import body_planar, wheel_kinetic_grip, wheel_slip
-from rover_kinoplan.physics.timestep import log_row, make_work
-from rover_kinoplan.physics.tick import control_tick
-from rover_kinoplan.planning.control import body_feedback
-from rover_kinoplan.planning.motion import (M_CDT, M_KV, M_KVI, M_KW, M_KWI, M_LEAK, _wrap,
-                                            motion_params)
+from rover_kinoplan.planning.motion import M_CDT, M_KV, M_KVI, M_KW, M_KWI, M_LEAK, motion_params
+# the law itself lives in the planning layer (the planner's robustness check drives with it)
+from rover_kinoplan.planning.tracking import (  # noqa: F401 - re-exported
+    LW_CDT, LW_CUTOFF, LW_IMAX, LW_KTH, LW_KV, LW_KVI, LW_KW, LW_KWI, LW_KX, LW_KY, LW_LEAK,
+    LW_SIZE, LW_SPIN, LW_SPIN_GAIN, LW_UMAX, drive, drive_kernel)
 from rover_kinoplan.replay.start import settled_start
-
-
-#: indices of the law's parameter vector (:data:`rover_kinoplan.config.tracking.LAW_PARAMETERS`)
-(LW_KX, LW_KY, LW_KTH, LW_KV, LW_KVI, LW_KW, LW_KWI, LW_LEAK, LW_IMAX, LW_CUTOFF, LW_SPIN,
- LW_SPIN_GAIN, LW_UMAX, LW_CDT) = range(14)
-LW_SIZE = 14
-
-
-@njit(cache=True, nogil=True)
-def drive_kernel(law, P, ter, xs, xi, ref, noise, delay, log, viol, peak):
-    """Track the rows ``ref`` for ``ref.shape[0] − 1`` control ticks with the shipped law, in place.
-
-    The law (docs/DESIGN.md §5 "Executing a plan"): feed-forward ``ref``'s torques plus the
-    PI body law on the Kanayama-corrected references, distributed by traction, anti-spin,
-    saturation. Actuator imperfections for ``rover-kinoplan verify``: the feedback computed
-    at tick k acts at tick k + ``delay`` (the feed-forward is known in advance and stays
-    aligned with the plan; no feedback before tick ``delay``), and the applied torque of
-    wheel w at tick k is the commanded one × ``noise[k, w]`` before saturation. With
-    ``delay`` 0 and no noise this is bit for bit the closed-loop replay.
-
-    :param law: parameter vector (LW_SIZE,) (:func:`rover_kinoplan.config.tracking.law_vector`)
-    :param P: model parameters; ``ter`` the packed terrain; ``xs``/``xi`` the state
-    :param ref: trajectory rows (n, 15) of Γ: row k is the state at the start of tick k and
-        the torques planned for it
-    :param noise: (n − 1, 2·n_a) multiplicative torque factors, or (0, ·): none
-    :param delay: feedback delay [control ticks], ≥ 0
-    :param log: (n, 15) written with the driven rows (state at the start of each tick and the
-        torques applied during it; the final state with zero torques)
-    :param viol: (N_VIOLATIONS, 3) first (t, value, limit) per constraint (t < 0: none)
-    :param peak: (4,) slip peaks as in :func:`rover_kinoplan.physics.tick.rollout_kernel`
-    :return: number of ticks simulated
-    """
-    for c in range(viol.shape[0]):
-        viol[c, 0] = -1.0
-    for c in range(peak.shape[0]):
-        peak[c] = 0.0
-    work = make_work(P, viol, peak, np.zeros(0))
-    # each wheel's tick-mean longitudinal slip of the last tick (0 before the first)
-    slong = work.tick_slip_long
-    nw = 2 * int(P[P_N_AXLES])
-    u = np.zeros(nw)
-    cap = np.zeros(nw)
-    integ = np.zeros(2)          # integrals of the speed and yaw-rate errors
-    cdt = law[LW_CDT]
-    umax = law[LW_UMAX]
-    fb = np.array([law[LW_KV], law[LW_KVI], law[LW_KW], law[LW_KWI]])
-    noisy = noise.shape[0] > 0
-    # ring buffers of the feedback parts (value, and whether the term was added at all, so
-    # that the undelayed sums are formed exactly as without the buffer)
-    nb = delay + 1
-    corr = np.zeros((nb, nw))
-    has_corr = np.zeros((nb, nw), dtype=np.bool_)
-    spin = np.zeros((nb, nw))
-    has_spin = np.zeros((nb, nw), dtype=np.bool_)
-    k = ref.shape[0] - 1
-    for tick in range(k):
-        x, y, yaw, v, om = body_planar(P, xs)
-        c = math.cos(yaw)
-        s = math.sin(yaw)
-        dx = ref[tick, 1] - x
-        dy = ref[tick, 2] - y
-        ex = c * dx + s * dy
-        ey = -s * dx + c * dy
-        eth = _wrap(ref[tick, 4] - yaw)
-        vr = ref[tick, 7]
-        v_c = vr * math.cos(eth) + law[LW_KX] * ex
-        w_c = ref[tick, 8] + law[LW_KY] * vr * ey + law[LW_KTH] * math.sin(eth)
-        uc, ud = body_feedback(v_c, w_c, v, om, cdt, fb, integ, law[LW_IMAX], law[LW_LEAK])
-        # the front axle yaws passively: its left/right difference steers the other way
-        # when reversing (see control.wheel_torques)
-        front = -1.0 if vr < 0.0 else 1.0
-        # traction control: the correction goes to the wheels in proportion to the friction
-        # they can bring (μ_k·N), and not to a wheel already slipping past the cut-off — a
-        # torque on a wheel without grip only spins it up
-        cap_sum = 0.0
-        for w in range(nw):
-            cap[w] = wheel_kinetic_grip(P, xs, w)
-            if abs(wheel_slip(P, xs, w)[0]) > law[LW_CUTOFF]:
-                cap[w] = 0.0
-            cap_sum += cap[w]
-        slot = tick % nb
-        for w in range(nw):
-            has_corr[slot, w] = cap_sum > 0.0
-            if cap_sum > 0.0:
-                d = front * ud if w < 2 else ud
-                corr[slot, w] = (uc + (-d if w % 2 == 0 else d)) * cap[w] * nw / cap_sum
-            # anti-spin: a wheel whose last tick-mean slip passed the anti-spin slip gets its
-            # torque eased against the slip (slip_long < 0 when a forward torque spins the
-            # wheel); Γ itself keeps its tick means below the planner's margin, so on Γ this
-            # never acts
-            has_spin[slot, w] = abs(slong[w]) > law[LW_SPIN]
-            if has_spin[slot, w]:
-                spin[slot, w] = law[LW_SPIN_GAIN] * slong[w]
-        for w in range(nw):
-            uw = ref[tick, 9 + w]
-            if tick >= delay:
-                late = (tick - delay) % nb
-                if has_corr[late, w]:
-                    uw += corr[late, w]
-                if has_spin[late, w]:
-                    uw += spin[late, w]
-            if noisy:
-                uw *= noise[tick, w]
-            u[w] = min(umax, max(-umax, uw))
-        log_row(P, xs, u, log[tick])
-        control_tick(P, ter, work, xs, xi, u, True, False)
-    log_row(P, xs, u * 0.0, log[k])
-    return k
 
 
 @njit(cache=True, nogil=True)
@@ -166,32 +56,6 @@ def track_kernel(mp, gains, P, ter, xs, xi, ref, log, viol, peak):
     law[LW_CDT] = mp[M_CDT]
     nw = 2 * int(P[P_N_AXLES])
     return drive_kernel(law, P, ter, xs, xi, ref, np.zeros((0, nw)), 0, log, viol, peak)
-
-
-def drive(model, packed, state, traj: np.ndarray, law, *, noise=None, delay: int = 0) -> tuple:
-    """Drive ``traj`` closed-loop from ``state`` with a law vector (:func:`drive_kernel`).
-
-    :param model: the ``RoverModel`` (any physics step whose multiple is the control tick)
-    :param packed: the ``PackedTerrain``
-    :param state: the start state, advanced in place
-    :param traj: trajectory rows (n, 15) of Γ
-    :param law: the law's parameter vector (:func:`rover_kinoplan.config.tracking.law_vector`)
-    :param noise: (n − 1, 2·n_a) multiplicative torque factors, or None
-    :param delay: feedback delay [control ticks]
-    :return: (driven rows (n, 15), violations as ``physics`` reports them, slip peaks dict)
-    """
-    ref = np.ascontiguousarray(traj, dtype=np.float64)
-    nw = 2 * int(model.P[P_N_AXLES])
-    nz = (np.zeros((0, nw)) if noise is None
-          else np.ascontiguousarray(noise, dtype=np.float64).reshape(-1, nw))
-    if nz.shape[0] not in (0, len(ref) - 1):
-        raise ValueError(f'noise: expected {len(ref) - 1} rows, got {nz.shape[0]}')
-    log = np.zeros_like(ref)
-    viol = np.zeros((N_VIOLATIONS, 3))
-    peak = np.zeros(4)
-    drive_kernel(np.ascontiguousarray(law, dtype=np.float64), model.P, packed.arrays,
-                 state.xs, state.xi, ref, nz, int(delay), log, viol, peak)
-    return log, violations_from(viol), peaks_dict(peak)
 
 
 def track(scenario, traj: np.ndarray, *, dt_scale: float = 1.0) -> tuple:

@@ -2,7 +2,7 @@
 
 A plan (``result.json`` + ``trajectory.csv`` of ``plan --out``) is driven with the tracking law
 it shipped with (``result.json`` ``tracking_law``, :mod:`rover_kinoplan.config.tracking`;
-compiled in :func:`.closed_loop.drive_kernel`) in perturbed worlds
+compiled in :func:`rover_kinoplan.planning.tracking.drive_kernel`) in perturbed worlds
 (:class:`~rover_kinoplan.config.verify.VerifyConfig`): another physics step, friction,
 mass and CG height, smooth terrain-height noise, a start error, actuator noise and a feedback
 delay. Each trial draws its world from ``numpy.random.default_rng([seed, index])``, so a
@@ -33,16 +33,14 @@ from rover_kinoplan import physics
 from rover_kinoplan.config.tracking import law_vector
 from rover_kinoplan.config.verify import VerifyConfig
 from rover_kinoplan.errors import KinoplanError
-from rover_kinoplan.replay.closed_loop import drive
-from rover_kinoplan.replay.metrics import peak_ratios
-from rover_kinoplan.results import goal_reached, read_trajectory_csv
-from rover_kinoplan.types import Pose2D, wrap_angle
+# the trials themselves (drawing a world, driving the plan in it) are the planner's own
+# robustness check; verify runs many of them on a written plan
+from rover_kinoplan.planning.robustness import (  # noqa: F401 - re-exported
+    HARD, OUTCOMES, SOFT, build_world, crashed, draw, height_noise, trial)
+from rover_kinoplan.planning.tracking import drive
+from rover_kinoplan.results import read_trajectory_csv
+from rover_kinoplan.types import wrap_angle
 
-#: violations that make a trial fail however close it ends to the goal
-HARD = ('collision', 'roll', 'pitch', 'contact_left', 'contact_right', 'off_map', 'numerical')
-#: exceedances reported as peak ratios (a violation of these alone does not fail a trial)
-SOFT = ('slip_long', 'slip_lat', 'yaw_rate')
-OUTCOMES = ('success', 'hard_violation', 'goal_missed', 'crashed')
 #: a plan's first row must lie this close to the scenario's settled start [m], [rad]
 START_TOL_XY, START_TOL_THETA = 0.01, 1e-3
 #: sweep axes: (name, unit, nominal, far end, integer); the bound is the value farthest
@@ -100,162 +98,12 @@ def load_plan(scenario, plan_dir) -> Plan:
     return Plan(traj, res['tracking_law'], vec)
 
 
-# ---------------------------------------------------------------------------- drawing
-
-
-def draw(scenario, vc: VerifyConfig, seed: int, index: int, n_ticks: int,
-         override: dict | None = None) -> dict:
-    """The perturbation of trial ``index`` (everything but the noise fields, which are drawn
-    again from the same generator in :func:`build_world` and :func:`run_trial`).
-
-    :param override: sweep values (``friction_scale``, ``mass_scale``, ``terrain_noise_sigma``,
-        ``delay_ticks``) that replace the drawn ones
-    :return: JSON-able dict
-    """
-    rng = np.random.default_rng([int(seed), int(index)])
-    override = override or {}
-    period = round(1.0 / vc.fine_fraction) if vc.fine_fraction > 0 else 0
-    fine = period > 0 and index % period == period - 1
-    friction = {}
-    for label, cls in sorted(scenario.terrain.regions.classes.items()):
-        fs, fk = rng.uniform(vc.friction_scale_lo, vc.friction_scale_hi, 2)
-        z = rng.uniform(0.0, vc.friction_zero_max)
-        if 'friction_scale' in override:
-            fs = fk = float(override['friction_scale'])
-            mu_s, mu_k = cls.mu_static * fs, cls.mu_kinetic * fk
-        elif cls.mu_static == 0.0:
-            mu_s = mu_k = z
-        else:
-            mu_s, mu_k = cls.mu_static * fs, cls.mu_kinetic * fk
-        friction[str(label)] = {'mu_static': float(mu_s), 'mu_kinetic': float(min(mu_k, mu_s))}
-    mass = float(rng.uniform(vc.mass_scale_lo, vc.mass_scale_hi))
-    cg = float(rng.uniform(-vc.cg_height_offset, vc.cg_height_offset))
-    sx, sy = rng.uniform(-vc.start_xy_error, vc.start_xy_error, 2)
-    sth = rng.uniform(-vc.start_theta_error, vc.start_theta_error)
-    return {'dt_factor': vc.fine_dt_factor if fine else vc.dt_factor,
-            'friction': friction,
-            'mass_scale': float(override.get('mass_scale', mass)),
-            'cg_height_offset': cg,
-            'terrain_noise_sigma': float(override.get('terrain_noise_sigma',
-                                                      vc.terrain_noise_sigma)),
-            'terrain_noise_corr': vc.terrain_noise_corr,
-            'start_error': {'x': float(sx), 'y': float(sy), 'theta': float(sth)},
-            'torque_noise': vc.torque_noise,
-            'delay_ticks': int(override.get('delay_ticks', vc.delay_ticks)),
-            'ticks': int(n_ticks)}
-
-
-def _noise_rng(seed: int, index: int, what: int) -> np.random.Generator:
-    return np.random.default_rng([int(seed), int(index), what])
-
-
-def height_noise(shape, resolution: float, sigma: float, corr: float,
-                 rng: np.random.Generator) -> np.ndarray:
-    """Smooth height noise: white noise, Gaussian-filtered with σ_f = corr/resolution cells,
-    scaled to standard deviation ``sigma`` [m]."""
-    from scipy.ndimage import gaussian_filter
-    f = gaussian_filter(rng.standard_normal(shape), corr / resolution, mode='reflect')
-    sd = float(f.std())
-    return f * (sigma / sd) if sd > 0 else f * 0.0
-
-
-def build_world(scenario, pert: dict, seed: int, index: int):
-    """Model at the plan's step, model at the trial's step, packed terrain of one trial."""
-    cfg = scenario.config
-    rv = cfg.rover
-    m = pert['mass_scale']
-    rover = dataclasses.replace(rv, body_mass=rv.body_mass * m, axle_mass=rv.axle_mass * m,
-                                body_clearance=rv.body_clearance + pert['cg_height_offset'])
-    plan_ph = cfg.physics
-    run_ph = dataclasses.replace(plan_ph, dt=plan_ph.dt * pert['dt_factor'])
-    run_ph.validate()
-    plan_model = physics.build_model(rover, plan_ph)
-    run_model = plan_model if pert['dt_factor'] == 1.0 else physics.build_model(rover, run_ph)
-    ter = scenario.terrain
-    if pert['terrain_noise_sigma'] > 0.0:
-        g, reg = ter.grid, ter.regions
-        elev = np.asarray(g.elevation, dtype=float) + height_noise(
-            g.elevation.shape, g.resolution, pert['terrain_noise_sigma'],
-            pert['terrain_noise_corr'], _noise_rng(seed, index, 1))
-        from rover_kinoplan.terrain import build_terrain
-        classes = {k: v for k, v in reg.classes.items() if k != 0}
-        # the traversability mask of the scenario (private: the terrain keeps no other copy)
-        ter = build_terrain(elev, g.resolution, g.origin, labels=reg.labels, classes=classes,
-                            default=reg.classes[0], obstacles=ter.obstacles,
-                            traversability=ter._blocked, config=ter.config)
-    packed = physics.pack_terrain(ter, rover.wheel_radius)
-    # friction per region class, on a copy of the surface table (the packed terrain of the
-    # scenario is shared)
-    from rover_kinoplan.physics.layout import SF_MU_K, SF_MU_S
-    surf = packed.arrays.surf.copy()
-    labels = ter.regions.labels.reshape(-1)
-    for label, mu in pert['friction'].items():
-        sel = labels == int(label)
-        surf[sel, SF_MU_S] = mu['mu_static']
-        surf[sel, SF_MU_K] = mu['mu_kinetic']
-    packed = physics.PackedTerrain(packed.arrays._replace(surf=surf), ter)
-    return plan_model, run_model, packed
-
-
 # ---------------------------------------------------------------------------- one trial
 
 
 def _trial(scenario, plan: Plan, vc: VerifyConfig, seed: int, index: int,
            override: dict | None = None) -> dict:
-    traj = plan.traj
-    pert = draw(scenario, vc, seed, index, len(traj) - 1, override)
-    plan_model, run_model, packed = build_world(scenario, pert, seed, index)
-    st, se = scenario.start, pert['start_error']
-    state = physics.init(plan_model, packed, Pose2D(st.x + se['x'], st.y + se['y'],
-                                                    st.theta + se['theta']))
-    state = physics.rebase(state, run_model)
-    nw = 2 * plan_model.rover.n_axles
-    noise = None
-    if pert['torque_noise'] > 0.0:
-        noise = _noise_rng(seed, index, 2).normal(1.0, pert['torque_noise'],
-                                                  (len(traj) - 1, nw))
-    log, found, slip_peaks = drive(run_model, packed, state, traj, plan.law_vector,
-                                   noise=noise, delay=pert['delay_ticks'])
-    cfg = scenario.config
-    pc = cfg.planner
-    x, y, _, yaw, _, _ = state.pose()
-    final = Pose2D(x, y, yaw)
-    finite = all(math.isfinite(v) for v in (x, y, yaw))
-    reached = finite and goal_reached(final, scenario.goal, pc.goal_tolerance_xy,
-                                      pc.goal_tolerance_theta)
-    hard = sorted((v for v in found.values() if v.name in HARD), key=lambda v: v.t)
-    outcome = 'hard_violation' if hard else ('success' if reached else 'goal_missed')
-    ratios = peak_ratios(cfg, slip_peaks, log[:, 8])
-    with np.errstate(invalid='ignore'):
-        dx, dy = log[:, 1] - traj[:, 1], log[:, 2] - traj[:, 2]
-        ct = -np.sin(traj[:, 4]) * dx + np.cos(traj[:, 4]) * dy
-        he = (log[:, 4] - traj[:, 4] + np.pi) % (2 * np.pi) - np.pi
-    rec = {'index': int(index), 'perturbation': pert, 'outcome': outcome,
-           'hard_violations': [v.as_dict() for v in hard],
-           'violations': sorted((v.as_dict() for v in found.values()), key=lambda v: v['t']),
-           'peak_over_limit': {k: ratios[k] for k in SOFT},
-           'final_pose_error': {'xy': final.distance(scenario.goal) if finite else None,
-                                'theta': abs(wrap_angle(yaw - scenario.goal.theta))
-                                if finite else None},
-           'tracking': {'cross_track_max_m': float(np.max(np.abs(ct))),
-                        'cross_track_rms_m': float(np.sqrt(np.mean(ct ** 2))),
-                        'heading_max_rad': float(np.max(np.abs(he))),
-                        'heading_rms_rad': float(np.sqrt(np.mean(he ** 2)))},
-           # for the figure only (not written): every 10th row
-           '_trace': {'t': log[::10, 0], 'x': log[::10, 1], 'y': log[::10, 2],
-                      'cross_track': ct[::10]}}
-    return _finite(rec)
-
-
-def _finite(obj):
-    """Non-finite floats become None (JSON has no NaN)."""
-    if isinstance(obj, dict):
-        return {k: (v if k == '_trace' else _finite(v)) for k, v in obj.items()}
-    if isinstance(obj, list):
-        return [_finite(v) for v in obj]
-    if isinstance(obj, float) and not math.isfinite(obj):
-        return None
-    return obj
+    return trial(scenario, plan.traj, plan.law_vector, vc, seed, index, override)
 
 
 def run_trial(scenario, plan: Plan, vc: VerifyConfig, seed: int, index: int,
@@ -264,10 +112,7 @@ def run_trial(scenario, plan: Plan, vc: VerifyConfig, seed: int, index: int,
     try:
         return _trial(scenario, plan, vc, seed, index, override)
     except Exception as exc:     # noqa: BLE001 - a crashed trial is a result, not an abort
-        return {'index': int(index), 'outcome': 'crashed',
-                'error': f'{type(exc).__name__}: {exc}', 'perturbation': None,
-                'hard_violations': [], 'violations': [], 'peak_over_limit': None,
-                'final_pose_error': None, 'tracking': None}
+        return crashed(index, exc)
 
 
 # ---------------------------------------------------------------------------- processes

@@ -433,14 +433,23 @@ class PlannerNode(Node):
         ``margin_roll`` … ``margin_torque``: the plan's own peak / bound
         (:func:`~rover_kinoplan.results.plan_margins`); ``clearance_margin_m``: the
         clearance the search model added to every obstacle; ``tracking_law``: the feedback
-        law the torques were planned with, as the JSON object of ``result.json``.  The
-        planner runs no perturbed-world check of its own: closed-loop figures come from
-        ``rover-kinoplan verify``.
+        law the torques were planned with, as the JSON object of ``result.json``.  With
+        ``planner.robust_trials`` > 0 the planner's own perturbed-world check ran
+        (:func:`rover_kinoplan.planning.robustness.check`): ``robust_trials``,
+        ``robust_trials_run``, ``robust_success_rate``, ``robust_hard_violation_rate``,
+        ``robust_slip_peak_ratio_max``, ``robust_cross_track_max_m``, ``robust_seed`` (a
+        value that does not exist is the empty string).
         """
         values = {f'margin_{k}': round(v, 6)
                   for k, v in plan_margins(config, result.trajectory).items()}
         values['clearance_margin_m'] = float(config.planner.clearance_margin)
         values['tracking_law'] = json.dumps(tracking_law(config), sort_keys=True)
+        rob = result.robustness
+        if rob is not None:
+            for key in ('trials', 'trials_run', 'success_rate', 'hard_violation_rate',
+                        'slip_peak_ratio_max', 'cross_track_max_m', 'seed'):
+                v = rob.get(key)
+                values[f'robust_{key}'] = '' if v is None else v
         return values
 
     def _markers(self, result, snap, config):

@@ -100,6 +100,25 @@ def test_success_publishes_path_trajectory_tree_and_result(fresh):
     assert d['last_error_code'] == 0 and d['plans_served'] >= 1
 
 
+def test_plan_result_carries_the_planner_s_own_check_when_it_runs(fresh):
+    from rclpy.parameter import Parameter
+    h = fresh
+    _, _, res = plan_ok(h)
+    assert not any(k.startswith('robust_') for k in res)          # off by default
+    h.node.set_parameters([Parameter('planner.robust_trials', value=3)])
+    try:
+        _, _, res = plan_ok(h)
+    finally:
+        h.node.set_parameters([Parameter('planner.robust_trials', value=0)])
+    from rover_kinoplan.planning.robustness import CHECK_SEED
+    assert res['robust_trials'] == 3 and res['robust_trials_run'] == 3, res
+    assert res['robust_seed'] == CHECK_SEED
+    # a 2 m straight on flat ground: every perturbed world reaches the goal, on track
+    assert res['robust_success_rate'] == 1.0 and res['robust_hard_violation_rate'] == 0.0
+    assert 0.0 <= res['robust_cross_track_max_m'] < 0.1
+    assert res['robust_slip_peak_ratio_max'] >= 0.0
+
+
 def test_start_equals_goal_is_a_trivial_success(fresh):
     req, resp, res = plan_ok(fresh, START, START)
     assert len(resp.plan.poses) <= 2
