@@ -76,7 +76,7 @@ def peak_ratios(config, slip_peaks: dict, omega: np.ndarray) -> dict:
 def draw(scenario, vc: VerifyConfig, seed: int, index: int, n_ticks: int,
          override: dict | None = None) -> dict:
     """The perturbation of trial ``index`` (everything but the noise fields, which are drawn
-    again from the same generator in :func:`build_world` and :func:`run_trial`).
+    again from the seed and index in :func:`build_world` and :func:`trial`).
 
     :param override: sweep values (``friction_scale``, ``mass_scale``, ``terrain_noise_sigma``,
         ``delay_ticks``) that replace the drawn ones
@@ -116,6 +116,7 @@ def draw(scenario, vc: VerifyConfig, seed: int, index: int, n_ticks: int,
 
 
 def noise_rng(seed: int, index: int, what: int) -> np.random.Generator:
+    """The generator of trial ``index``'s noise field ``what`` (1 terrain heights, 2 torques)."""
     return np.random.default_rng([int(seed), int(index), what])
 
 
