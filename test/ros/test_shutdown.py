@@ -153,3 +153,40 @@ def test_sigint_stops_a_node_started_with_sigint_ignored(installed_prefix, domai
         _kill(proc)
     assert rc == 0, out + err
     assert 'Traceback' not in out + err, out + err
+
+
+FAKE_NODE = {
+    # a signal that arrives while an extension module initialises: the extension's import
+    # machinery turns the handler's KeyboardInterrupt into an ImportError (seen with OMPL)
+    'interrupted': ('import os, signal\n'
+                    'try:\n'
+                    '    os.kill(os.getpid(), signal.SIGINT)\n'
+                    'except KeyboardInterrupt as exc:\n'
+                    '    raise ImportError("Encountered an error while initializing the '
+                    'extension.") from exc\n'),
+    # a real import error, no signal: it must not be swallowed
+    'broken': 'raise ImportError("no module named nothing_here")\n',
+}
+
+
+@pytest.mark.parametrize('case', sorted(FAKE_NODE))
+def test_entry_script_exits_0_on_a_signal_inside_an_import_and_raises_a_real_import_error(
+        tmp_path, case):
+    """The entry script itself, with ``rover_kinoplan.ros.node`` replaced by a stand-in
+    that reproduces each case deterministically."""
+    import os
+    import pathlib
+    pkg = tmp_path / 'rover_kinoplan'
+    (pkg / 'ros').mkdir(parents=True)
+    (pkg / '__init__.py').write_text('')
+    (pkg / 'ros' / '__init__.py').write_text('')
+    (pkg / 'ros' / 'node.py').write_text(FAKE_NODE[case] + 'def main():\n    return 5\n')
+    script = pathlib.Path(__file__).resolve().parents[2] / 'scripts' / 'planner_node'
+    env = dict(os.environ, PYTHONPATH=str(tmp_path))
+    proc = subprocess.run([sys.executable, str(script)], env=env, capture_output=True,
+                          text=True, timeout=120)
+    if case == 'interrupted':
+        assert proc.returncode == 0, proc.stderr
+        assert 'Traceback' not in proc.stderr + proc.stdout, proc.stderr
+    else:
+        assert proc.returncode == 1 and 'no module named nothing_here' in proc.stderr
