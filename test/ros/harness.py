@@ -177,14 +177,14 @@ class Harness:
         with self._lock:
             self.got[key].clear()
 
-    def wait_for(self, pred, timeout=30.0, what='condition'):
-        """Poll ``pred()`` until truthy; return its value."""
+    def wait_for(self, pred, timeout=30.0, what='condition', poll=0.02):
+        """Poll ``pred()`` every ``poll`` s until truthy; return its value."""
         end = time.monotonic() + timeout
         while time.monotonic() < end:
             v = pred()
             if v:
                 return v
-            time.sleep(0.02)
+            time.sleep(poll)
         raise AssertionError(f'timed out after {timeout} s waiting for {what}')
 
     def call_async(self, req):

@@ -124,6 +124,12 @@ def test_cancel_sent_right_after_the_request_cancels_it(h, setup):
                                                        stamp=(60 + k, 0)))
             req = request(pose(1.5, 3.0), pose(3.5, 3.0))
             fut = h.call_async(req)
+            # the two services' requests are not ordered with each other (each has its own
+            # reader): a cancel sent at once can be served before the plan's callback and is
+            # then rightly "no plan is running" (seen once in CI, the 5th of 5). So the cancel
+            # goes out the moment the callback has begun, without a sleep
+            h.wait_for(lambda: h.node.diagnostics_values()['busy'], 20.0, 'plan callback',
+                       poll=0.001)
             cancel = h.cancel_cli.call_async(Trigger.Request())
             h.wait_for(cancel.done, 20.0, 'cancel answer')
             h.wait_for(fut.done, 20.0, 'plan answer')

@@ -156,21 +156,21 @@ def test_sigint_stops_a_node_started_with_sigint_ignored(installed_prefix, domai
 
 
 FAKE_NODE = {
-    # a signal that arrives while an extension module initialises: the extension's import
-    # machinery turns the handler's KeyboardInterrupt into an ImportError (seen with OMPL)
-    'interrupted': ('import os, signal\n'
-                    'try:\n'
-                    '    os.kill(os.getpid(), signal.SIGINT)\n'
-                    'except KeyboardInterrupt as exc:\n'
-                    '    raise ImportError("Encountered an error while initializing the '
-                    'extension.") from exc\n'),
+    # a signal that arrives while a module imports: the import must run to its end (a
+    # KeyboardInterrupt raised inside an extension module's initialisation aborted the
+    # process, seen with OMPL's), then the process exits 0 without starting the node
+    'interrupted': ('import os, signal, sys\n'
+                    'os.kill(os.getpid(), signal.SIGINT)\n'
+                    'for _ in range(1000):\n'
+                    '    pass\n'
+                    'print("import finished", flush=True)\n'),
     # a real import error, no signal: it must not be swallowed
     'broken': 'raise ImportError("no module named nothing_here")\n',
 }
 
 
 @pytest.mark.parametrize('case', sorted(FAKE_NODE))
-def test_entry_script_exits_0_on_a_signal_inside_an_import_and_raises_a_real_import_error(
+def test_entry_script_lets_an_interrupted_import_finish_then_exits_0_and_raises_a_real_import_error(
         tmp_path, case):
     """The entry script itself, with ``rover_kinoplan.ros.node`` replaced by a stand-in
     that reproduces each case deterministically."""
@@ -185,8 +185,9 @@ def test_entry_script_exits_0_on_a_signal_inside_an_import_and_raises_a_real_imp
     env = dict(os.environ, PYTHONPATH=str(tmp_path))
     proc = subprocess.run([sys.executable, str(script)], env=env, capture_output=True,
                           text=True, timeout=120)
-    if case == 'interrupted':
+    if case == 'interrupted':       # main() would return 5
         assert proc.returncode == 0, proc.stderr
+        assert proc.stdout == 'import finished\n', proc.stdout
         assert 'Traceback' not in proc.stderr + proc.stdout, proc.stderr
     else:
         assert proc.returncode == 1 and 'no module named nothing_here' in proc.stderr
