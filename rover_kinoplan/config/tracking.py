@@ -13,20 +13,31 @@ from __future__ import annotations
 from rover_kinoplan.errors import KinoplanError
 
 #: name and version of the law; a change of its equations gets a new name
-TRACKING_LAW_NAME = 'kanayama_pi_v1'
+TRACKING_LAW_NAME = 'kanayama_pi_v2'
+#: the earlier law, still read from older plans' result.json (it differs only in the anti-spin
+#: term: a torque added against the slip, gain ``anti_spin_gain``, instead of easing)
+TRACKING_LAW_V1 = 'kanayama_pi_v1'
 #: where the equations are written down
 TRACKING_LAW_EQUATIONS = 'docs/DESIGN.md §5 "Executing a plan"'
 
 #: tick-mean slip, as a fraction of physics.slip_long_max, above which a wheel's torque is
 #: eased (anti-spin) [-]
 ANTI_SPIN_FRACTION = 0.9
-#: torque eased per m/s of tick-mean longitudinal slip [N·m·s/m]
+#: slip span over which an eased wheel's torque falls from full to zero, as a fraction of
+#: physics.slip_long_max [-] (``kanayama_pi_v2``: zero torque from 1.8 × the bound on)
+ANTI_SPIN_WIDTH_FRACTION = 0.9
+#: torque added against the slip per m/s of tick-mean slip [N·m·s/m] (``kanayama_pi_v1``
+#: only: on a wheel without grip that loop gain is 3.3 per tick, R·T/I_y × 100, and with one
+#: tick of delay it rings between ±u_max; BENCHMARKS.md "Anti-spin")
 ANTI_SPIN_GAIN = 100.0
 #: a wheel slipping past this fraction of physics.slip_long_max gets no share of the
 #: feedback torque (traction control) [-]
 TRACTION_CUTOFF_FRACTION = 0.5
 #: the integral torques are bounded by this fraction of rover.u_max (anti wind-up) [-]
 INTEGRAL_TORQUE_FRACTION = 0.5
+#: the law's form, the last entry of the compiled law's vector: 1 eases a spinning wheel's
+#: torque toward zero (v2), 0 adds a torque against its slip (v1)
+FORM_EASE, FORM_ADD = 1.0, 0.0
 
 #: the law's parameters in the order of the compiled law's parameter vector:
 #: (name, unit, meaning)
@@ -49,11 +60,20 @@ LAW_PARAMETERS = (
      f'share ({TRACTION_CUTOFF_FRACTION:g} x physics.slip_long_max)'),
     ('anti_spin_slip', 'm/s', 's_a: tick-mean slip above which a wheel is eased '
      f'({ANTI_SPIN_FRACTION:g} x physics.slip_long_max)'),
-    ('anti_spin_gain', 'N*m*s/m', 'K_a: torque eased per m/s of tick-mean slip'),
+    ('anti_spin_width', 'm/s', 'w_a: slip span over which the eased torque falls to zero '
+     f'({ANTI_SPIN_WIDTH_FRACTION:g} x physics.slip_long_max)'),
     ('torque_max', 'N*m', 'u_max: saturation of every wheel torque (rover.u_max)'),
     ('control_dt', 's', 'T: control tick, the feed-forward is held for one tick '
      '(physics.control_dt)'),
 )
+
+
+#: the parameters of ``kanayama_pi_v1`` (older plans): those of v2 with ``anti_spin_gain`` in
+#: the place of ``anti_spin_width``
+LAW_PARAMETERS_V1 = tuple(
+    ('anti_spin_gain', 'N*m*s/m', 'K_a: torque added against the slip per m/s of tick-mean '
+     'slip') if name == 'anti_spin_width' else (name, unit, meaning)
+    for name, unit, meaning in LAW_PARAMETERS)
 
 
 def tracking_law(config) -> dict:
@@ -72,7 +92,7 @@ def tracking_law(config) -> dict:
         'integral_torque_max': INTEGRAL_TORQUE_FRACTION * rv.u_max,
         'traction_cutoff_slip': TRACTION_CUTOFF_FRACTION * ph.slip_long_max,
         'anti_spin_slip': ANTI_SPIN_FRACTION * ph.slip_long_max,
-        'anti_spin_gain': ANTI_SPIN_GAIN,
+        'anti_spin_width': ANTI_SPIN_WIDTH_FRACTION * ph.slip_long_max,
         'torque_max': rv.u_max,
         'control_dt': ph.control_dt,
     }
@@ -84,21 +104,26 @@ def tracking_law(config) -> dict:
 def law_vector(law: dict) -> list[float]:
     """The compiled law's parameter vector from a ``tracking_law`` object.
 
-    :param law: as :func:`tracking_law` returns it (or read back from ``result.json``)
-    :return: the values in :data:`LAW_PARAMETERS` order
+    :param law: as :func:`tracking_law` returns it (or read back from ``result.json``; a plan
+        of the earlier ``kanayama_pi_v1`` is read with its own parameters)
+    :return: the values in :data:`LAW_PARAMETERS` order (``LAW_PARAMETERS_V1`` for v1), then
+        the form (:data:`FORM_EASE` or :data:`FORM_ADD`)
     :raises KinoplanError: on another law name or a missing or non-numeric parameter
     """
-    if not isinstance(law, dict) or law.get('name') != TRACKING_LAW_NAME:
-        name = law.get('name') if isinstance(law, dict) else law
+    name = law.get('name') if isinstance(law, dict) else law
+    known = {TRACKING_LAW_NAME: (LAW_PARAMETERS, FORM_EASE),
+             TRACKING_LAW_V1: (LAW_PARAMETERS_V1, FORM_ADD)}
+    if not isinstance(law, dict) or name not in known:
         raise KinoplanError(f'tracking_law: unknown law {name!r} (this version runs '
-                            f'{TRACKING_LAW_NAME!r})')
+                            f'{TRACKING_LAW_NAME!r} and reads {TRACKING_LAW_V1!r})')
+    params, form = known[name]
     gains = law.get('gains')
     out = []
-    for name, unit, _ in LAW_PARAMETERS:
-        g = gains.get(name) if isinstance(gains, dict) else None
+    for pname, unit, _ in params:
+        g = gains.get(pname) if isinstance(gains, dict) else None
         v = g.get('value') if isinstance(g, dict) else None
         if isinstance(v, bool) or not isinstance(v, (int, float)) or v != v or v < 0:
-            raise KinoplanError(f'tracking_law.gains.{name}: expected a non-negative number '
+            raise KinoplanError(f'tracking_law.gains.{pname}: expected a non-negative number '
                                 f'[{unit}], got {v!r}')
         out.append(float(v))
-    return out
+    return out + [form]

@@ -7,7 +7,9 @@ torques (feed-forward) plus the body-tracking torques of the local planner's own
     v_c = v_r cos e_θ + k_x e_x,    ω_c = ω_r + k_y v_r e_y + k_θ sin e_θ
 
 distributed to the wheels by traction, with anti-spin and saturation; the parameters are
-the law vector of :mod:`rover_kinoplan.config.tracking`.  It lives in the planning layer
+the law vector of :mod:`rover_kinoplan.config.tracking`. Anti-spin eases a spinning wheel's
+torque toward zero (``kanayama_pi_v2``); the earlier ``kanayama_pi_v1`` added a torque
+against the slip instead, and plans that name it are still driven that way.  It lives in the planning layer
 because the planner's own robustness check (:mod:`.robustness`) drives its plans with it;
 ``replay`` (closed-loop replay, ``verify``) uses the same kernel.
 """
@@ -29,9 +31,10 @@ from rover_kinoplan.planning.motion import _wrap
 
 
 #: indices of the law's parameter vector (:data:`rover_kinoplan.config.tracking.LAW_PARAMETERS`)
+#: (LW_SPIN_GAIN holds v2's easing width [m/s], or v1's gain [N·m·s/m]; LW_FORM says which)
 (LW_KX, LW_KY, LW_KTH, LW_KV, LW_KVI, LW_KW, LW_KWI, LW_LEAK, LW_IMAX, LW_CUTOFF, LW_SPIN,
- LW_SPIN_GAIN, LW_UMAX, LW_CDT) = range(14)
-LW_SIZE = 14
+ LW_SPIN_GAIN, LW_UMAX, LW_CDT, LW_FORM) = range(15)
+LW_SIZE = 15
 
 
 @njit(cache=True, nogil=True)
@@ -40,7 +43,9 @@ def drive_kernel(law, P, ter, xs, xi, ref, noise, delay, log, viol, peak):
 
     The law (docs/DESIGN.md §5 "Executing a plan"): feed-forward ``ref``'s torques plus the
     PI body law on the Kanayama-corrected references, distributed by traction, anti-spin,
-    saturation. Actuator imperfections for ``rover-kinoplan verify``: the feedback computed
+    saturation. Anti-spin (``law[LW_FORM]`` 1, v2) scales the torque of a wheel whose last
+    tick-mean slip |s̄| exceeds s_a by max(0, 1 − (|s̄| − s_a)/w_a); form 0 (v1) adds
+    K_a·s̄ instead. Actuator imperfections for ``rover-kinoplan verify``: the feedback computed
     at tick k acts at tick k + ``delay`` (the feed-forward is known in advance and stays
     aligned with the plan; no feedback before tick ``delay``), and the applied torque of
     wheel w at tick k is the commanded one × ``noise[k, w]`` before saturation. With
@@ -80,6 +85,7 @@ def drive_kernel(law, P, ter, xs, xi, ref, noise, delay, log, viol, peak):
     has_corr = np.zeros((nb, nw), dtype=np.bool_)
     spin = np.zeros((nb, nw))
     has_spin = np.zeros((nb, nw), dtype=np.bool_)
+    ease = law[LW_FORM] > 0.5
     k = ref.shape[0] - 1
     for tick in range(k):
         x, y, yaw, v, om = body_planar(P, xs)
@@ -113,12 +119,19 @@ def drive_kernel(law, P, ter, xs, xi, ref, noise, delay, log, viol, peak):
                 d = front * ud if w < 2 else ud
                 corr[slot, w] = (uc + (-d if w % 2 == 0 else d)) * cap[w] * nw / cap_sum
             # anti-spin: a wheel whose last tick-mean slip passed the anti-spin slip gets its
-            # torque eased against the slip (slip_long < 0 when a forward torque spins the
-            # wheel); Γ itself keeps its tick means below the planner's margin, so on Γ this
-            # never acts
+            # torque eased; Γ itself keeps its tick means below the planner's margin, so on Γ
+            # this never acts. v2 scales the torque down, to zero at s_a + w_a: it can only
+            # take torque away, so it cannot ring. v1 added K_a·s̄ against the slip
+            # (slip_long < 0 when a forward torque spins the wheel): on a wheel without grip
+            # that is a loop of gain K_a·R·T/I_y per tick (3.3 at K_a = 100), which with a
+            # tick of delay swings between ±u_max (BENCHMARKS.md "Anti-spin")
             has_spin[slot, w] = abs(slong[w]) > law[LW_SPIN]
             if has_spin[slot, w]:
-                spin[slot, w] = law[LW_SPIN_GAIN] * slong[w]
+                if ease:
+                    spin[slot, w] = max(0.0, 1.0 - (abs(slong[w]) - law[LW_SPIN])
+                                        / law[LW_SPIN_GAIN])
+                else:
+                    spin[slot, w] = law[LW_SPIN_GAIN] * slong[w]
         for w in range(nw):
             uw = ref[tick, 9 + w]
             if tick >= delay:
@@ -126,7 +139,10 @@ def drive_kernel(law, P, ter, xs, xi, ref, noise, delay, log, viol, peak):
                 if has_corr[late, w]:
                     uw += corr[late, w]
                 if has_spin[late, w]:
-                    uw += spin[late, w]
+                    if ease:
+                        uw *= spin[late, w]
+                    else:
+                        uw += spin[late, w]
             if noisy:
                 uw *= noise[tick, w]
             u[w] = min(umax, max(-umax, uw))
