@@ -30,6 +30,12 @@ ANTI_SPIN_WIDTH_FRACTION = 0.9
 #: only: on a wheel without grip that loop gain is 3.3 per tick, R·T/I_y × 100, and with one
 #: tick of delay it rings between ±u_max; BENCHMARKS.md "Anti-spin")
 ANTI_SPIN_GAIN = 100.0
+#: share of an airborne wheel's spin-rate mismatch with the ground speed that its torque
+#: removes per control tick [-]. Why: off the ground a wheel has no slip to ease (its tick-mean
+#: slip is 0) and the feed-forward spins it freely; it then lands spinning (measured on
+#: side_slope's lifted rear wheels: 7 m/s of slip at touchdown, 47x the bound). The rate loop
+#: of a free wheel is an integrator, stable with one tick of delay for a gain below 1
+AIRBORNE_RATE_GAIN = 0.3
 #: a wheel slipping past this fraction of physics.slip_long_max gets no share of the
 #: feedback torque (traction control) [-]
 TRACTION_CUTOFF_FRACTION = 0.5
@@ -65,15 +71,17 @@ LAW_PARAMETERS = (
     ('torque_max', 'N*m', 'u_max: saturation of every wheel torque (rover.u_max)'),
     ('control_dt', 's', 'T: control tick, the feed-forward is held for one tick '
      '(physics.control_dt)'),
+    ('airborne_rate_gain', '-', 'g_a: share of an airborne wheel\'s rate mismatch with the '
+     'ground speed removed per tick (its torque is then g_a I_y (v_w - R w_w) / (R T))'),
 )
 
 
 #: the parameters of ``kanayama_pi_v1`` (older plans): those of v2 with ``anti_spin_gain`` in
-#: the place of ``anti_spin_width``
+#: the place of ``anti_spin_width``, and no airborne-wheel term
 LAW_PARAMETERS_V1 = tuple(
     ('anti_spin_gain', 'N*m*s/m', 'K_a: torque added against the slip per m/s of tick-mean '
      'slip') if name == 'anti_spin_width' else (name, unit, meaning)
-    for name, unit, meaning in LAW_PARAMETERS)
+    for name, unit, meaning in LAW_PARAMETERS if name != 'airborne_rate_gain')
 
 
 def tracking_law(config) -> dict:
@@ -95,6 +103,7 @@ def tracking_law(config) -> dict:
         'anti_spin_width': ANTI_SPIN_WIDTH_FRACTION * ph.slip_long_max,
         'torque_max': rv.u_max,
         'control_dt': ph.control_dt,
+        'airborne_rate_gain': AIRBORNE_RATE_GAIN,
     }
     return {'name': TRACKING_LAW_NAME, 'equations': TRACKING_LAW_EQUATIONS,
             'gains': {name: {'value': float(values[name]), 'unit': unit}
@@ -106,8 +115,9 @@ def law_vector(law: dict) -> list[float]:
 
     :param law: as :func:`tracking_law` returns it (or read back from ``result.json``; a plan
         of the earlier ``kanayama_pi_v1`` is read with its own parameters)
-    :return: the values in :data:`LAW_PARAMETERS` order (``LAW_PARAMETERS_V1`` for v1), then
-        the form (:data:`FORM_EASE` or :data:`FORM_ADD`)
+    :return: the values in :data:`LAW_PARAMETERS` order, then the form (:data:`FORM_EASE`);
+        for v1 those of ``LAW_PARAMETERS_V1`` (its gain in the ``anti_spin_width`` slot),
+        ``airborne_rate_gain`` 0 (v1 has no such term) and :data:`FORM_ADD`
     :raises KinoplanError: on another law name or a missing or non-numeric parameter
     """
     name = law.get('name') if isinstance(law, dict) else law
@@ -126,4 +136,6 @@ def law_vector(law: dict) -> list[float]:
             raise KinoplanError(f'tracking_law.gains.{pname}: expected a non-negative number '
                                 f'[{unit}], got {v!r}')
         out.append(float(v))
+    if name == TRACKING_LAW_V1:
+        out.append(0.0)
     return out + [form]

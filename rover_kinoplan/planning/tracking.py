@@ -22,8 +22,10 @@ import numpy as np
 from numba import njit
 
 from rover_kinoplan.physics.constraints import peaks_dict, violations_from
-from rover_kinoplan.physics.layout import N_VIOLATIONS, P_N_AXLES
-from rover_kinoplan.physics.outputs import body_planar, wheel_kinetic_grip, wheel_slip
+from rover_kinoplan.physics.layout import (N_VIOLATIONS, P_HALF_TRACK, P_N_AXLES, P_OFF_SPIN,
+                                          P_WHEEL_I, P_WHEEL_R)
+from rover_kinoplan.physics.outputs import (body_planar, wheel_in_contact, wheel_kinetic_grip,
+                                           wheel_slip)
 from rover_kinoplan.physics.timestep import log_row, make_work
 from rover_kinoplan.physics.tick import control_tick
 from rover_kinoplan.planning.control import body_feedback
@@ -33,8 +35,8 @@ from rover_kinoplan.planning.motion import _wrap
 #: indices of the law's parameter vector (:data:`rover_kinoplan.config.tracking.LAW_PARAMETERS`)
 #: (LW_SPIN_GAIN holds v2's easing width [m/s], or v1's gain [N·m·s/m]; LW_FORM says which)
 (LW_KX, LW_KY, LW_KTH, LW_KV, LW_KVI, LW_KW, LW_KWI, LW_LEAK, LW_IMAX, LW_CUTOFF, LW_SPIN,
- LW_SPIN_GAIN, LW_UMAX, LW_CDT, LW_FORM) = range(15)
-LW_SIZE = 15
+ LW_SPIN_GAIN, LW_UMAX, LW_CDT, LW_AIR, LW_FORM) = range(16)
+LW_SIZE = 16
 
 
 @njit(cache=True, nogil=True)
@@ -45,7 +47,9 @@ def drive_kernel(law, P, ter, xs, xi, ref, noise, delay, log, viol, peak):
     PI body law on the Kanayama-corrected references, distributed by traction, anti-spin,
     saturation. Anti-spin (``law[LW_FORM]`` 1, v2) scales the torque of a wheel whose last
     tick-mean slip |s̄| exceeds s_a by max(0, 1 − (|s̄| − s_a)/w_a); form 0 (v1) adds
-    K_a·s̄ instead. Actuator imperfections for ``rover-kinoplan verify``: the feedback computed
+    K_a·s̄ instead. A wheel off the ground gets g_a·I_y·(v_w − R·ω_w)/(R·T) instead of its
+    feed-forward and feedback, which brings its rate to the ground speed v_w = v ∓ ω·d/2 before
+    it lands (g_a = ``law[LW_AIR]``, 0 in v1: no such term). Actuator imperfections for ``rover-kinoplan verify``: the feedback computed
     at tick k acts at tick k + ``delay`` (the feed-forward is known in advance and stays
     aligned with the plan; no feedback before tick ``delay``), and the applied torque of
     wheel w at tick k is the commanded one × ``noise[k, w]`` before saturation. With
@@ -86,6 +90,14 @@ def drive_kernel(law, P, ter, xs, xi, ref, noise, delay, log, viol, peak):
     spin = np.zeros((nb, nw))
     has_spin = np.zeros((nb, nw), dtype=np.bool_)
     ease = law[LW_FORM] > 0.5
+    # airborne wheels: rate matching (the torque replaces feed-forward and feedback)
+    air = np.zeros((nb, nw))
+    has_air = np.zeros((nb, nw), dtype=np.bool_)
+    g_air = law[LW_AIR]
+    osp = int(P[P_OFF_SPIN])
+    rw = P[P_WHEEL_R]
+    k_air = g_air * P[P_WHEEL_I] / (rw * cdt)
+    half = P[P_HALF_TRACK]
     k = ref.shape[0] - 1
     for tick in range(k):
         x, y, yaw, v, om = body_planar(P, xs)
@@ -125,6 +137,13 @@ def drive_kernel(law, P, ter, xs, xi, ref, noise, delay, log, viol, peak):
             # (slip_long < 0 when a forward torque spins the wheel): on a wheel without grip
             # that is a loop of gain K_a·R·T/I_y per tick (3.3 at K_a = 100), which with a
             # tick of delay swings between ±u_max (BENCHMARKS.md "Anti-spin")
+            # a wheel off the ground has no slip to ease (its tick mean is 0) and would spin
+            # freely under its torque, then land spinning: its torque matches its rate to the
+            # ground speed instead (a real controller: encoder rate against odometry)
+            has_air[slot, w] = g_air > 0.0 and not wheel_in_contact(P, xs, w)
+            if has_air[slot, w]:
+                v_w = v - om * half if w % 2 == 0 else v + om * half
+                air[slot, w] = k_air * (v_w - rw * xs[osp + 2 * w + 1])
             has_spin[slot, w] = abs(slong[w]) > law[LW_SPIN]
             if has_spin[slot, w]:
                 if ease:
@@ -143,6 +162,8 @@ def drive_kernel(law, P, ter, xs, xi, ref, noise, delay, log, viol, peak):
                         uw *= spin[late, w]
                     else:
                         uw += spin[late, w]
+                if has_air[late, w]:
+                    uw = air[late, w]
             if noisy:
                 uw *= noise[tick, w]
             u[w] = min(umax, max(-umax, uw))

@@ -25,15 +25,15 @@ import dataclasses
 import numpy as np
 from numba import njit
 
-from rover_kinoplan.config.tracking import (ANTI_SPIN_FRACTION, ANTI_SPIN_WIDTH_FRACTION,
-                                            FORM_EASE)
+from rover_kinoplan.config.tracking import (AIRBORNE_RATE_GAIN, ANTI_SPIN_FRACTION,
+                                            ANTI_SPIN_WIDTH_FRACTION, FORM_EASE)
 from rover_kinoplan.physics.constraints import peaks_dict, violations_from
 from rover_kinoplan.physics.layout import N_VIOLATIONS, P_N_AXLES, P_SLIP_LONG_MAX, P_U_MAX
 from rover_kinoplan.planning.motion import M_CDT, M_KV, M_KVI, M_KW, M_KWI, M_LEAK, motion_params
 # the law itself lives in the planning layer (the planner's robustness check drives with it)
 from rover_kinoplan.planning.tracking import (  # noqa: F401 - re-exported
     LW_CDT, LW_CUTOFF, LW_IMAX, LW_KTH, LW_KV, LW_KVI, LW_KW, LW_KWI, LW_KX, LW_KY, LW_LEAK,
-    LW_FORM, LW_SIZE, LW_SPIN, LW_SPIN_GAIN, LW_UMAX, drive, drive_kernel)
+    LW_AIR, LW_FORM, LW_SIZE, LW_SPIN, LW_SPIN_GAIN, LW_UMAX, drive, drive_kernel)
 from rover_kinoplan.replay.start import settled_start
 
 
@@ -53,6 +53,7 @@ def track_kernel(mp, gains, P, ter, xs, xi, ref, log, viol, peak):
     law[LW_CUTOFF] = 0.5 * P[P_SLIP_LONG_MAX]
     law[LW_SPIN] = ANTI_SPIN_FRACTION * P[P_SLIP_LONG_MAX]
     law[LW_SPIN_GAIN] = ANTI_SPIN_WIDTH_FRACTION * P[P_SLIP_LONG_MAX]
+    law[LW_AIR] = AIRBORNE_RATE_GAIN
     law[LW_FORM] = FORM_EASE
     law[LW_UMAX] = P[P_U_MAX]
     law[LW_CDT] = mp[M_CDT]

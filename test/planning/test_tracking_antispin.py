@@ -1,4 +1,5 @@
-"""Anti-spin of the shipped tracking law on wheels without grip (``kanayama_pi_v2``).
+"""Anti-spin of the shipped tracking law on wheels without grip or off the ground
+(``kanayama_pi_v2``).
 
 On frictionless ground no wheel has grip, so the law's feedback share is zero (C = 0) and
 only the feed-forward and the anti-spin term act: a clean view of the anti-spin loop. A
@@ -8,6 +9,10 @@ and the feed-forward and the slip stops growing. v1 added K_a·s̄ against the s
 K_a = 100 N·m·s/m the loop gain on a free wheel is K_a·R·T/I_y = 3.3 per tick, and with one
 tick of feedback delay the torque rings between the saturations (the limit cycle that made
 perturbed verify trials lose their plan, BENCHMARKS.md "Anti-spin").
+
+Off the ground a wheel's tick-mean slip is 0, so easing cannot act; v2 then matches the
+wheel's spin rate to the ground speed. Dropped from 0.3 m, the wheels land turning at the
+rover's speed (0) instead of spun up by the feed-forward.
 """
 
 import numpy as np
@@ -19,7 +24,10 @@ from rover_kinoplan.config.tracking import (ANTI_SPIN_GAIN, FORM_ADD, FORM_EASE,
                                             TRACKING_LAW_NAME, TRACKING_LAW_V1, law_vector,
                                             tracking_law)
 from rover_kinoplan.errors import KinoplanError
-from rover_kinoplan.planning.tracking import LW_FORM, LW_SPIN, LW_SPIN_GAIN, LW_UMAX, drive
+from rover_kinoplan.physics.layout import P_N_AXLES, P_OFF_SPIN, RB, RB_P, S_AXLE, S_BODY
+from rover_kinoplan.physics.outputs import wheel_in_contact
+from rover_kinoplan.planning.tracking import (LW_AIR, LW_FORM, LW_SPIN, LW_SPIN_GAIN, LW_UMAX,
+                                              drive)
 from rover_kinoplan.types import Pose2D
 from test.physics.physics_helpers import incline
 
@@ -35,21 +43,27 @@ def ice():
     return cfg, model, packed
 
 
-def _drive(ice, form):
+def _drive(ice, form, *, lift=0.0, air=None, ticks=TICKS):
     cfg, model, packed = ice
     state = physics.init(model, packed, Pose2D(4.0, 4.0, 0.0))
     x, y, z, yaw, roll, pitch = state.pose()
+    for o in [S_BODY] + [S_AXLE + RB * a for a in range(int(model.P[P_N_AXLES]))]:
+        state.xs[o + RB_P + 2] += lift           # the whole rover, lifted
     dt = cfg.physics.control_dt
-    traj = np.zeros((TICKS + 1, 15))
-    traj[:, 0] = np.arange(TICKS + 1) * dt
+    traj = np.zeros((ticks + 1, 15))
+    traj[:, 0] = np.arange(ticks + 1) * dt
     traj[:, 1:7] = (x, y, z, yaw, roll, pitch)       # stand still: v_r = ω_r = 0
-    traj[:TICKS, 9:15] = U0
+    traj[:ticks, 9:15] = U0
     law = np.array(law_vector(tracking_law(cfg)))
     law[LW_FORM] = form
     if form == FORM_ADD:
         law[LW_SPIN_GAIN] = ANTI_SPIN_GAIN
+    if air is not None:
+        law[LW_AIR] = air
     log, found, peaks = drive(model, packed, state, traj, law, delay=1)
-    return cfg, law, log[:TICKS, 9:15], peaks
+    if lift:
+        return cfg, model, state
+    return cfg, law, log[:ticks, 9:15], peaks
 
 
 def test_v2_eases_a_spinning_wheel_and_never_reverses_its_torque(ice):
@@ -79,7 +93,8 @@ def test_law_vector_reads_both_versions():
     law = tracking_law(cfg)
     assert law['name'] == TRACKING_LAW_NAME == 'kanayama_pi_v2'
     vec = law_vector(law)
-    assert vec[LW_FORM] == FORM_EASE
+    assert vec[LW_FORM] == FORM_EASE and vec[LW_AIR] == 0.3
+    assert len(vec) == LW_FORM + 1
     assert vec[LW_SPIN_GAIN] == law['gains']['anti_spin_width']['value'] == pytest.approx(
         0.9 * cfg.physics.slip_long_max)
     assert law['gains']['anti_spin_width']['unit'] == 'm/s' and 'anti_spin_gain' not in law[
@@ -88,13 +103,36 @@ def test_law_vector_reads_both_versions():
     gains = dict(law['gains'])
     del gains['anti_spin_width']
     gains['anti_spin_gain'] = {'value': 100.0, 'unit': 'N*m*s/m'}
+    del gains['airborne_rate_gain']                  # v1 has no airborne term
     old = law_vector({'name': TRACKING_LAW_V1, 'equations': law['equations'], 'gains': gains})
-    assert old[LW_FORM] == FORM_ADD and old[LW_SPIN_GAIN] == 100.0
-    assert old[:LW_SPIN_GAIN] == vec[:LW_SPIN_GAIN] and old[LW_SPIN_GAIN + 1:LW_FORM] == vec[
-        LW_SPIN_GAIN + 1:LW_FORM]
+    assert old[LW_FORM] == FORM_ADD and old[LW_SPIN_GAIN] == 100.0 and old[LW_AIR] == 0.0
+    assert len(old) == len(vec)
+    assert old[:LW_SPIN_GAIN] == vec[:LW_SPIN_GAIN] and old[LW_SPIN_GAIN + 1:LW_AIR] == vec[
+        LW_SPIN_GAIN + 1:LW_AIR]
     with pytest.raises(KinoplanError, match='anti_spin_width'):
         law_vector({'name': TRACKING_LAW_NAME, 'gains': gains})
     with pytest.raises(KinoplanError, match="unknown law 'kanayama_pi_v9'"):
         law_vector({'name': 'kanayama_pi_v9', 'gains': law['gains']})
     with pytest.raises(KinoplanError, match='unknown law'):
         law_vector('kanayama_pi_v2')
+
+
+def test_v2_matches_an_airborne_wheels_rate_to_the_ground_speed(ice):
+    # a 0.3 m drop lasts about 0.25 s; stop while every wheel is still off the ground
+    ticks = 20
+    rates = {}
+    for air in (0.0, 0.3):
+        cfg, model, state = _drive(ice, FORM_EASE, lift=0.3, air=air, ticks=ticks)
+        nw = 2 * int(model.P[P_N_AXLES])
+        assert not any(wheel_in_contact(model.P, state.xs, w) for w in range(nw))
+        osp = int(model.P[P_OFF_SPIN])
+        rates[air] = np.array([state.xs[osp + 2 * w + 1] for w in range(nw)])
+    rv = cfg.rover
+    # without the term the feed-forward spins every free wheel up at U0/I_y for 0.2 s; with it
+    # the rate stays near the ground speed (0)
+    spun = U0 / rv.wheel_inertia * ticks * cfg.physics.control_dt
+    assert rates[0.0] == pytest.approx(np.full(len(rates[0.0]), spun), rel=0.02)
+    # the first tick (before any feedback) spins it up by U0·T/I_y; the loop then halves
+    # that every ~2 ticks
+    first = U0 / rv.wheel_inertia * cfg.physics.control_dt
+    assert np.abs(rates[0.3]).max() < 0.05 * first
