@@ -28,7 +28,7 @@ ANTI_SPIN_FRACTION = 0.9
 ANTI_SPIN_WIDTH_FRACTION = 0.9
 #: torque added against the slip per m/s of tick-mean slip [N·m·s/m] (``kanayama_pi_v1``
 #: only: on a wheel without grip that loop gain is 3.3 per tick, R·T/I_y × 100, and with one
-#: tick of delay it rings between ±u_max; BENCHMARKS.md "Anti-spin")
+#: tick of delay it rings between ±u_max; BENCHMARKS.md "Tracking law v2")
 ANTI_SPIN_GAIN = 100.0
 #: share of an airborne wheel's spin-rate mismatch with the ground speed that its torque
 #: removes per control tick [-]. Why: off the ground a wheel has no slip to ease (its tick-mean

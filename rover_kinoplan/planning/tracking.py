@@ -8,10 +8,11 @@ torques (feed-forward) plus the body-tracking torques of the local planner's own
 
 distributed to the wheels by traction, with anti-spin and saturation; the parameters are
 the law vector of :mod:`rover_kinoplan.config.tracking`. Anti-spin eases a spinning wheel's
-torque toward zero (``kanayama_pi_v2``); the earlier ``kanayama_pi_v1`` added a torque
-against the slip instead, and plans that name it are still driven that way.  It lives in the planning layer
-because the planner's own robustness check (:mod:`.robustness`) drives its plans with it;
-``replay`` (closed-loop replay, ``verify``) uses the same kernel.
+torque toward zero and an airborne wheel's rate is held at the ground speed
+(``kanayama_pi_v2``); the earlier ``kanayama_pi_v1`` added a torque against the slip instead,
+and plans that name it are still driven that way.  It lives in the planning layer because the
+planner's own robustness check (:mod:`.robustness`) drives its plans with it; ``replay``
+(closed-loop replay, ``verify``) uses the same kernel.
 """
 
 from __future__ import annotations
@@ -49,11 +50,12 @@ def drive_kernel(law, P, ter, xs, xi, ref, noise, delay, log, viol, peak):
     tick-mean slip |s̄| exceeds s_a by max(0, 1 − (|s̄| − s_a)/w_a); form 0 (v1) adds
     K_a·s̄ instead. A wheel off the ground gets g_a·I_y·(v_w − R·ω_w)/(R·T) instead of its
     feed-forward and feedback, which brings its rate to the ground speed v_w = v ∓ ω·d/2 before
-    it lands (g_a = ``law[LW_AIR]``, 0 in v1: no such term). Actuator imperfections for ``rover-kinoplan verify``: the feedback computed
-    at tick k acts at tick k + ``delay`` (the feed-forward is known in advance and stays
-    aligned with the plan; no feedback before tick ``delay``), and the applied torque of
-    wheel w at tick k is the commanded one × ``noise[k, w]`` before saturation. With
-    ``delay`` 0 and no noise this is bit for bit the closed-loop replay.
+    it lands (g_a = ``law[LW_AIR]``, 0 in v1: no such term). Actuator imperfections for
+    ``rover-kinoplan verify``: the feedback computed at tick k acts at tick k + ``delay``
+    (the feed-forward is known in advance and stays aligned with the plan; no feedback before
+    tick ``delay``), and the applied torque of wheel w at tick k is the commanded one ×
+    ``noise[k, w]`` before saturation. With ``delay`` 0 and no noise this is bit for bit the
+    closed-loop replay.
 
     :param law: parameter vector (LW_SIZE,) (:func:`rover_kinoplan.config.tracking.law_vector`)
     :param P: model parameters; ``ter`` the packed terrain; ``xs``/``xi`` the state
@@ -130,13 +132,6 @@ def drive_kernel(law, P, ter, xs, xi, ref, noise, delay, log, viol, peak):
             if cap_sum > 0.0:
                 d = front * ud if w < 2 else ud
                 corr[slot, w] = (uc + (-d if w % 2 == 0 else d)) * cap[w] * nw / cap_sum
-            # anti-spin: a wheel whose last tick-mean slip passed the anti-spin slip gets its
-            # torque eased; Γ itself keeps its tick means below the planner's margin, so on Γ
-            # this never acts. v2 scales the torque down, to zero at s_a + w_a: it can only
-            # take torque away, so it cannot ring. v1 added K_a·s̄ against the slip
-            # (slip_long < 0 when a forward torque spins the wheel): on a wheel without grip
-            # that is a loop of gain K_a·R·T/I_y per tick (3.3 at K_a = 100), which with a
-            # tick of delay swings between ±u_max (BENCHMARKS.md "Anti-spin")
             # a wheel off the ground has no slip to ease (its tick mean is 0) and would spin
             # freely under its torque, then land spinning: its torque matches its rate to the
             # ground speed instead (a real controller: encoder rate against odometry)
@@ -144,6 +139,13 @@ def drive_kernel(law, P, ter, xs, xi, ref, noise, delay, log, viol, peak):
             if has_air[slot, w]:
                 v_w = v - om * half if w % 2 == 0 else v + om * half
                 air[slot, w] = k_air * (v_w - rw * xs[osp + 2 * w + 1])
+            # anti-spin: a wheel whose last tick-mean slip passed the anti-spin slip gets its
+            # torque eased; Γ itself keeps its tick means below the planner's margin, so on Γ
+            # this never acts. v2 scales the torque down, to zero at s_a + w_a: it can only
+            # take torque away, so it cannot ring. v1 added K_a·s̄ against the slip
+            # (slip_long < 0 when a forward torque spins the wheel): on a wheel without grip
+            # that is a loop of gain K_a·R·T/I_y per tick (3.3 at K_a = 100), which with a
+            # tick of delay swings between ±u_max (BENCHMARKS.md "Tracking law v2")
             has_spin[slot, w] = abs(slong[w]) > law[LW_SPIN]
             if has_spin[slot, w]:
                 if ease:

@@ -8,7 +8,7 @@ whose tick-mean slip passed s_a, to zero at s_a + w_a, so the applied torque sta
 and the feed-forward and the slip stops growing. v1 added K_a·s̄ against the slip: with
 K_a = 100 N·m·s/m the loop gain on a free wheel is K_a·R·T/I_y = 3.3 per tick, and with one
 tick of feedback delay the torque rings between the saturations (the limit cycle that made
-perturbed verify trials lose their plan, BENCHMARKS.md "Anti-spin").
+perturbed verify trials lose their plan, BENCHMARKS.md "Tracking law v2").
 
 Off the ground a wheel's tick-mean slip is 0, so easing cannot act; v2 then matches the
 wheel's spin rate to the ground speed. Dropped from 0.3 m, the wheels land turning at the
