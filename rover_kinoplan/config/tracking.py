@@ -121,12 +121,13 @@ def law_vector(law: dict) -> list[float]:
     :raises KinoplanError: on another law name or a missing or non-numeric parameter
     """
     name = law.get('name') if isinstance(law, dict) else law
-    known = {TRACKING_LAW_NAME: (LAW_PARAMETERS, FORM_EASE),
-             TRACKING_LAW_V1: (LAW_PARAMETERS_V1, FORM_ADD)}
+    # per law: its parameters, then what follows them in the vector (v1 has no airborne term)
+    known = {TRACKING_LAW_NAME: (LAW_PARAMETERS, [FORM_EASE]),
+             TRACKING_LAW_V1: (LAW_PARAMETERS_V1, [0.0, FORM_ADD])}
     if not isinstance(law, dict) or name not in known:
         raise KinoplanError(f'tracking_law: unknown law {name!r} (this version runs '
                             f'{TRACKING_LAW_NAME!r} and reads {TRACKING_LAW_V1!r})')
-    params, form = known[name]
+    params, tail = known[name]
     gains = law.get('gains')
     out = []
     for pname, unit, _ in params:
@@ -136,6 +137,4 @@ def law_vector(law: dict) -> list[float]:
             raise KinoplanError(f'tracking_law.gains.{pname}: expected a non-negative number '
                                 f'[{unit}], got {v!r}')
         out.append(float(v))
-    if name == TRACKING_LAW_V1:
-        out.append(0.0)
-    return out + [form]
+    return out + tail
