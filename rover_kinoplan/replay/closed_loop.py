@@ -20,45 +20,14 @@ the feedback steers it back. The constraints are evaluated as in ``replay``.
 
 from __future__ import annotations
 
-import dataclasses
-
 import numpy as np
-from numba import njit
 
-from rover_kinoplan.config.tracking import (AIRBORNE_RATE_GAIN, ANTI_SPIN_FRACTION,
-                                            ANTI_SPIN_WIDTH_FRACTION, FORM_EASE)
-from rover_kinoplan.physics.constraints import peaks_dict, violations_from
-from rover_kinoplan.physics.layout import N_VIOLATIONS, P_N_AXLES, P_SLIP_LONG_MAX, P_U_MAX
-from rover_kinoplan.planning.motion import M_CDT, M_KV, M_KVI, M_KW, M_KWI, M_LEAK, motion_params
+from rover_kinoplan.config.tracking import law_vector, tracking_law
 # the law itself lives in the planning layer (the planner's robustness check drives with it)
 from rover_kinoplan.planning.tracking import (  # noqa: F401 - re-exported
-    LW_CDT, LW_CUTOFF, LW_IMAX, LW_KTH, LW_KV, LW_KVI, LW_KW, LW_KWI, LW_KX, LW_KY, LW_LEAK,
-    LW_AIR, LW_FORM, LW_SIZE, LW_SPIN, LW_SPIN_GAIN, LW_UMAX, drive, drive_kernel)
+    LW_AIR, LW_CDT, LW_CUTOFF, LW_FORM, LW_IMAX, LW_KTH, LW_KV, LW_KVI, LW_KW, LW_KWI, LW_KX,
+    LW_KY, LW_LEAK, LW_SIZE, LW_SPIN, LW_SPIN_GAIN, LW_UMAX, drive, drive_kernel)
 from rover_kinoplan.replay.start import settled_start
-
-
-@njit(cache=True, nogil=True)
-def track_kernel(mp, gains, P, ter, xs, xi, ref, log, viol, peak):
-    """:func:`drive_kernel` with the law of a configuration, no delay and no noise.
-
-    :param mp: motion parameters (:func:`rover_kinoplan.planning.motion.motion_params`)
-    :param gains: (k_x [1/s], k_y [1/m²], k_θ [1/s])
-    :return: number of ticks simulated
-    """
-    law = np.zeros(LW_SIZE)
-    law[LW_KX], law[LW_KY], law[LW_KTH] = gains[0], gains[1], gains[2]
-    law[LW_KV], law[LW_KVI], law[LW_KW], law[LW_KWI] = mp[M_KV], mp[M_KVI], mp[M_KW], mp[M_KWI]
-    law[LW_LEAK] = mp[M_LEAK]
-    law[LW_IMAX] = 0.5 * P[P_U_MAX]
-    law[LW_CUTOFF] = 0.5 * P[P_SLIP_LONG_MAX]
-    law[LW_SPIN] = ANTI_SPIN_FRACTION * P[P_SLIP_LONG_MAX]
-    law[LW_SPIN_GAIN] = ANTI_SPIN_WIDTH_FRACTION * P[P_SLIP_LONG_MAX]
-    law[LW_AIR] = AIRBORNE_RATE_GAIN
-    law[LW_FORM] = FORM_EASE
-    law[LW_UMAX] = P[P_U_MAX]
-    law[LW_CDT] = mp[M_CDT]
-    nw = 2 * int(P[P_N_AXLES])
-    return drive_kernel(law, P, ter, xs, xi, ref, np.zeros((0, nw)), 0, log, viol, peak)
 
 
 def track(scenario, traj: np.ndarray, *, dt_scale: float = 1.0) -> tuple:
@@ -70,16 +39,9 @@ def track(scenario, traj: np.ndarray, *, dt_scale: float = 1.0) -> tuple:
     :return: (final RoverState, tracked rows (n, 15), violations as ``physics`` reports them,
         slip peaks dict)
     """
-    cfg = scenario.config
     model, packed, state = settled_start(scenario, dt_scale)
-    run_cfg = dataclasses.replace(
-        cfg, physics=dataclasses.replace(cfg.physics, dt=cfg.physics.dt * dt_scale))
-    pc = cfg.planner
-    gains = np.array([pc.track_gain_x, pc.track_gain_y, pc.track_gain_theta])
-    ref = np.ascontiguousarray(traj, dtype=np.float64)
-    log = np.zeros_like(ref)
-    viol = np.zeros((N_VIOLATIONS, 3))
-    peak = np.zeros(4)
-    track_kernel(motion_params(run_cfg), gains, model.P, packed.arrays, state.xs, state.xi, ref,
-                 log, viol, peak)
-    return state, log, violations_from(viol), peaks_dict(peak)
+    # the law the plan ships with (result.json's tracking_law), from the scenario's config;
+    # only the physics step is scaled, the control tick stays
+    law = law_vector(tracking_law(scenario.config))
+    log, found, peaks = drive(model, packed, state, traj, law)
+    return state, log, found, peaks
