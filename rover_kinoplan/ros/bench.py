@@ -76,7 +76,8 @@ def bench_service(repeats: int, domain_id: int) -> list[dict]:
                         'in_node_overhead_s': _median(node_over)})
     finally:
         node.stop_planning(5.0)
-        ex.shutdown(timeout_sec=5.0)
+        ex.shutdown(timeout_sec=30.0)
+        th.join(timeout=30.0)        # the spin thread leaves before the node is destroyed
         node.destroy_node()
         rclpy.try_shutdown(context=ctx)
     return out
@@ -148,7 +149,8 @@ def bench_topic_ingest(domain_id: int) -> dict:
                 'accepted': c.accepted == 1, 'publish_to_swap_s': total,
                 'in_callback_s': c.last_ingest_s}
     finally:
-        ex.shutdown(timeout_sec=5.0)
+        ex.shutdown(timeout_sec=30.0)
+        th.join(timeout=30.0)        # the spin thread leaves before the nodes are destroyed
         pub_node.destroy_node()
         node.destroy_node()
         rclpy.try_shutdown(context=ctx)
@@ -191,7 +193,8 @@ def _start_once(prefix: pathlib.Path, domain_id: int) -> tuple[float, float]:
     finally:
         proc.send_signal(2)
         proc.wait(timeout=30)
-        ex.shutdown(timeout_sec=2.0)
+        ex.shutdown(timeout_sec=30.0)
+        th.join(timeout=30.0)        # the spin thread leaves before the node is destroyed
         node.destroy_node()
         rclpy.try_shutdown(context=ctx)
 

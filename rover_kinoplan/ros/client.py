@@ -316,6 +316,9 @@ def request_plan(domain_id: int, start, goal, timeout: float, *,
                 'tree': fresh('tree'),
                 'elapsed_s': elapsed if repeats > 1 else elapsed[0], 'ready_s': ready}
     finally:
-        ex.shutdown(timeout_sec=2.0)
+        # the spin thread leaves before the node is destroyed: destroyed under a spinning
+        # executor (a loaded machine, a 2 s wait) rclpy raised InvalidHandle in that thread
+        ex.shutdown(timeout_sec=30.0)
+        spinner.join(timeout=30.0)
         node.destroy_node()
         rclpy.try_shutdown(context=ctx)

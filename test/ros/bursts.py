@@ -105,10 +105,11 @@ def _client(domain_id: int, index: int, bursts: int, per_client: int, barrier, f
                                   for r, f in zip(reqs, futs) if not f.done()],
                          'results_seen': sorted(s for s in seen if s)})
             finally:
-                ex.shutdown(timeout_sec=2.0)
+                # the spin thread leaves before the node is destroyed (see Client.close)
+                ex.shutdown(timeout_sec=30.0)
+                th.join(timeout=30.0)
                 node.destroy_node()
                 rclpy.try_shutdown(context=ctx)
-                th.join(timeout=5.0)
     except Exception as exc:      # reported to the coordinator, which fails the run
         barrier.abort()
         out.put({'error': f'client {index}: {type(exc).__name__}: {exc}'})
@@ -162,10 +163,12 @@ class Control:
 
     def close(self) -> None:
         import rclpy
-        self.ex.shutdown(timeout_sec=2.0)
+        # the spin thread must have left before the node is destroyed, or a loaded run
+        # destroys it under the spinning thread (InvalidHandle)
+        self.ex.shutdown(timeout_sec=30.0)
+        self.th.join(timeout=30.0)
         self.node.destroy_node()
         rclpy.try_shutdown(context=self.ctx)
-        self.th.join(timeout=5.0)
 
 
 def _wait(pred, timeout: float, what: str, out=None, alive=None):

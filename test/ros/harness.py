@@ -87,11 +87,12 @@ class SpunNode:
             pass
 
     def close(self):
-        self.ex.shutdown(timeout_sec=5.0)
+        # the spin thread leaves before the node is destroyed (InvalidHandle otherwise)
+        self.ex.shutdown(timeout_sec=30.0)
+        if getattr(self, 'th', None) is not None:
+            self.th.join(timeout=30.0)
         self.node.destroy_node()
         rclpy.try_shutdown(context=self.ctx)
-        if getattr(self, 'th', None) is not None:
-            self.th.join(timeout=5.0)
 
 
 class Harness:

@@ -80,7 +80,11 @@ class Client:
         return found[0]
 
     def close(self):
-        self.ex.shutdown(timeout_sec=2.0)
+        # the spin thread must have left before the node is destroyed: with a 2 s shutdown
+        # wait alone, a loaded run destroyed it under the spinning thread (InvalidHandle in
+        # Thread (spin), seen as a PytestUnhandledThreadExceptionWarning in CI)
+        self.ex.shutdown(timeout_sec=30.0)
+        self.th.join(timeout=30.0)
         self.node.destroy_node()
         rclpy.try_shutdown(context=self.ctx)
 

@@ -66,7 +66,8 @@ class Silent:
     def close(self):
         self.release.set()
         time.sleep(0.3)                   # the late answer is sent before the node goes
-        self.ex.shutdown(timeout_sec=5.0)
+        self.ex.shutdown(timeout_sec=30.0)
+        self.th.join(timeout=30.0)        # the spin thread leaves before the node is destroyed
         self.node.destroy_node()
         rclpy.try_shutdown(context=self.ctx)
 

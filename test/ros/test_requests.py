@@ -155,10 +155,10 @@ def _late_result(h, req):
         v['message'] = m.message
         return v
     finally:
-        ex.shutdown(timeout_sec=5.0)
-        node.destroy_node()
+        ex.shutdown(timeout_sec=30.0)
         if th is not None:
-            th.join(timeout=5.0)
+            th.join(timeout=30.0)     # the spin thread leaves before the node is destroyed
+        node.destroy_node()
 
 
 @pytest.mark.parametrize('kind', ['well-formed', 'bad frame'])
