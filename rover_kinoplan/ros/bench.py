@@ -21,7 +21,6 @@ import shutil
 import statistics
 import subprocess
 import sys
-import threading
 import time
 import pathlib
 
@@ -41,6 +40,7 @@ def bench_service(repeats: int, domain_id: int) -> list[dict]:
     from rover_kinoplan.ros import conversions as cv
     from rover_kinoplan.ros.client import request_plan
     from rover_kinoplan.ros.node import PlannerNode
+    from rover_kinoplan.ros.spinning import Spinner
     from rover_kinoplan.types import Pose2D
 
     ctx = rclpy.Context()
@@ -49,8 +49,7 @@ def bench_service(repeats: int, domain_id: int) -> list[dict]:
         Parameter('node.default_scenario', value='')])
     ex = MultiThreadedExecutor(num_threads=6, context=ctx)
     ex.add_node(node)
-    th = threading.Thread(target=ex.spin, daemon=True)
-    th.start()
+    spinner = Spinner(ex).start()
     out = []
     try:
         if not node.terrain.on_cloud(cv.grid_to_cloud(np.zeros((61, 61)), 0.1)):
@@ -76,8 +75,7 @@ def bench_service(repeats: int, domain_id: int) -> list[dict]:
                         'in_node_overhead_s': _median(node_over)})
     finally:
         node.stop_planning(5.0)
-        ex.shutdown(timeout_sec=30.0)
-        th.join(timeout=30.0)        # the spin thread leaves before the node is destroyed
+        spinner.stop()               # before the node is destroyed
         node.destroy_node()
         rclpy.try_shutdown(context=ctx)
     return out
@@ -120,6 +118,7 @@ def bench_topic_ingest(domain_id: int) -> dict:
 
     from rover_kinoplan.ros import conversions as cv
     from rover_kinoplan.ros.node import PlannerNode
+    from rover_kinoplan.ros.spinning import Spinner
 
     ctx = rclpy.Context()
     rclpy.init(context=ctx, domain_id=domain_id)
@@ -132,8 +131,7 @@ def bench_topic_ingest(domain_id: int) -> dict:
     ex = MultiThreadedExecutor(num_threads=4, context=ctx)
     ex.add_node(node)
     ex.add_node(pub_node)
-    th = threading.Thread(target=ex.spin, daemon=True)
-    th.start()
+    spinner = Spinner(ex).start()
     try:
         while pub.get_subscription_count() == 0:
             time.sleep(0.01)
@@ -149,8 +147,7 @@ def bench_topic_ingest(domain_id: int) -> dict:
                 'accepted': c.accepted == 1, 'publish_to_swap_s': total,
                 'in_callback_s': c.last_ingest_s}
     finally:
-        ex.shutdown(timeout_sec=30.0)
-        th.join(timeout=30.0)        # the spin thread leaves before the nodes are destroyed
+        spinner.stop()               # before the nodes are destroyed
         pub_node.destroy_node()
         node.destroy_node()
         rclpy.try_shutdown(context=ctx)
@@ -164,6 +161,7 @@ def _start_once(prefix: pathlib.Path, domain_id: int) -> tuple[float, float]:
     from rclpy.executors import SingleThreadedExecutor
 
     from rover_kinoplan.ros.client import make_request, prefix_env
+    from rover_kinoplan.ros.spinning import Spinner
     from rover_kinoplan.types import Pose2D
 
     ctx = rclpy.Context()
@@ -172,8 +170,7 @@ def _start_once(prefix: pathlib.Path, domain_id: int) -> tuple[float, float]:
     cli = node.create_client(GetPlan, '/rover_kinoplan/get_plan')
     ex = SingleThreadedExecutor(context=ctx)
     ex.add_node(node)
-    th = threading.Thread(target=ex.spin, daemon=True)
-    th.start()
+    spinner = Spinner(ex).start()
     exe = prefix / 'lib' / 'rover_kinoplan' / 'planner_node'
     t0 = time.perf_counter()
     proc = subprocess.Popen([str(exe), '--ros-args', '-p', 'node.default_scenario:=""'],
@@ -193,8 +190,7 @@ def _start_once(prefix: pathlib.Path, domain_id: int) -> tuple[float, float]:
     finally:
         proc.send_signal(2)
         proc.wait(timeout=30)
-        ex.shutdown(timeout_sec=30.0)
-        th.join(timeout=30.0)        # the spin thread leaves before the node is destroyed
+        spinner.stop()               # before the node is destroyed
         node.destroy_node()
         rclpy.try_shutdown(context=ctx)
 

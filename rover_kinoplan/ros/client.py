@@ -40,6 +40,7 @@ from visualization_msgs.msg import MarkerArray
 from std_srvs.srv import Trigger
 
 from rover_kinoplan.ros.conversions import NODE_NAME, status_values
+from rover_kinoplan.ros.spinning import Spinner
 
 NS = '/rover_kinoplan'
 _LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
@@ -247,8 +248,7 @@ def request_plan(domain_id: int, start, goal, timeout: float, *,
     exe = node.create_client(Trigger, f'{NS}/execute')
     ex = SingleThreadedExecutor(context=ctx)
     ex.add_node(node)
-    spinner = threading.Thread(target=ex.spin, daemon=True)
-    spinner.start()
+    spinner = Spinner(ex).start()
     try:
         # one budget for the node to become ready (start-up warm-up included)
         left = lambda: max(0.0, t_start + timeout - time.monotonic())  # noqa: E731
@@ -316,9 +316,6 @@ def request_plan(domain_id: int, start, goal, timeout: float, *,
                 'tree': fresh('tree'),
                 'elapsed_s': elapsed if repeats > 1 else elapsed[0], 'ready_s': ready}
     finally:
-        # the spin thread leaves before the node is destroyed: destroyed under a spinning
-        # executor (a loaded machine, a 2 s wait) rclpy raised InvalidHandle in that thread
-        ex.shutdown(timeout_sec=30.0)
-        spinner.join(timeout=30.0)
+        spinner.stop()               # before the node is destroyed
         node.destroy_node()
         rclpy.try_shutdown(context=ctx)

@@ -33,7 +33,6 @@ import pathlib
 import queue
 import subprocess
 import sys
-import threading
 import time
 
 NS = '/rover_kinoplan'
@@ -56,6 +55,7 @@ def _client(domain_id: int, index: int, bursts: int, per_client: int, barrier, f
     from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
 
     from rover_kinoplan.ros.conversions import status_values
+    from rover_kinoplan.ros.spinning import Spinner
     latched = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
                          durability=DurabilityPolicy.TRANSIENT_LOCAL)
     try:
@@ -72,8 +72,7 @@ def _client(domain_id: int, index: int, bursts: int, per_client: int, barrier, f
             cli = node.create_client(GetPlan, f'{NS}/get_plan')
             ex = SingleThreadedExecutor(context=ctx)
             ex.add_node(node)
-            th = threading.Thread(target=ex.spin, daemon=True)
-            th.start()
+            spinner = Spinner(ex).start()
             try:
                 reqs = []
                 for k in range(per_client):
@@ -105,9 +104,7 @@ def _client(domain_id: int, index: int, bursts: int, per_client: int, barrier, f
                                   for r, f in zip(reqs, futs) if not f.done()],
                          'results_seen': sorted(s for s in seen if s)})
             finally:
-                # the spin thread leaves before the node is destroyed (see Client.close)
-                ex.shutdown(timeout_sec=30.0)
-                th.join(timeout=30.0)
+                spinner.stop()     # before the node is destroyed
                 node.destroy_node()
                 rclpy.try_shutdown(context=ctx)
     except Exception as exc:      # reported to the coordinator, which fails the run
@@ -126,6 +123,7 @@ class Control:
         from std_srvs.srv import Trigger
 
         from rover_kinoplan.ros.conversions import NODE_NAME, status_values
+        from rover_kinoplan.ros.spinning import Spinner
         self._status_values, self._trigger = status_values, Trigger
         self.ctx = rclpy.Context()
         rclpy.init(context=self.ctx, domain_id=domain_id)
@@ -140,8 +138,7 @@ class Control:
         self.cancel_cli = self.node.create_client(Trigger, f'{NS}/cancel')
         self.ex = SingleThreadedExecutor(context=self.ctx)
         self.ex.add_node(self.node)
-        self.th = threading.Thread(target=self.ex.spin, daemon=True)
-        self.th.start()
+        self.spinner = Spinner(self.ex).start()
 
     def requests(self) -> int:
         """The node's request counter (every request answered so far), -1 before any."""
@@ -163,10 +160,7 @@ class Control:
 
     def close(self) -> None:
         import rclpy
-        # the spin thread must have left before the node is destroyed, or a loaded run
-        # destroys it under the spinning thread (InvalidHandle)
-        self.ex.shutdown(timeout_sec=30.0)
-        self.th.join(timeout=30.0)
+        self.spinner.stop()        # before the node is destroyed
         self.node.destroy_node()
         rclpy.try_shutdown(context=self.ctx)
 

@@ -24,6 +24,7 @@ from visualization_msgs.msg import MarkerArray
 
 from rover_kinoplan.ros.conversions import status_values
 from rover_kinoplan.ros.node import PlannerNode
+from rover_kinoplan.ros.spinning import Spinner
 
 NS = '/rover_kinoplan'
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE,
@@ -74,23 +75,14 @@ class SpunNode:
         self.node = rclpy.create_node(name, context=self.ctx)
         self.ex = SingleThreadedExecutor(context=self.ctx)
         self.ex.add_node(self.node)
+        self.spinner = Spinner(self.ex)
 
     def start(self) -> None:
         """Start spinning (after the subclass created its entities)."""
-        self.th = threading.Thread(target=self._spin, daemon=True)
-        self.th.start()
-
-    def _spin(self):
-        try:
-            self.ex.spin()
-        except Exception:          # context shut down by close()
-            pass
+        self.spinner.start()
 
     def close(self):
-        # the spin thread leaves before the node is destroyed (InvalidHandle otherwise)
-        self.ex.shutdown(timeout_sec=30.0)
-        if getattr(self, 'th', None) is not None:
-            self.th.join(timeout=30.0)
+        self.spinner.stop()        # before the node is destroyed
         self.node.destroy_node()
         rclpy.try_shutdown(context=self.ctx)
 
@@ -101,7 +93,7 @@ class Harness:
     def __init__(self, domain_id: int, overrides: dict | None = None, planner_factory=None,
                  threads: int = 6):
         self.node = self.client = self.executor = self.cexec = None
-        self._threads = []
+        self._spinners = []
         self.ctx = rclpy.Context()
         rclpy.init(context=self.ctx, domain_id=domain_id)
         try:
@@ -121,6 +113,7 @@ class Harness:
         self.client = rclpy.create_node('test_client', context=self.ctx)
         self.cexec = SingleThreadedExecutor(context=self.ctx)
         self.cexec.add_node(self.client)
+        self._spinners = [Spinner(self.executor, 'node spin'), Spinner(self.cexec, 'client spin')]
         self._lock = threading.Lock()
         self.got = {k: [] for k in ('plan_result', 'progress', 'diagnostics', 'plan',
                                     'wheel_trajectory', 'wheel_effort_trajectory',
@@ -143,10 +136,8 @@ class Harness:
         self.plan_cli = c.create_client(GetPlan, f'{NS}/get_plan')
         self.cancel_cli = c.create_client(Trigger, f'{NS}/cancel')
         self.execute_cli = c.create_client(Trigger, f'{NS}/execute')
-        self._threads = [threading.Thread(target=self._spin, args=(e,), daemon=True)
-                         for e in (self.executor, self.cexec)]
-        for t in self._threads:
-            t.start()
+        for s in self._spinners:
+            s.start()
         assert self.plan_cli.wait_for_service(timeout_sec=20.0), 'get_plan never appeared'
         assert self.cancel_cli.wait_for_service(timeout_sec=20.0), 'cancel never appeared'
         assert self.execute_cli.wait_for_service(timeout_sec=20.0), 'execute never appeared'
@@ -155,13 +146,6 @@ class Harness:
         self.wait_for(lambda: all(p.get_subscription_count() > 0 for p in pubs.values()) and
                       self.terrain_pub.get_subscription_count() > 0 and
                       self.trav_pub.get_subscription_count() > 0, 20.0, 'topic discovery')
-
-    @staticmethod
-    def _spin(executor):
-        try:
-            executor.spin()
-        except Exception as exc:        # context shut down at close()
-            import traceback; traceback.print_exc()
 
     def _keep(self, key):
         def cb(msg):
@@ -243,14 +227,14 @@ class Harness:
         steps = []
         if self.node is not None:
             steps.append(lambda: self.node.stop_planning(timeout=10.0))
-        for e in (self.executor, self.cexec):
-            if e is not None:
-                steps.append(lambda e=e: e.shutdown(timeout_sec=5.0))
+        # the spin threads leave before the nodes are destroyed
+        steps += [s.stop for s in self._spinners]
+        if not self._spinners and self.executor is not None:    # a start failed early
+            steps.append(lambda: self.executor.shutdown(timeout_sec=5.0))
         for n in (self.client, self.node):
             if n is not None:
                 steps.append(n.destroy_node)
         steps.append(lambda: rclpy.try_shutdown(context=self.ctx))
-        steps += [lambda t=t: t.join(timeout=5.0) for t in self._threads]
         error = None
         for step in steps:
             try:

@@ -18,6 +18,7 @@ from rclpy.executors import SingleThreadedExecutor
 from test.ros.conftest import stop_process
 from test.ros.harness import pose, request
 from rover_kinoplan.ros.conversions import status_values
+from rover_kinoplan.ros.spinning import Spinner
 
 # generous: the installed copy compiles its kernels on its first start (its numba cache
 # entries are per install path), which takes minutes on a loaded machine
@@ -29,7 +30,6 @@ class Client:
     """A client node in a private context, spun in a background thread."""
 
     def __init__(self, domain_id):
-        import threading
         self.ctx = rclpy.Context()
         rclpy.init(context=self.ctx, domain_id=domain_id)
         self.node = rclpy.create_node('blackbox_client', context=self.ctx)
@@ -45,8 +45,7 @@ class Client:
         self.cli = self.node.create_client(GetPlan, '/rover_kinoplan/get_plan')
         self.ex = SingleThreadedExecutor(context=self.ctx)
         self.ex.add_node(self.node)
-        self.th = threading.Thread(target=self.ex.spin, daemon=True)
-        self.th.start()
+        self.spinner = Spinner(self.ex).start()
 
     def wait(self, pred, timeout, what, proc=None):
         end = time.monotonic() + timeout
@@ -80,11 +79,7 @@ class Client:
         return found[0]
 
     def close(self):
-        # the spin thread must have left before the node is destroyed: with a 2 s shutdown
-        # wait alone, a loaded run destroyed it under the spinning thread (InvalidHandle in
-        # Thread (spin), seen as a PytestUnhandledThreadExceptionWarning in CI)
-        self.ex.shutdown(timeout_sec=30.0)
-        self.th.join(timeout=30.0)
+        self.spinner.stop()        # before the node is destroyed
         self.node.destroy_node()
         rclpy.try_shutdown(context=self.ctx)
 

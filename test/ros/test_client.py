@@ -18,6 +18,7 @@ from rclpy.executors import MultiThreadedExecutor
 from rover_kinoplan.errors import ErrorCode
 from rover_kinoplan.ros import client
 from rover_kinoplan.ros.conversions import node_diagnostics, plan_result_status
+from rover_kinoplan.ros.spinning import Spinner
 from rover_kinoplan.types import Pose2D
 
 pytestmark = pytest.mark.timeout(120)
@@ -44,8 +45,7 @@ class Silent:
         self.diagnostics_after = diagnostics_after
         self.ex = MultiThreadedExecutor(num_threads=3, context=self.ctx)
         self.ex.add_node(self.node)
-        self.th = threading.Thread(target=self.ex.spin, daemon=True)
-        self.th.start()
+        self.spinner = Spinner(self.ex).start()
 
     def _diag(self):
         if time.monotonic() - self.t0 >= self.diagnostics_after:
@@ -66,8 +66,7 @@ class Silent:
     def close(self):
         self.release.set()
         time.sleep(0.3)                   # the late answer is sent before the node goes
-        self.ex.shutdown(timeout_sec=30.0)
-        self.th.join(timeout=30.0)        # the spin thread leaves before the node is destroyed
+        self.spinner.stop()               # before the node is destroyed
         self.node.destroy_node()
         rclpy.try_shutdown(context=self.ctx)
 

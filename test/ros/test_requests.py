@@ -136,6 +136,7 @@ def _late_result(h, req):
 
     from test.ros.harness import LATCHED, NS
     from rover_kinoplan.ros.conversions import status_values
+    from rover_kinoplan.ros.spinning import Spinner
     node = rclpy.create_node('late_subscriber', context=h.ctx)
     ex = SingleThreadedExecutor(context=h.ctx)
     got, lock = [], threading.Lock()
@@ -143,21 +144,18 @@ def _late_result(h, req):
     def keep(msg):
         with lock:
             got.append(msg)
-    th = None
+    spinner = Spinner(ex)
     try:
         node.create_subscription(DiagnosticStatus, f'{NS}/plan_result', keep, LATCHED)
         ex.add_node(node)
-        th = threading.Thread(target=ex.spin, daemon=True)
-        th.start()
+        spinner.start()
         msgs = h.wait_for(lambda: list(got), 30.0, 'the latched ~/plan_result')
         m = msgs[-1]
         v = status_values(m)
         v['message'] = m.message
         return v
     finally:
-        ex.shutdown(timeout_sec=30.0)
-        if th is not None:
-            th.join(timeout=30.0)     # the spin thread leaves before the node is destroyed
+        spinner.stop()             # before the node is destroyed
         node.destroy_node()
 
 
