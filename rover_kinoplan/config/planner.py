@@ -160,6 +160,16 @@ class PlannerConfig:
                                        'passes unfiltered)', choices=('wheel', 'yaw'))
     subgoal_retries: int = param(1, '-', 'times a neighbourhood whose sub-goal was not reached '
                                  'may be tried again from another parent', lo=0, hi=100)
+    fallback: str = param('failed_motions', '-', 'when a reached node gets its fallback '
+                          'motions (half length, turns at 2 rho_min, from the reached pose, '
+                          'at half nominal_speed): "failed_motions" = those of a motion as '
+                          'soon as it failed from there; "dead_nodes" = all once none of its '
+                          'children was reached; "exhausted" = only when the open list runs '
+                          'dry (every node gets all of them then, in every mode)',
+                          choices=('failed_motions', 'dead_nodes', 'exhausted'))
+    fallback_penalty: float = param(2.4, 'm', 'cost added to the priority of a fallback motion '
+                                    '(2 lattice motion lengths; measured: see BENCHMARKS.md '
+                                    '"Fallback motions")', lo=0.0, hi=1000.0)
     integral_leak_time: float = param(1.0, 's', 'leak time constant of the body PI integrals '
                                       '(0 = no leak)', lo=0.0, hi=100.0)
     track_gain_x: float = param(0.5, '1/s', 'closed-loop replay: speed correction per metre '

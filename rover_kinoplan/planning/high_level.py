@@ -9,11 +9,20 @@ extreme kinematic motions forward/backward × (left turn at ρ_min, straight, ri
 for ΔT — in neighbourhoods not visited yet, with free footprints along their arcs.  The goal
 itself is added (to be reached at rest) once it is within a motion's reach.
 
-Before the search answers that the open list is exhausted, every reached node is expanded
-once more with fallback motions (:meth:`HighLevelSearch.fallback_children`): half-length
-motions at half the nominal speed, and turns at twice ρ_min, from the pose the rover
-actually reached.  Only when these are exhausted too is there no plan (NO_VALID_PATH); a
-search that finds the goal before its open list runs dry never uses them.
+Each lattice motion has fallback versions (:meth:`HighLevelSearch.fallback_children`): half
+its length, and for a turn twice ρ_min, driven from the pose the rover actually reached, at
+half the nominal speed, with ``fallback_penalty`` on their priority.  With ``planner.fallback``
+"failed_motions" (the default) a motion that fails from a node hands the node its own
+fallback versions at once (a failed reversal does not); "dead_nodes" gives a node all of
+them once none of its children was reached; "exhausted" waits for the open list to run dry.
+In every mode, before the search answers that the open list is exhausted, every reached node
+gets all the fallback motions it has not had yet; only when these are exhausted too is there
+no plan (NO_VALID_PATH).  Why at once: lattice children start from the nominal sub-goal, but
+the rover stands anywhere in V(q), up to h_xy away; where it cannot steer (a low-friction
+band ahead) every child that asks for a lateral correction fails, while a shorter motion
+along the heading it has succeeds.  Waiting for the open list to run dry (the search before)
+left such a node stuck for the whole search: low_friction-01 of the suite timed out with 900
+sub-goals processed in front of its first band.
 
 The local planner is an interface (:class:`LocalPlanner`) so this search can be tested with
 a kinematic double on tiny maps; the product uses the physics-based one (``low_level``).
@@ -34,6 +43,8 @@ from rover_kinoplan.types import wrap_angle
 #: (direction, turn) of the six extreme motions: direction +1 forward / −1 backward,
 #: turn +1 left (yaw grows along the arc), 0 straight, −1 right
 MOTIONS = ((1, 1), (1, 0), (1, -1), (-1, 1), (-1, 0), (-1, -1))
+#: when a node gets its fallback motions (``planner.fallback``, :class:`HighLevelSearch`)
+FALLBACK_MODES = ('failed_motions', 'dead_nodes', 'exhausted')
 
 
 @dataclass
@@ -110,8 +121,20 @@ class Node:
     result: LocalResult | None = None
     processed: bool = False
     depth: int = 0
-    #: whether this node has had its fallback expansion
+    #: whether this node has had its whole fallback expansion (goal attempt included)
     fallback: bool = False
+    #: the lattice motions (direction, turn) whose fallback motions it has had
+    fallback_done: set = field(default_factory=set)
+    #: children this node put on the open list: not processed yet, not reached, reached
+    children_open: int = 0
+    children_failed: int = 0
+    children_reached: int = 0
+
+    def dead(self) -> bool:
+        """Whether every child this node put on the open list was processed and none was
+        reached (False for a node that put none there: its neighbourhoods were others')."""
+        return (self.result is not None and self.children_open == 0
+                and self.children_reached == 0 and self.children_failed > 0)
 
     @property
     def g(self) -> float:
@@ -288,13 +311,20 @@ class HighLevelSearch:
     :param retries: how often a neighbourhood whose sub-goal was not reached may be tried
         again from another parent (the failed sub-goal itself is never retried)
     :param reversal_penalty: cost added to a motion that reverses the direction of travel [m]
+    :param fallback_penalty: cost added to a fallback motion's priority [m]
+    :param fallback: when a node gets its fallback motions (:meth:`fallback_children`):
+        "failed_motions" = those of a lattice motion as soon as that motion failed from it,
+        "dead_nodes" = all of them once none of its children was reached (:meth:`Node.dead`),
+        "exhausted" = only when the open list runs dry (which gives every node all of them
+        in all three modes)
     """
 
     def __init__(self, local: LocalPlanner, is_free: Callable[[float, float, float], bool],
                  heuristic: Callable, *, rho: float, motion_length: float, speed: float,
                  h_xy: float, h_theta: float, goal_tol_xy: float, goal_tol_theta: float,
                  heuristic_weight: float = 1.0, goal_reach_factor: float = 1.5,
-                 retries: int = 0, reversal_penalty: float = 0.0):
+                 retries: int = 0, reversal_penalty: float = 0.0,
+                 fallback_penalty: float = 0.0, fallback: str = 'failed_motions'):
         self.local, self.is_free, self.heuristic = local, is_free, heuristic
         self.rho, self.s, self.speed = rho, motion_length, speed
         self.h_xy, self.h_theta = h_xy, h_theta
@@ -302,6 +332,10 @@ class HighLevelSearch:
         self.w, self.goal_reach = heuristic_weight, goal_reach_factor
         self.retries = retries
         self.reversal_penalty = reversal_penalty
+        if fallback not in FALLBACK_MODES:
+            raise ValueError(f'fallback must be one of {FALLBACK_MODES}, got {fallback!r}')
+        self.fallback = fallback
+        self.fallback_penalty = fallback_penalty
 
     def _arc_free(self, path: np.ndarray) -> bool:
         return all(self.is_free(float(p[0]), float(p[1]), float(p[2])) for p in path)
@@ -321,27 +355,33 @@ class HighLevelSearch:
         motions = [(d, t, None, self.rho) for d, t in MOTIONS]
         return self._children(q, node.subgoal.direction, goal, motions, self.speed)
 
-    def fallback_children(self, node: Node, goal: np.ndarray) -> list[SubGoal]:
-        """The fallback expansion of a reached node, for when the open list runs dry.
+    def fallback_children(self, node: Node, goal: np.ndarray, motions=MOTIONS,
+                          goal_attempt: bool = True) -> list[SubGoal]:
+        """Fallback motions of a reached node (see the module docstring for when).
 
         What the lattice of :meth:`children` cannot reach may still be reachable by
-        shorter or gentler motions, or from where the rover actually stands: the six motions
-        at half the length, and the four turns at twice ρ_min (full length), all from the
-        reached pose, at half the nominal speed.  Their neighbourhoods may have failed
-        before (from other parents, by other motions); only visited ones are skipped.
+        shorter or gentler motions, or from where the rover actually stands: each of
+        ``motions`` at half the length, and the turns among them at twice ρ_min (full
+        length), all from the reached pose, at half the nominal speed.  Their neighbourhoods
+        may have failed before (from other parents, by other motions); only visited ones are
+        skipped.
 
         :param node: the reached node
         :param goal: goal pose (3,)
+        :param motions: the lattice motions (direction, turn) whose fallbacks are wanted
+        :param goal_attempt: whether the goal joins when within reach of a half motion
         :return: the sub-goals whose arcs are collision-free, goal first when in reach
         """
         half = 0.5 * self.s
-        motions = [(d, t, half, self.rho) for d, t in MOTIONS]
-        motions += [(d, t, self.s, 2.0 * self.rho) for d, t in MOTIONS if t != 0]
-        return self._children(node.result.pose, node.subgoal.direction, goal, motions,
-                              0.5 * self.speed, reach_length=half)
+        wanted = [m for m in MOTIONS if m in motions]
+        arcs = [(d, t, half, self.rho) for d, t in wanted]
+        arcs += [(d, t, self.s, 2.0 * self.rho) for d, t in wanted if t != 0]
+        return self._children(node.result.pose, node.subgoal.direction, goal, arcs,
+                              0.5 * self.speed, reach_length=half, goal_attempt=goal_attempt)
 
     def _children(self, q, prev_dir: int, goal: np.ndarray, motions, speed: float,
-                  reach_length: float | None = None) -> list[SubGoal]:
+                  reach_length: float | None = None,
+                  goal_attempt: bool = True) -> list[SubGoal]:
         """Sub-goals at the ends of ``motions`` from q (see :meth:`children`).
 
         :param q: the pose expanded from (3,)
@@ -351,26 +391,14 @@ class HighLevelSearch:
             [m]) per motion
         :param speed: nominal speed at a sub-goal that is not a reversal [m/s]
         :param reach_length: motion length of the goal's reach test (default: ``s``)
+        :param goal_attempt: whether the goal joins when in reach
         """
         out = []
         step = 0.5 * self.h_xy
-        # The goal joins as a sub-goal once it lies within reach of one motion.  Euclidean
-        # reach (not Reeds–Shepp): with a turning radius of a few metres the exact goal pose
-        # looks far for small lateral offsets that V(q_goal) tolerates anyway.
-        dist = math.hypot(goal[0] - q[0], goal[1] - q[1])
-        reach = dist <= self.goal_reach * (self.s if reach_length is None else reach_length)
-        # ...and only when the heading error left outside V(q_goal) can be turned within that
-        # distance at ρ_min (no turning on the spot: |ω| ≤ |v|/ρ_min).  A goal attempt that
-        # must turn more costs a full cell budget and cannot succeed (a corridor exit facing
-        # away from the goal produced such attempts at every step of the turn).
-        turn = max(0.0, abs(wrap_angle(goal[2] - q[2])) - self.goal_tol_theta)
-        if reach and self.rho * turn <= dist + self.goal_tol_xy:
-            d = goal[:2] - q[:2]
-            fwd = 1 if d[0] * math.cos(q[2]) + d[1] * math.sin(q[2]) >= 0.0 else -1
-            canon = np.array([q, goal], dtype=float)
-            if self.is_free(float(goal[0]), float(goal[1]), float(goal[2])):
-                out.append(SubGoal(np.asarray(goal, float), fwd, 0, 0.0, 0.0, canon,
-                                   self.goal_tol_xy, self.goal_tol_theta, is_goal=True))
+        if goal_attempt:
+            sg = self._goal_subgoal(q, goal, reach_length)
+            if sg is not None:
+                out.append(sg)
         for direction, turn, length, rho in motions:
             path = motion_samples(q, direction, turn, self.s if length is None else length,
                                   rho, step)
@@ -385,6 +413,28 @@ class HighLevelSearch:
                                self.h_theta, reversal=reversal, length=length))
         return out
 
+    def _goal_subgoal(self, q, goal: np.ndarray, reach_length: float | None) -> SubGoal | None:
+        """The goal as a sub-goal from q, when it is in reach (see :meth:`_children`)."""
+        # The goal joins as a sub-goal once it lies within reach of one motion.  Euclidean
+        # reach (not Reeds–Shepp): with a turning radius of a few metres the exact goal pose
+        # looks far for small lateral offsets that V(q_goal) tolerates anyway.
+        dist = math.hypot(goal[0] - q[0], goal[1] - q[1])
+        reach = dist <= self.goal_reach * (self.s if reach_length is None else reach_length)
+        # ...and only when the heading error left outside V(q_goal) can be turned within that
+        # distance at ρ_min (no turning on the spot: |ω| ≤ |v|/ρ_min).  A goal attempt that
+        # must turn more costs a full cell budget and cannot succeed (a corridor exit facing
+        # away from the goal produced such attempts at every step of the turn).
+        turn = max(0.0, abs(wrap_angle(goal[2] - q[2])) - self.goal_tol_theta)
+        if not (reach and self.rho * turn <= dist + self.goal_tol_xy):
+            return None
+        if not self.is_free(float(goal[0]), float(goal[1]), float(goal[2])):
+            return None
+        d = goal[:2] - q[:2]
+        fwd = 1 if d[0] * math.cos(q[2]) + d[1] * math.sin(q[2]) >= 0.0 else -1
+        canon = np.array([q, goal], dtype=float)
+        return SubGoal(np.asarray(goal, float), fwd, 0, 0.0, 0.0, canon, self.goal_tol_xy,
+                       self.goal_tol_theta, is_goal=True)
+
     def _priority(self, node: Node, sg: SubGoal, goal: np.ndarray) -> float:
         """f of a child: g of the parent + nominal arc to the sub-goal + weighted cost-to-go."""
         arc = self.heuristic(node.result.pose, sg.q) if sg.is_goal else \
@@ -393,27 +443,59 @@ class HighLevelSearch:
             # a cusp stops the rover and costs a local search of its own: like the
             # direction-change penalty of Hybrid A*, it is taken only when it pays
             arc += self.reversal_penalty
+        if sg.length is not None:
+            # a fallback motion is a last resort: taken over the lattice only when that
+            # saves more than the penalty (without it, the fallback motions of every failed
+            # motion crowded the open list: side_slope 1.7x the sim_steps, fig7_obstacles
+            # a reversal more; BENCHMARKS.md "Fallback motions")
+            arc += self.fallback_penalty
         return node.g + arc + self.w * self.heuristic(sg.q, goal)
 
-    def _expand(self, node: Node, goal: np.ndarray, front: _Frontier,
-                fallback: bool = False) -> int:
-        """Put the children (or the fallback children) of a reached node in new
-        neighbourhoods on the open list.
+    def _expand(self, node: Node, goal: np.ndarray, front: _Frontier) -> int:
+        """Put the children of a reached node in new neighbourhoods on the open list.
 
         :return: how many joined the open list
         """
-        if fallback:
+        return self._push(node, self.children(node, goal), goal, front, fallback=False)
+
+    def _expand_fallback(self, node: Node, goal: np.ndarray, front: _Frontier,
+                         motions=MOTIONS, goal_attempt: bool = True) -> int:
+        """Put the fallback motions of ``motions`` (those it has not had yet) of a reached
+        node on the open list; with ``goal_attempt`` its fallback expansion is complete.
+
+        :return: how many joined the open list
+        """
+        todo = [m for m in motions if m not in node.fallback_done]
+        node.fallback_done.update(todo)
+        if goal_attempt:
             node.fallback = True
-            subgoals = self.fallback_children(node, goal)
-        else:
-            subgoals = self.children(node, goal)
+        subgoals = self.fallback_children(node, goal, todo, goal_attempt)
+        return self._push(node, subgoals, goal, front, fallback=True)
+
+    def _push(self, node: Node, subgoals: list[SubGoal], goal: np.ndarray, front: _Frontier,
+              fallback: bool) -> int:
         n = 0
         for sg in subgoals:
             if front.claim(sg, fallback):
                 front.push(self._priority(node, sg, goal),
                            Node(sg, node, node.g, depth=node.depth + 1))
                 n += 1
+        node.children_open += n
         return n
+
+    def _child_failed(self, child: Node, goal: np.ndarray, front: _Frontier) -> None:
+        """Count a child the local planner did not reach, and give its parent the fallback
+        motions its mode asks for now."""
+        parent, sg = child.parent, child.subgoal
+        parent.children_open -= 1
+        parent.children_failed += 1
+        if self.fallback == 'failed_motions':
+            # a failed reversal gets none: the rover turns back only where it must, and the
+            # open list's exhaustion still gives every node all of its fallback motions
+            if sg.length is None and not sg.is_goal and not sg.reversal:
+                self._expand_fallback(parent, goal, front, [(sg.direction, sg.turn)], False)
+        elif self.fallback == 'dead_nodes' and parent.dead() and not parent.fallback:
+            self._expand_fallback(parent, goal, front)
 
     def _fall_back(self, root: Node, processed: list, goal: np.ndarray,
                    front: _Frontier) -> bool:
@@ -422,7 +504,7 @@ class HighLevelSearch:
         pushed = 0
         for node in [root, *processed]:
             if node.result is not None and not node.fallback:
-                pushed += self._expand(node, goal, front, fallback=True)
+                pushed += self._expand_fallback(node, goal, front)
         return pushed > 0
 
     def search(self, start_state: Any, start_pose, goal, *, should_stop: Callable[[], str | None],
@@ -481,7 +563,10 @@ class HighLevelSearch:
                         return outcome
                     outcome.unreached += 1
                     front.refuted(node.subgoal)
+                    self._child_failed(node, goal, front)
                     continue
+                node.parent.children_open -= 1
+                node.parent.children_reached += 1
                 outcome.reached += 1
                 front.visited.add(node.result.pose)
                 if node.subgoal.is_goal:

@@ -442,7 +442,8 @@ class Planner:
             goal_tol_theta=pc.goal_tolerance_theta * pc.goal_margin,
             heuristic_weight=pc.heuristic_weight,
             goal_reach_factor=pc.goal_reach_factor, retries=pc.subgoal_retries,
-            reversal_penalty=pc.reversal_penalty)
+            reversal_penalty=pc.reversal_penalty,
+            fallback=pc.fallback, fallback_penalty=pc.fallback_penalty)
 
     def _assemble(self, out, links: list[Link], shortened: list[Link],
                   report: ShortcutReport, t0: float, t_start: float, goal: Pose2D,

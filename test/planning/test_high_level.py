@@ -280,3 +280,77 @@ def test_exhaustion_comes_after_the_fallback_motions_and_no_twice():
     assert sorted(round(abs(sg.omega), 9) for sg in gentle) == [0.1] * 4
     assert sorted(round(abs(float(sg.q[2])), 6) for sg in gentle) == [0.5] * 4
     assert len(local.calls) == len(set(local.calls))
+
+
+class Band(KinematicDouble):
+    """Full lattice motions that end inside the band 1.2 < x < 2.8 fail (a slippery band the
+    rover crosses only in short steps); every shorter motion is reached."""
+
+    def connect(self, state, sg, should_stop):
+        if 1.2 < sg.q[0] < 2.8 and (sg.length or 1.0) > 0.5:
+            self.calls.append(tuple(np.round(sg.q, 6)))
+            return None
+        return super().connect(state, sg, should_stop)
+
+
+def band_search(mode, penalty=0.0):
+    box = lambda x, y, th=0.0: -1.0 < x < 5.0 and abs(y) < 2.0
+    search = HighLevelSearch(Band(), box, curve_space(1.0).length, rho=1.0, motion_length=1.0,
+                             speed=0.4, h_xy=0.4, h_theta=0.3, goal_tol_xy=0.2,
+                             goal_tol_theta=0.2, heuristic_weight=1.0, goal_reach_factor=1.5,
+                             fallback=mode, fallback_penalty=penalty)
+    return search.search(None, (0, 0, 0), (4.0, 0, 0), should_stop=never)
+
+
+def path_of(out):
+    return [(round(float(n.subgoal.q[0]), 3), round(float(n.subgoal.q[1]), 3), n.subgoal.length)
+            for n in out.chain()]
+
+
+def test_a_failed_motion_gets_its_fallback_motions_at_once():
+    # 'failed_motions': when the straight motion into the band fails from (1, 0), its half
+    # motion is tried next; the band is crossed in two half steps, the open list never ran
+    # dry and only 7 sub-goals were processed (2 of them not reached)
+    out = band_search('failed_motions')
+    assert out.goal_node is not None and out.stop_reason is None
+    assert path_of(out) == [(0.0, 0.0, None), (1.0, 0.0, None), (1.5, 0.0, 0.5), (2.0, 0.0, 0.5),
+                            (3.0, 0.0, None), (4.0, 0.0, None)]
+    assert len(out.processed) == 7 and out.unreached == 2
+    # the fallback motions ask for half the nominal speed
+    assert [n.subgoal.v for n in out.chain()[2:4]] == [0.2, 0.2]
+
+
+def test_fallback_only_when_exhausted_explores_the_whole_box_first():
+    # 'exhausted' (the search before issue 14 item 3's change): the same path, but only
+    # after every lattice neighbourhood of the box was tried and the open list ran dry
+    out = band_search('exhausted')
+    assert out.goal_node is not None
+    assert path_of(out) == path_of(band_search('failed_motions'))
+    assert len(out.processed) == 579 and out.unreached == 140
+
+
+def test_a_dead_node_gets_all_its_fallback_motions():
+    # 'dead_nodes': (1, 0) is not dead (its backward children are reached), so the first
+    # fallback expansions come from the nodes at the box's edge (±1.68 m), and the band is
+    # crossed there
+    out = band_search('dead_nodes')
+    assert out.goal_node is not None
+    path = path_of(out)
+    assert len(out.processed) == 145
+    assert [p[2] for p in path].count(0.5) == 2
+    assert all(abs(y) > 1.6 for x, y, s in path if s == 0.5)
+
+
+def test_the_fallback_penalty_delays_fallback_motions():
+    # with a penalty of 2 m in f the lattice detours that cost less are tried first: more
+    # sub-goals processed before the band is crossed in half steps, the path the same
+    cheap, dear = band_search('failed_motions'), band_search('failed_motions', 2.0)
+    assert path_of(dear) == path_of(cheap)
+    assert len(dear.processed) > len(cheap.processed)
+
+
+def test_unknown_fallback_mode_is_refused():
+    with pytest.raises(ValueError, match='fallback must be one of'):
+        HighLevelSearch(Band(), lambda x, y, th=0.0: True, curve_space(1.0).length, rho=1.0,
+                        motion_length=1.0, speed=0.4, h_xy=0.4, h_theta=0.3, goal_tol_xy=0.2,
+                        goal_tol_theta=0.2, fallback='sometimes')
