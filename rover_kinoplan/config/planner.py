@@ -168,8 +168,9 @@ class PlannerConfig:
                           'dry (every node gets all of them then, in every mode)',
                           choices=('failed_motions', 'dead_nodes', 'exhausted'))
     fallback_penalty: float = param(2.4, 'm', 'cost added to the priority of a fallback motion '
-                                    '(2 lattice motion lengths; measured: see BENCHMARKS.md '
-                                    '"Fallback motions")', lo=0.0, hi=1000.0)
+                                    '(twice the default motion length nominal_speed x '
+                                    'delta_t; measured: see BENCHMARKS.md "Fallback motions")',
+                                    lo=0.0, hi=1000.0)
     integral_leak_time: float = param(1.0, 's', 'leak time constant of the body PI integrals '
                                       '(0 = no leak)', lo=0.0, hi=100.0)
     track_gain_x: float = param(0.5, '1/s', 'closed-loop replay: speed correction per metre '

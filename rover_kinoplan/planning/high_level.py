@@ -474,6 +474,11 @@ class HighLevelSearch:
 
     def _push(self, node: Node, subgoals: list[SubGoal], goal: np.ndarray, front: _Frontier,
               fallback: bool) -> int:
+        """Put the sub-goals of ``node`` that claim a new neighbourhood on the open list.
+
+        :param fallback: they are fallback motions (see :meth:`_Frontier.claim`)
+        :return: how many joined the open list
+        """
         n = 0
         for sg in subgoals:
             if front.claim(sg, fallback):
