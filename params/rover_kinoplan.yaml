@@ -113,7 +113,7 @@
       torque_smoothing_time: 0.0  # time constant of the first-order low-pass filter on every planned wheel torque (the feed-forward a drive follows); 0 = no filter [s] [0, 10]
       torque_smoothing_mode: 'wheel'  # what torque_smoothing_time filters: "wheel" every wheel torque, "yaw" only the left/right difference of each axle (the speed part passes unfiltered) [-] {wheel, yaw}
       subgoal_retries: 1  # times a neighbourhood whose sub-goal was not reached may be tried again from another parent [-] [0, 100]
-      fallback: 'failed_motions'  # when a reached node gets its fallback motions (half length, turns at 2 rho_min, from the reached pose, at half nominal_speed): "failed_motions" = those of a motion as soon as it failed from there; "dead_nodes" = all once none of its children was reached; "exhausted" = only when the open list runs dry (every node gets all of them then, in every mode) [-] {failed_motions, dead_nodes, exhausted}
+      fallback: 'failed_motions'  # when a reached node gets its fallback motions (half length, turns at 2 rho_min, from the reached pose, at half nominal_speed): "failed_motions" = those of a motion as soon as it failed from there; "exhausted" = only when the open list runs dry (every node gets all of them then, in both modes) [-] {failed_motions, exhausted}
       fallback_penalty: 2.4  # cost added to the priority of a fallback motion (twice the default motion length nominal_speed x delta_t; measured: see BENCHMARKS.md "Fallback motions") [m] [0, 1000]
       integral_leak_time: 1.0  # leak time constant of the body PI integrals (0 = no leak) [s] [0, 100]
       track_gain_x: 0.5  # closed-loop replay: speed correction per metre of along-track error [1/s] [0, 20]

@@ -163,10 +163,9 @@ class PlannerConfig:
     fallback: str = param('failed_motions', '-', 'when a reached node gets its fallback '
                           'motions (half length, turns at 2 rho_min, from the reached pose, '
                           'at half nominal_speed): "failed_motions" = those of a motion as '
-                          'soon as it failed from there; "dead_nodes" = all once none of its '
-                          'children was reached; "exhausted" = only when the open list runs '
-                          'dry (every node gets all of them then, in every mode)',
-                          choices=('failed_motions', 'dead_nodes', 'exhausted'))
+                          'soon as it failed from there; "exhausted" = only when the open '
+                          'list runs dry (every node gets all of them then, in both modes)',
+                          choices=('failed_motions', 'exhausted'))
     fallback_penalty: float = param(2.4, 'm', 'cost added to the priority of a fallback motion '
                                     '(twice the default motion length nominal_speed x '
                                     'delta_t; measured: see BENCHMARKS.md "Fallback motions")',

@@ -13,9 +13,9 @@ Each lattice motion has fallback versions (:meth:`HighLevelSearch.fallback_child
 its length, and for a turn twice ρ_min, driven from the pose the rover actually reached, at
 half the nominal speed, with ``fallback_penalty`` on their priority.  With ``planner.fallback``
 "failed_motions" (the default) a motion that fails from a node hands the node its own
-fallback versions at once (a failed reversal does not); "dead_nodes" gives a node all of
-them once none of its children was reached; "exhausted" waits for the open list to run dry.
-In every mode, before the search answers that the open list is exhausted, every reached node
+fallback versions at once (a failed reversal does not); "exhausted" waits for the open list
+to run dry (the search before issue 14 item 3's change).
+In both modes, before the search answers that the open list is exhausted, every reached node
 gets all the fallback motions it has not had yet; only when these are exhausted too is there
 no plan (NO_VALID_PATH).  Why at once: lattice children start from the nominal sub-goal, but
 the rover stands anywhere in V(q), up to h_xy away; where it cannot steer (a low-friction
@@ -44,7 +44,7 @@ from rover_kinoplan.types import wrap_angle
 #: turn +1 left (yaw grows along the arc), 0 straight, −1 right
 MOTIONS = ((1, 1), (1, 0), (1, -1), (-1, 1), (-1, 0), (-1, -1))
 #: when a node gets its fallback motions (``planner.fallback``, :class:`HighLevelSearch`)
-FALLBACK_MODES = ('failed_motions', 'dead_nodes', 'exhausted')
+FALLBACK_MODES = ('failed_motions', 'exhausted')
 
 
 @dataclass
@@ -125,16 +125,6 @@ class Node:
     fallback: bool = False
     #: the lattice motions (direction, turn) whose fallback motions it has had
     fallback_done: set = field(default_factory=set)
-    #: children this node put on the open list: not processed yet, not reached, reached
-    children_open: int = 0
-    children_failed: int = 0
-    children_reached: int = 0
-
-    def dead(self) -> bool:
-        """Whether every child this node put on the open list was processed and none was
-        reached (False for a node that put none there: its neighbourhoods were others')."""
-        return (self.result is not None and self.children_open == 0
-                and self.children_reached == 0 and self.children_failed > 0)
 
     @property
     def g(self) -> float:
@@ -314,9 +304,8 @@ class HighLevelSearch:
     :param fallback_penalty: cost added to a fallback motion's priority [m]
     :param fallback: when a node gets its fallback motions (:meth:`fallback_children`):
         "failed_motions" = those of a lattice motion as soon as that motion failed from it,
-        "dead_nodes" = all of them once none of its children was reached (:meth:`Node.dead`),
         "exhausted" = only when the open list runs dry (which gives every node all of them
-        in all three modes)
+        in both modes)
     """
 
     def __init__(self, local: LocalPlanner, is_free: Callable[[float, float, float], bool],
@@ -485,22 +474,17 @@ class HighLevelSearch:
                 front.push(self._priority(node, sg, goal),
                            Node(sg, node, node.g, depth=node.depth + 1))
                 n += 1
-        node.children_open += n
         return n
 
     def _child_failed(self, child: Node, goal: np.ndarray, front: _Frontier) -> None:
-        """Count a child the local planner did not reach, and give its parent the fallback
-        motions its mode asks for now."""
-        parent, sg = child.parent, child.subgoal
-        parent.children_open -= 1
-        parent.children_failed += 1
-        if self.fallback == 'failed_motions':
-            # a failed reversal gets none: the rover turns back only where it must, and the
-            # open list's exhaustion still gives every node all of its fallback motions
-            if sg.length is None and not sg.is_goal and not sg.reversal:
-                self._expand_fallback(parent, goal, front, [(sg.direction, sg.turn)], False)
-        elif self.fallback == 'dead_nodes' and parent.dead() and not parent.fallback:
-            self._expand_fallback(parent, goal, front)
+        """With ``fallback`` "failed_motions": a lattice motion the local planner did not
+        reach hands its parent that motion's fallback versions now."""
+        sg = child.subgoal
+        # a failed reversal gets none: the rover turns back only where it must, and the open
+        # list's exhaustion still gives every node all of its fallback motions
+        if (self.fallback == 'failed_motions' and sg.length is None and not sg.is_goal
+                and not sg.reversal):
+            self._expand_fallback(child.parent, goal, front, [(sg.direction, sg.turn)], False)
 
     def _fall_back(self, root: Node, processed: list, goal: np.ndarray,
                    front: _Frontier) -> bool:
@@ -570,8 +554,6 @@ class HighLevelSearch:
                     front.refuted(node.subgoal)
                     self._child_failed(node, goal, front)
                     continue
-                node.parent.children_open -= 1
-                node.parent.children_reached += 1
                 outcome.reached += 1
                 front.visited.add(node.result.pose)
                 if node.subgoal.is_goal:

@@ -329,18 +329,6 @@ def test_fallback_only_when_exhausted_explores_the_whole_box_first():
     assert len(out.processed) == 579 and out.unreached == 140
 
 
-def test_a_dead_node_gets_all_its_fallback_motions():
-    # 'dead_nodes': (1, 0) is not dead (its backward children are reached), so the first
-    # fallback expansions come from the nodes at the box's edge (±1.68 m), and the band is
-    # crossed there
-    out = band_search('dead_nodes')
-    assert out.goal_node is not None
-    path = path_of(out)
-    assert len(out.processed) == 145
-    assert [p[2] for p in path].count(0.5) == 2
-    assert all(abs(y) > 1.6 for x, y, s in path if s == 0.5)
-
-
 def test_the_fallback_penalty_delays_fallback_motions():
     # with a penalty of 2 m in f the lattice detours that cost less are tried first: more
     # sub-goals processed before the band is crossed in half steps, the path the same
