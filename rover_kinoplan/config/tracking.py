@@ -13,7 +13,13 @@ from __future__ import annotations
 from rover_kinoplan.errors import KinoplanError
 
 #: name and version of the law; a change of its equations gets a new name
-TRACKING_LAW_NAME = 'kanayama_pi_v2'
+TRACKING_LAW_NAME = 'kanayama_pi_v3'
+#: the law before, still read from older plans' result.json: the same parameters, but its
+#: traction control shared the yaw-rate correction out over the gripping wheels as a whole, so
+#: with wheels of one side cut off it no longer summed to zero and became thrust (measured: a
+#: perturbed narrow_passage trial drove forwards at 0.8 m/s against a reference of −0.43 m/s,
+#: 3.5 m off the plan; BENCHMARKS.md "Tracking law v3")
+TRACKING_LAW_V2 = 'kanayama_pi_v2'
 #: the earlier law, still read from older plans' result.json (it differs only in the anti-spin
 #: term: a torque added against the slip, gain ``anti_spin_gain``, instead of easing)
 TRACKING_LAW_V1 = 'kanayama_pi_v1'
@@ -41,9 +47,11 @@ AIRBORNE_RATE_GAIN = 0.3
 TRACTION_CUTOFF_FRACTION = 0.5
 #: the integral torques are bounded by this fraction of rover.u_max (anti wind-up) [-]
 INTEGRAL_TORQUE_FRACTION = 0.5
-#: the law's form, the last entry of the compiled law's vector: 1 eases a spinning wheel's
-#: torque toward zero (v2), 0 adds a torque against its slip (v1)
-FORM_EASE, FORM_ADD = 1.0, 0.0
+#: the law's form, the last entry of the compiled law's vector: 2 eases a spinning wheel's
+#: torque toward zero and shares the yaw-rate correction out within each of its two sign
+#: groups (v3), 1 eases but shares it out over all gripping wheels together (v2), 0 adds a
+#: torque against the slip (v1)
+FORM_SPLIT, FORM_EASE, FORM_ADD = 2.0, 1.0, 0.0
 
 #: the law's parameters in the order of the compiled law's parameter vector:
 #: (name, unit, meaning)
@@ -115,18 +123,21 @@ def law_vector(law: dict) -> list[float]:
 
     :param law: as :func:`tracking_law` returns it (or read back from ``result.json``; a plan
         of the earlier ``kanayama_pi_v1`` is read with its own parameters)
-    :return: the values in :data:`LAW_PARAMETERS` order, then the form (:data:`FORM_EASE`);
+    :return: the values in :data:`LAW_PARAMETERS` order, then the form (:data:`FORM_SPLIT`;
+        :data:`FORM_EASE` for a plan of ``kanayama_pi_v2``);
         for v1 those of ``LAW_PARAMETERS_V1`` (its gain in the ``anti_spin_width`` slot),
         ``airborne_rate_gain`` 0 (v1 has no such term) and :data:`FORM_ADD`
     :raises KinoplanError: on another law name or a missing or non-numeric parameter
     """
     name = law.get('name') if isinstance(law, dict) else law
     # per law: its parameters, then what follows them in the vector (v1 has no airborne term)
-    known = {TRACKING_LAW_NAME: (LAW_PARAMETERS, [FORM_EASE]),
+    known = {TRACKING_LAW_NAME: (LAW_PARAMETERS, [FORM_SPLIT]),
+             TRACKING_LAW_V2: (LAW_PARAMETERS, [FORM_EASE]),
              TRACKING_LAW_V1: (LAW_PARAMETERS_V1, [0.0, FORM_ADD])}
     if not isinstance(law, dict) or name not in known:
         raise KinoplanError(f'tracking_law: unknown law {name!r} (this version runs '
-                            f'{TRACKING_LAW_NAME!r} and reads {TRACKING_LAW_V1!r})')
+                            f'{TRACKING_LAW_NAME!r} and reads {TRACKING_LAW_V2!r} and '
+                            f'{TRACKING_LAW_V1!r})')
     params, tail = known[name]
     gains = law.get('gains')
     out = []

@@ -6,13 +6,15 @@ torques (feed-forward) plus the body-tracking torques of the local planner's own
 
     v_c = v_r cos e_θ + k_x e_x,    ω_c = ω_r + k_y v_r e_y + k_θ sin e_θ
 
-distributed to the wheels by traction, with anti-spin and saturation; the parameters are
-the law vector of :mod:`rover_kinoplan.config.tracking`. Anti-spin eases a spinning wheel's
-torque toward zero and an airborne wheel's rate is held at the ground speed
-(``kanayama_pi_v2``); the earlier ``kanayama_pi_v1`` added a torque against the slip instead,
-and plans that name it are still driven that way.  It lives in the planning layer because the
-planner's own robustness check (:mod:`.robustness`) drives its plans with it; ``replay``
-(closed-loop replay, ``verify``) uses the same kernel.
+distributed to the wheels by traction (:func:`feedback_shares`), with anti-spin and
+saturation; the parameters are the law vector of :mod:`rover_kinoplan.config.tracking`.
+Anti-spin eases a spinning wheel's torque toward zero, an airborne wheel's rate is held at the
+ground speed, and the yaw-rate correction is shared out within each side so that it never
+becomes thrust (``kanayama_pi_v3``). Plans that name an earlier law are still driven that way:
+``kanayama_pi_v2`` shared the yaw-rate correction out over all gripping wheels together,
+``kanayama_pi_v1`` added a torque against the slip instead of easing. It lives in the
+planning layer because the planner's own robustness check (:mod:`.robustness`) drives its
+plans with it; ``replay`` (closed-loop replay, ``verify``) uses the same kernel.
 """
 
 from __future__ import annotations
@@ -34,10 +36,68 @@ from rover_kinoplan.planning.motion import _wrap
 
 
 #: indices of the law's parameter vector (:data:`rover_kinoplan.config.tracking.LAW_PARAMETERS`)
-#: (LW_SPIN_GAIN holds v2's easing width [m/s], or v1's gain [N·m·s/m]; LW_FORM says which)
+#: (LW_SPIN_GAIN holds the easing width [m/s] of v3 and v2, or v1's gain [N·m·s/m]; LW_FORM
+#: says which: :data:`rover_kinoplan.config.tracking.FORM_SPLIT` and the others)
 (LW_KX, LW_KY, LW_KTH, LW_KV, LW_KVI, LW_KW, LW_KWI, LW_LEAK, LW_IMAX, LW_CUTOFF, LW_SPIN,
  LW_SPIN_GAIN, LW_UMAX, LW_CDT, LW_AIR, LW_FORM) = range(16)
 LW_SIZE = 16
+
+
+@njit(cache=True, nogil=True)
+def feedback_shares(uc, ud, front, cap, split, out):
+    """Share the body feedback out to the wheels by traction (traction control), in place.
+
+    The common part u_c (speed loop) goes to the wheels in proportion to the friction they can
+    bring, c_w = μ_k·N_w (0 for a wheel slipping past the cut-off: a torque on a wheel without
+    grip only spins it up), and keeps its sum n·u_c. The differential part u_d (yaw-rate
+    loop) is +u_d on one sign group and −u_d on the other: the right wheels (+) and left
+    wheels (−), the front axle's the other way round while reversing (``front`` −1: its
+    left/right difference steers it, see :func:`.control.wheel_torques`).
+
+    - ``split`` (``kanayama_pi_v3``): u_d is shared out within each group, (n/2)·u_d per
+      group, so it sums to zero and stays a pure yaw torque; with one group all cut off no
+      yaw torque can be made and u_d is dropped (given to the other group alone it would be
+      thrust).
+    - else (``kanayama_pi_v2``): (u_c ± u_d) is shared out over all gripping wheels together,
+      so with the wheels of one group cut off the yaw correction became thrust.
+
+    :param uc: common feedback torque per wheel [N·m]
+    :param ud: differential feedback torque per wheel [N·m]
+    :param front: +1 driving forwards, −1 reversing
+    :param cap: (n,) traction weight per wheel [N], wheel order fl, fr, ml, mr, …
+    :param split: share u_d out per sign group (v3)
+    :param out: (n,) written with the feedback torque per wheel [N·m] where shared
+    :return: whether anything was shared out (False: no wheel has grip, ``out`` untouched)
+    """
+    nw = cap.shape[0]
+    c_all = 0.0
+    c_pos = 0.0
+    c_neg = 0.0
+    for w in range(nw):
+        c_all += cap[w]
+        if _diff_sign(w, front) > 0.0:
+            c_pos += cap[w]
+        else:
+            c_neg += cap[w]
+    if c_all <= 0.0:
+        return False
+    for w in range(nw):
+        sd = _diff_sign(w, front)
+        if split:
+            c_grp = c_pos if sd > 0.0 else c_neg
+            yaw = sd * ud * cap[w] * 0.5 * nw / c_grp if c_pos > 0.0 and c_neg > 0.0 else 0.0
+            out[w] = uc * cap[w] * nw / c_all + yaw
+        else:
+            out[w] = (uc + sd * ud) * cap[w] * nw / c_all
+    return True
+
+
+@njit(cache=True, nogil=True)
+def _diff_sign(w, front):
+    """Sign of the yaw-rate loop's torque on wheel ``w``: right +, left −, the front axle's
+    reversed while reversing (``front`` −1)."""
+    side = -1.0 if w % 2 == 0 else 1.0
+    return front * side if w < 2 else side
 
 
 @njit(cache=True, nogil=True)
@@ -45,9 +105,10 @@ def drive_kernel(law, P, ter, xs, xi, ref, noise, delay, log, viol, peak):
     """Track the rows ``ref`` for ``ref.shape[0] − 1`` control ticks with the shipped law, in place.
 
     The law (docs/DESIGN.md §5 "Executing a plan"): feed-forward ``ref``'s torques plus the
-    PI body law on the Kanayama-corrected references, distributed by traction, anti-spin,
-    saturation. Anti-spin (``law[LW_FORM]`` 1, v2) scales the torque of a wheel whose last
-    tick-mean slip |s̄| exceeds s_a by max(0, 1 − (|s̄| − s_a)/w_a); form 0 (v1) adds
+    PI body law on the Kanayama-corrected references, distributed by traction
+    (:func:`feedback_shares`; per sign group for ``law[LW_FORM]`` 2, v3), anti-spin,
+    saturation. Anti-spin (``law[LW_FORM]`` ≥ 1, v3 and v2) scales the torque of a wheel whose
+    last tick-mean slip |s̄| exceeds s_a by max(0, 1 − (|s̄| − s_a)/w_a); form 0 (v1) adds
     K_a·s̄ instead. A wheel off the ground gets g_a·I_y·(v_w − R·ω_w)/(R·T) instead of its
     feed-forward and feedback, which brings its rate to the ground speed v_w = v ∓ ω·d/2 before
     it lands (g_a = ``law[LW_AIR]``, 0 in v1: no such term). Actuator imperfections for
@@ -92,6 +153,7 @@ def drive_kernel(law, P, ter, xs, xi, ref, noise, delay, log, viol, peak):
     spin = np.zeros((nb, nw))
     has_spin = np.zeros((nb, nw), dtype=np.bool_)
     ease = law[LW_FORM] > 0.5
+    split = law[LW_FORM] > 1.5
     # airborne wheels: rate matching (the torque replaces feed-forward and feedback)
     air = np.zeros((nb, nw))
     has_air = np.zeros((nb, nw), dtype=np.bool_)
@@ -118,20 +180,15 @@ def drive_kernel(law, P, ter, xs, xi, ref, noise, delay, log, viol, peak):
         # when reversing (see control.wheel_torques)
         front = -1.0 if vr < 0.0 else 1.0
         # traction control: the correction goes to the wheels in proportion to the friction
-        # they can bring (μ_k·N), and not to a wheel already slipping past the cut-off — a
-        # torque on a wheel without grip only spins it up
-        cap_sum = 0.0
+        # they can bring (μ_k·N), and not to a wheel already slipping past the cut-off
         for w in range(nw):
             cap[w] = wheel_kinetic_grip(P, xs, w)
             if abs(wheel_slip(P, xs, w)[0]) > law[LW_CUTOFF]:
                 cap[w] = 0.0
-            cap_sum += cap[w]
         slot = tick % nb
+        shared = feedback_shares(uc, ud, front, cap, split, corr[slot])
         for w in range(nw):
-            has_corr[slot, w] = cap_sum > 0.0
-            if cap_sum > 0.0:
-                d = front * ud if w < 2 else ud
-                corr[slot, w] = (uc + (-d if w % 2 == 0 else d)) * cap[w] * nw / cap_sum
+            has_corr[slot, w] = shared
             # a wheel off the ground has no slip to ease (its tick mean is 0) and would spin
             # freely under its torque, then land spinning: its torque matches its rate to the
             # ground speed instead (a real controller: encoder rate against odometry)
@@ -141,7 +198,7 @@ def drive_kernel(law, P, ter, xs, xi, ref, noise, delay, log, viol, peak):
                 air[slot, w] = k_air * (v_w - rw * xs[osp + 2 * w + 1])
             # anti-spin: a wheel whose last tick-mean slip passed the anti-spin slip gets its
             # torque eased; Γ itself keeps its tick means below the planner's margin, so on Γ
-            # this never acts. v2 scales the torque down, to zero at s_a + w_a: it can only
+            # this never acts. v2 and v3 scale the torque down, to zero at s_a + w_a: it can only
             # take torque away, so it cannot ring. v1 added K_a·s̄ against the slip
             # (slip_long < 0 when a forward torque spins the wheel): on a wheel without grip
             # that is a loop of gain K_a·R·T/I_y per tick (3.3 at K_a = 100), which with a

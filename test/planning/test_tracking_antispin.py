@@ -1,5 +1,5 @@
 """Anti-spin of the shipped tracking law on wheels without grip or off the ground
-(``kanayama_pi_v2``).
+(``kanayama_pi_v3``, whose anti-spin is v2's).
 
 On frictionless ground no wheel has grip, so the law's feedback share is zero (C = 0) and
 only the feed-forward and the anti-spin term act: a clean view of the anti-spin loop. A
@@ -20,9 +20,9 @@ import pytest
 
 from rover_kinoplan import physics
 from rover_kinoplan.config import KinoplanConfig
-from rover_kinoplan.config.tracking import (ANTI_SPIN_GAIN, FORM_ADD, FORM_EASE,
-                                            TRACKING_LAW_NAME, TRACKING_LAW_V1, law_vector,
-                                            tracking_law)
+from rover_kinoplan.config.tracking import (ANTI_SPIN_GAIN, FORM_ADD, FORM_EASE, FORM_SPLIT,
+                                            TRACKING_LAW_NAME, TRACKING_LAW_V1,
+                                            TRACKING_LAW_V2, law_vector, tracking_law)
 from rover_kinoplan.errors import KinoplanError
 from rover_kinoplan.physics.layout import P_N_AXLES, P_OFF_SPIN, RB, RB_P, S_AXLE, S_BODY
 from rover_kinoplan.physics.outputs import wheel_in_contact
@@ -88,12 +88,15 @@ def test_v1_rings_between_the_saturations_on_the_same_wheels(ice):
     assert (flips >= 10).all(), flips
 
 
-def test_law_vector_reads_both_versions():
+def test_law_vector_reads_all_three_versions():
     cfg = KinoplanConfig()
     law = tracking_law(cfg)
-    assert law['name'] == TRACKING_LAW_NAME == 'kanayama_pi_v2'
+    assert law['name'] == TRACKING_LAW_NAME == 'kanayama_pi_v3'
     vec = law_vector(law)
-    assert vec[LW_FORM] == FORM_EASE and vec[LW_AIR] == 0.3
+    assert vec[LW_FORM] == FORM_SPLIT and vec[LW_AIR] == 0.3
+    # an older plan's result.json: v2 has the same parameters, only its form differs
+    v2 = law_vector(dict(law, name=TRACKING_LAW_V2))
+    assert v2[LW_FORM] == FORM_EASE and v2[:LW_FORM] == vec[:LW_FORM]
     assert len(vec) == LW_FORM + 1
     assert vec[LW_SPIN_GAIN] == law['gains']['anti_spin_width']['value'] == pytest.approx(
         0.9 * cfg.physics.slip_long_max)
@@ -114,7 +117,7 @@ def test_law_vector_reads_both_versions():
     with pytest.raises(KinoplanError, match="unknown law 'kanayama_pi_v9'"):
         law_vector({'name': 'kanayama_pi_v9', 'gains': law['gains']})
     with pytest.raises(KinoplanError, match='unknown law'):
-        law_vector('kanayama_pi_v2')
+        law_vector('kanayama_pi_v3')
 
 
 def test_v2_matches_an_airborne_wheels_rate_to_the_ground_speed(ice):
