@@ -119,6 +119,7 @@
       track_gain_x: 0.5  # closed-loop replay: speed correction per metre of along-track error [1/s] [0, 20]
       track_gain_y: 2.0  # closed-loop replay: yaw-rate correction per metre of cross-track error and m/s of speed [1/m^2] [0, 100]
       track_gain_theta: 1.0  # closed-loop replay: yaw-rate correction per radian of heading error (sine) [1/s] [0, 20]
+      track_traction_limit: 0.9  # tracking law: share kappa of a wheel's static grip mu_s N R that its torque may use; the excess goes to the wheels of its side that pull the same way and have grip to spare; 0 = no limit [-] [0, 10]
     node:
       global_frame: 'map'  # frame_id every request and terrain must use [-] any, read-only
       default_scenario: 'fig5_slippery'  # built-in scenario (or scenario file) served until a terrain arrives; empty = none [-] any

@@ -178,3 +178,8 @@ class PlannerConfig:
                                 'metre of cross-track error and m/s of speed', lo=0.0, hi=100.0)
     track_gain_theta: float = param(1.0, '1/s', 'closed-loop replay: yaw-rate correction per '
                                     'radian of heading error (sine)', lo=0.0, hi=20.0)
+    track_traction_limit: float = param(0.9, '-', 'tracking law: share kappa of a wheel\'s '
+                                        'static grip mu_s N R that its torque may use; the '
+                                        'excess goes to the wheels of its side that pull the '
+                                        'same way and have grip to spare; 0 = no limit',
+                                        lo=0.0, hi=10.0)

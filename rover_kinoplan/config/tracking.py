@@ -13,8 +13,14 @@ from __future__ import annotations
 from rover_kinoplan.errors import KinoplanError
 
 #: name and version of the law; a change of its equations gets a new name
-TRACKING_LAW_NAME = 'kanayama_pi_v3'
-#: the law before, still read from older plans' result.json: the same parameters, but its
+TRACKING_LAW_NAME = 'kanayama_pi_v4'
+#: the law before, still read from older plans' result.json: the same parameters but
+#: ``traction_limit``; it left every wheel the torque the plan and the loops gave it, so a
+#: lightly loaded wheel of a skid-steered turn broke away whenever the terrain took some of its
+#: load (measured in 50 verify trials: median peak tick-mean slip 2.8-4.4x its bound on the six
+#: built-ins, 1.7-3.4x with the limit; BENCHMARKS.md "Tracking law v4")
+TRACKING_LAW_V3 = 'kanayama_pi_v3'
+#: the law before v3, still read from older plans' result.json: the same parameters, but its
 #: traction control shared the yaw-rate correction out over the gripping wheels as a whole, so
 #: with wheels of one side cut off it no longer summed to zero and became thrust (measured: a
 #: perturbed narrow_passage trial drove forwards at 0.8 m/s against a reference of −0.43 m/s,
@@ -47,11 +53,11 @@ AIRBORNE_RATE_GAIN = 0.3
 TRACTION_CUTOFF_FRACTION = 0.5
 #: the integral torques are bounded by this fraction of rover.u_max (anti wind-up) [-]
 INTEGRAL_TORQUE_FRACTION = 0.5
-#: the law's form, the last entry of the compiled law's vector: 2 eases a spinning wheel's
-#: torque toward zero and shares the yaw-rate correction out within each of its two sign
-#: groups (v3), 1 eases but shares it out over all gripping wheels together (v2), 0 adds a
+#: the law's form, the last entry of the compiled law's vector: 3 is v3 with the traction
+#: limit (v4), 2 eases a spinning wheel's torque toward zero and shares the yaw-rate correction
+#: out within each of its two sign groups (v3), 1 eases but shares it out over all gripping wheels together (v2), 0 adds a
 #: torque against the slip (v1)
-FORM_SPLIT, FORM_EASE, FORM_ADD = 2.0, 1.0, 0.0
+FORM_TRACTION, FORM_SPLIT, FORM_EASE, FORM_ADD = 3.0, 2.0, 1.0, 0.0
 
 #: the law's parameters in the order of the compiled law's parameter vector:
 #: (name, unit, meaning)
@@ -81,7 +87,14 @@ LAW_PARAMETERS = (
      '(physics.control_dt)'),
     ('airborne_rate_gain', '-', 'g_a: share of an airborne wheel\'s rate mismatch with the '
      'ground speed removed per tick (its torque is then g_a I_y (v_w - R w_w) / (R T))'),
+    ('traction_limit', '-', 'kappa: share of a wheel\'s static grip mu_s N R its torque may '
+     'use; the excess goes to same-side wheels of the same torque sign below their share; '
+     '0 = no limit (planner.track_traction_limit)'),
 )
+
+#: the parameters of ``kanayama_pi_v3`` and ``kanayama_pi_v2`` (older plans): those of v4
+#: without ``traction_limit``
+LAW_PARAMETERS_V3 = tuple(p for p in LAW_PARAMETERS if p[0] != 'traction_limit')
 
 
 #: the parameters of ``kanayama_pi_v1`` (older plans): those of v2 with ``anti_spin_gain`` in
@@ -89,7 +102,7 @@ LAW_PARAMETERS = (
 LAW_PARAMETERS_V1 = tuple(
     ('anti_spin_gain', 'N*m*s/m', 'K_a: torque added against the slip per m/s of tick-mean '
      'slip') if name == 'anti_spin_width' else (name, unit, meaning)
-    for name, unit, meaning in LAW_PARAMETERS if name != 'airborne_rate_gain')
+    for name, unit, meaning in LAW_PARAMETERS_V3 if name != 'airborne_rate_gain')
 
 
 def tracking_law(config) -> dict:
@@ -112,6 +125,7 @@ def tracking_law(config) -> dict:
         'torque_max': rv.u_max,
         'control_dt': ph.control_dt,
         'airborne_rate_gain': AIRBORNE_RATE_GAIN,
+        'traction_limit': pc.track_traction_limit,
     }
     return {'name': TRACKING_LAW_NAME, 'equations': TRACKING_LAW_EQUATIONS,
             'gains': {name: {'value': float(values[name]), 'unit': unit}
@@ -123,21 +137,24 @@ def law_vector(law: dict) -> list[float]:
 
     :param law: as :func:`tracking_law` returns it (or read back from ``result.json``; a plan
         of the earlier ``kanayama_pi_v1`` is read with its own parameters)
-    :return: the values in :data:`LAW_PARAMETERS` order, then the form (:data:`FORM_SPLIT`;
-        :data:`FORM_EASE` for a plan of ``kanayama_pi_v2``);
+    :return: the values in :data:`LAW_PARAMETERS` order, then the form (:data:`FORM_TRACTION`);
+        for a plan of ``kanayama_pi_v3`` or ``v2`` those of :data:`LAW_PARAMETERS_V3`,
+        ``traction_limit`` 0 and :data:`FORM_SPLIT` (v3) or :data:`FORM_EASE` (v2);
         for v1 those of ``LAW_PARAMETERS_V1`` (its gain in the ``anti_spin_width`` slot),
-        ``airborne_rate_gain`` 0 (v1 has no such term) and :data:`FORM_ADD`
+        ``airborne_rate_gain`` 0 (v1 has no such term), ``traction_limit`` 0 and
+        :data:`FORM_ADD`
     :raises KinoplanError: on another law name or a missing or non-numeric parameter
     """
     name = law.get('name') if isinstance(law, dict) else law
     # per law: its parameters, then what follows them in the vector (v1 has no airborne term)
-    known = {TRACKING_LAW_NAME: (LAW_PARAMETERS, [FORM_SPLIT]),
-             TRACKING_LAW_V2: (LAW_PARAMETERS, [FORM_EASE]),
-             TRACKING_LAW_V1: (LAW_PARAMETERS_V1, [0.0, FORM_ADD])}
+    known = {TRACKING_LAW_NAME: (LAW_PARAMETERS, [FORM_TRACTION]),
+             TRACKING_LAW_V3: (LAW_PARAMETERS_V3, [0.0, FORM_SPLIT]),
+             TRACKING_LAW_V2: (LAW_PARAMETERS_V3, [0.0, FORM_EASE]),
+             TRACKING_LAW_V1: (LAW_PARAMETERS_V1, [0.0, 0.0, FORM_ADD])}
     if not isinstance(law, dict) or name not in known:
         raise KinoplanError(f'tracking_law: unknown law {name!r} (this version runs '
-                            f'{TRACKING_LAW_NAME!r} and reads {TRACKING_LAW_V2!r} and '
-                            f'{TRACKING_LAW_V1!r})')
+                            f'{TRACKING_LAW_NAME!r} and reads {TRACKING_LAW_V3!r}, '
+                            f'{TRACKING_LAW_V2!r} and {TRACKING_LAW_V1!r})')
     params, tail = known[name]
     gains = law.get('gains')
     out = []

@@ -65,6 +65,13 @@ def wheel_slip(P, xs, w):
 
 
 @njit(cache=True, inline='always')
+def wheel_static_grip(P, xs, w):
+    """μ_s·N of wheel ``w`` [N]: the friction force it can hold before it slides (0 in the air)."""
+    o = int(P[P_OFF_WOUT]) + W_SIZE * w
+    return xs[o + W_MU_S] * xs[o + W_N] if xs[o + W_CONTACT] > 0.5 else 0.0
+
+
+@njit(cache=True, inline='always')
 def wheel_kinetic_grip(P, xs, w):
     """μ_k·N of wheel ``w`` [N]: the friction force it can bring while sliding (0 in the air)."""
     o = int(P[P_OFF_WOUT]) + W_SIZE * w

@@ -9,8 +9,10 @@ torques (feed-forward) plus the body-tracking torques of the local planner's own
 distributed to the wheels by traction (:func:`feedback_shares`), with anti-spin and
 saturation; the parameters are the law vector of :mod:`rover_kinoplan.config.tracking`.
 Anti-spin eases a spinning wheel's torque toward zero, an airborne wheel's rate is held at the
-ground speed, and the yaw-rate correction is shared out within each side so that it never
-becomes thrust (``kanayama_pi_v3``). Plans that name an earlier law are still driven that way:
+ground speed, the yaw-rate correction is shared out within each side so that it never
+becomes thrust, and no wheel is given more torque than its share of grip: the excess moves to
+the other wheels of its side (:func:`traction_limit`, ``kanayama_pi_v4``). Plans that name an
+earlier law are still driven that way: ``kanayama_pi_v3`` had no traction limit,
 ``kanayama_pi_v2`` shared the yaw-rate correction out over all gripping wheels together,
 ``kanayama_pi_v1`` added a torque against the slip instead of easing. It lives in the
 planning layer because the planner's own robustness check (:mod:`.robustness`) drives its
@@ -28,7 +30,7 @@ from rover_kinoplan.physics.constraints import peaks_dict, violations_from
 from rover_kinoplan.physics.layout import (N_VIOLATIONS, P_HALF_TRACK, P_N_AXLES, P_OFF_SPIN,
                                           P_WHEEL_I, P_WHEEL_R)
 from rover_kinoplan.physics.outputs import (body_planar, wheel_in_contact, wheel_kinetic_grip,
-                                           wheel_slip)
+                                            wheel_slip, wheel_static_grip)
 from rover_kinoplan.physics.timestep import log_row, make_work
 from rover_kinoplan.physics.tick import control_tick
 from rover_kinoplan.planning.control import body_feedback
@@ -36,11 +38,11 @@ from rover_kinoplan.planning.motion import _wrap
 
 
 #: indices of the law's parameter vector (:data:`rover_kinoplan.config.tracking.LAW_PARAMETERS`)
-#: (LW_SPIN_GAIN holds the easing width [m/s] of v3 and v2, or v1's gain [N·m·s/m]; LW_FORM
-#: says which: :data:`rover_kinoplan.config.tracking.FORM_SPLIT` and the others)
+#: (LW_SPIN_GAIN holds the easing width [m/s] of v4 to v2, or v1's gain [N·m·s/m]; LW_FORM
+#: says which: :data:`rover_kinoplan.config.tracking.FORM_TRACTION` and the others)
 (LW_KX, LW_KY, LW_KTH, LW_KV, LW_KVI, LW_KW, LW_KWI, LW_LEAK, LW_IMAX, LW_CUTOFF, LW_SPIN,
- LW_SPIN_GAIN, LW_UMAX, LW_CDT, LW_AIR, LW_FORM) = range(16)
-LW_SIZE = 16
+ LW_SPIN_GAIN, LW_UMAX, LW_CDT, LW_AIR, LW_TRACTION, LW_FORM) = range(17)
+LW_SIZE = 17
 
 
 @njit(cache=True, nogil=True)
@@ -101,15 +103,65 @@ def _diff_sign(w, front):
 
 
 @njit(cache=True, nogil=True)
+def traction_limit(u, share, skip):
+    """Bound each wheel's torque by its share of grip; move the excess along its side, in place.
+
+    Traction control of ``kanayama_pi_v4`` (κ = ``planner.track_traction_limit``): wheel w may
+    bring |u_w| ≤ g_w = κ·μ_s·N_w·R (``share``). The torque above g_w is taken off the wheel
+    and given to the wheels of the same side (left: even indices) whose torque has the same
+    sign (or is 0) and is below their share, in proportion to their headroom g_j − |u_j|, as
+    far as the headroom goes; the rest is dropped. A wheel without a share (off the ground, or
+    on frictionless ground: g_w = 0) is left out: its torque moves nothing but its own spin.
+
+    Why: a skid-steered turn plans large torques of opposite signs left and right (±10–17 N·m
+    at 0.01–0.1 rad/s) and puts them on the wheels whatever their load; a wheel carrying
+    55–90 N of the rover's 1000 N is then close to breaking away, and the terrain noise of
+    ``verify`` tips it over: its slip bursts to 3–6× the bound (BENCHMARKS.md "Tracking law
+    v4"). Moving its torque along its side keeps the side's longitudinal force, and with it
+    the turn; where the side has no headroom of that sign, the dropped torque could only have
+    spun the wheel.
+
+    :param u: commanded torques [N·m], array (n_w,), wheels ordered left, right per axle
+    :param share: g_w [N·m], array (n_w,), 0 for a wheel off the ground
+    :param skip: further wheels left out (the law's airborne rate matching owns their
+        torque), array (n_w,)
+    """
+    nw = u.shape[0]
+    for side in range(2):
+        for sg in (-1.0, 1.0):
+            excess = 0.0
+            head = 0.0
+            for w in range(side, nw, 2):
+                if not skip[w] and share[w] > 0.0:
+                    a = sg * u[w]
+                    if a > share[w]:
+                        excess += a - share[w]
+                    elif a >= 0.0:
+                        head += share[w] - a
+            if excess <= 0.0:
+                continue
+            moved = min(excess, head)
+            for w in range(side, nw, 2):
+                if not skip[w] and share[w] > 0.0:
+                    a = sg * u[w]
+                    if a > share[w]:
+                        u[w] = sg * share[w]
+                    elif a >= 0.0 and head > 0.0:
+                        # (min: rounding must not lift it past its share)
+                        u[w] = sg * min(share[w], a + (share[w] - a) * moved / head)
+
+
+@njit(cache=True, nogil=True)
 def drive_kernel(law, P, ter, xs, xi, ref, noise, delay, log, viol, peak):
     """Track the rows ``ref`` for ``ref.shape[0] − 1`` control ticks with the shipped law, in place.
 
     The law (docs/DESIGN.md §5 "Executing a plan"): feed-forward ``ref``'s torques plus the
     PI body law on the Kanayama-corrected references, distributed by traction
-    (:func:`feedback_shares`; per sign group for ``law[LW_FORM]`` 2, v3), anti-spin,
-    saturation. Anti-spin (``law[LW_FORM]`` ≥ 1, v3 and v2) scales the torque of a wheel whose
-    last tick-mean slip |s̄| exceeds s_a by max(0, 1 − (|s̄| − s_a)/w_a); form 0 (v1) adds
-    K_a·s̄ instead. A wheel off the ground gets g_a·I_y·(v_w − R·ω_w)/(R·T) instead of its
+    (:func:`feedback_shares`; per sign group for ``law[LW_FORM]`` ≥ 2, v4 and v3), anti-spin,
+    the traction limit (``law[LW_FORM]`` 3, v4: :func:`traction_limit` with
+    κ = ``law[LW_TRACTION]``, on the grip measured with the feedback), saturation. Anti-spin
+    (``law[LW_FORM]`` ≥ 1, v4 to v2) scales the torque of a wheel whose last tick-mean slip
+    |s̄| exceeds s_a by max(0, 1 − (|s̄| − s_a)/w_a); form 0 (v1) adds K_a·s̄ instead. A wheel off the ground gets g_a·I_y·(v_w − R·ω_w)/(R·T) instead of its
     feed-forward and feedback, which brings its rate to the ground speed v_w = v ∓ ω·d/2 before
     it lands (g_a = ``law[LW_AIR]``, 0 in v1: no such term). Actuator imperfections for
     ``rover-kinoplan verify``: the feedback computed at tick k acts at tick k + ``delay``
@@ -154,6 +206,11 @@ def drive_kernel(law, P, ter, xs, xi, ref, noise, delay, log, viol, peak):
     has_spin = np.zeros((nb, nw), dtype=np.bool_)
     ease = law[LW_FORM] > 0.5
     split = law[LW_FORM] > 1.5
+    # traction limit (v4): each wheel's share of grip κ·μ_k·N·R, measured with the feedback
+    traction = law[LW_FORM] > 2.5 and law[LW_TRACTION] > 0.0
+    share = np.zeros((nb, nw))
+    u_cmd = np.zeros(nw)
+    own = np.zeros(nw, dtype=np.bool_)
     # airborne wheels: rate matching (the torque replaces feed-forward and feedback)
     air = np.zeros((nb, nw))
     has_air = np.zeros((nb, nw), dtype=np.bool_)
@@ -183,6 +240,7 @@ def drive_kernel(law, P, ter, xs, xi, ref, noise, delay, log, viol, peak):
         # they can bring (μ_k·N), and not to a wheel already slipping past the cut-off
         for w in range(nw):
             cap[w] = wheel_kinetic_grip(P, xs, w)
+            share[tick % nb, w] = law[LW_TRACTION] * wheel_static_grip(P, xs, w) * rw
             if abs(wheel_slip(P, xs, w)[0]) > law[LW_CUTOFF]:
                 cap[w] = 0.0
         slot = tick % nb
@@ -223,6 +281,12 @@ def drive_kernel(law, P, ter, xs, xi, ref, noise, delay, log, viol, peak):
                         uw += spin[late, w]
                 if has_air[late, w]:
                     uw = air[late, w]
+            u_cmd[w] = uw
+            own[w] = tick < delay or has_air[(tick - delay) % nb, w]
+        if traction and tick >= delay:
+            traction_limit(u_cmd, share[(tick - delay) % nb], own)
+        for w in range(nw):
+            uw = u_cmd[w]
             if noisy:
                 uw *= noise[tick, w]
             u[w] = min(umax, max(-umax, uw))

@@ -19,7 +19,7 @@ def plan_dir(tiny_scenario, tmp_path_factory):
 def test_result_json_ships_the_configs_tracking_law(tiny_scenario, plan_dir):
     law = json.loads((plan_dir / 'result.json').read_text())['tracking_law']
     pc = load_scenario(tiny_scenario).config.planner
-    assert law['name'] == 'kanayama_pi_v3' and 'DESIGN.md' in law['equations']
+    assert law['name'] == 'kanayama_pi_v4' and 'DESIGN.md' in law['equations']
     assert list(law['gains']) == [p[0] for p in LAW_PARAMETERS]
     for key in ('track_gain_x', 'track_gain_y', 'track_gain_theta', 'speed_gain',
                 'speed_gain_i', 'yaw_gain', 'yaw_gain_i', 'integral_leak_time'):

@@ -1,5 +1,5 @@
 """Anti-spin of the shipped tracking law on wheels without grip or off the ground
-(``kanayama_pi_v3``, whose anti-spin is v2's).
+(``kanayama_pi_v4``, whose anti-spin is v2's).
 
 On frictionless ground no wheel has grip, so the law's feedback share is zero (C = 0) and
 only the feed-forward and the anti-spin term act: a clean view of the anti-spin loop. A
@@ -21,13 +21,14 @@ import pytest
 from rover_kinoplan import physics
 from rover_kinoplan.config import KinoplanConfig
 from rover_kinoplan.config.tracking import (ANTI_SPIN_GAIN, FORM_ADD, FORM_EASE, FORM_SPLIT,
-                                            TRACKING_LAW_NAME, TRACKING_LAW_V1,
-                                            TRACKING_LAW_V2, law_vector, tracking_law)
+                                            FORM_TRACTION, TRACKING_LAW_NAME, TRACKING_LAW_V1,
+                                            TRACKING_LAW_V2, TRACKING_LAW_V3, law_vector,
+                                            tracking_law)
 from rover_kinoplan.errors import KinoplanError
 from rover_kinoplan.physics.layout import P_N_AXLES, P_OFF_SPIN, RB, RB_P, S_AXLE, S_BODY
 from rover_kinoplan.physics.outputs import wheel_in_contact
-from rover_kinoplan.planning.tracking import (LW_AIR, LW_FORM, LW_SPIN, LW_SPIN_GAIN, LW_UMAX,
-                                              drive)
+from rover_kinoplan.planning.tracking import (LW_AIR, LW_FORM, LW_SPIN, LW_SPIN_GAIN,
+                                              LW_TRACTION, LW_UMAX, drive)
 from rover_kinoplan.types import Pose2D
 from test.physics.physics_helpers import incline
 
@@ -88,27 +89,35 @@ def test_v1_rings_between_the_saturations_on_the_same_wheels(ice):
     assert (flips >= 10).all(), flips
 
 
-def test_law_vector_reads_all_three_versions():
+def test_law_vector_reads_all_four_versions():
     cfg = KinoplanConfig()
     law = tracking_law(cfg)
-    assert law['name'] == TRACKING_LAW_NAME == 'kanayama_pi_v3'
+    assert law['name'] == TRACKING_LAW_NAME == 'kanayama_pi_v4'
     vec = law_vector(law)
-    assert vec[LW_FORM] == FORM_SPLIT and vec[LW_AIR] == 0.3
-    # an older plan's result.json: v2 has the same parameters, only its form differs
-    v2 = law_vector(dict(law, name=TRACKING_LAW_V2))
-    assert v2[LW_FORM] == FORM_EASE and v2[:LW_FORM] == vec[:LW_FORM]
+    assert vec[LW_FORM] == FORM_TRACTION and vec[LW_AIR] == 0.3 and vec[LW_TRACTION] == 0.9
+    assert law['gains']['traction_limit'] == {'value': 0.9, 'unit': '-'}
+    # older plans' result.json: v3 and v2 have the same parameters but the traction limit
+    # (read as 0: not applied), and differ from each other only in the form
+    v3_gains = {k: g for k, g in law['gains'].items() if k != 'traction_limit'}
+    for name, form in ((TRACKING_LAW_V3, FORM_SPLIT), (TRACKING_LAW_V2, FORM_EASE)):
+        older = law_vector({'name': name, 'gains': v3_gains})
+        assert older[LW_FORM] == form and older[LW_TRACTION] == 0.0
+        assert older[:LW_TRACTION] == vec[:LW_TRACTION] and len(older) == len(vec)
+    with pytest.raises(KinoplanError, match='traction_limit'):
+        law_vector({'name': TRACKING_LAW_NAME, 'gains': v3_gains})
     assert len(vec) == LW_FORM + 1
     assert vec[LW_SPIN_GAIN] == law['gains']['anti_spin_width']['value'] == pytest.approx(
         0.9 * cfg.physics.slip_long_max)
     assert law['gains']['anti_spin_width']['unit'] == 'm/s' and 'anti_spin_gain' not in law[
         'gains']
     # an older plan's result.json: v1 with its anti_spin_gain in the same slot
-    gains = dict(law['gains'])
+    gains = dict(v3_gains)
     del gains['anti_spin_width']
     gains['anti_spin_gain'] = {'value': 100.0, 'unit': 'N*m*s/m'}
     del gains['airborne_rate_gain']                  # v1 has no airborne term
     old = law_vector({'name': TRACKING_LAW_V1, 'equations': law['equations'], 'gains': gains})
     assert old[LW_FORM] == FORM_ADD and old[LW_SPIN_GAIN] == 100.0 and old[LW_AIR] == 0.0
+    assert old[LW_TRACTION] == 0.0
     assert len(old) == len(vec)
     assert old[:LW_SPIN_GAIN] == vec[:LW_SPIN_GAIN] and old[LW_SPIN_GAIN + 1:LW_AIR] == vec[
         LW_SPIN_GAIN + 1:LW_AIR]
@@ -117,7 +126,7 @@ def test_law_vector_reads_all_three_versions():
     with pytest.raises(KinoplanError, match="unknown law 'kanayama_pi_v9'"):
         law_vector({'name': 'kanayama_pi_v9', 'gains': law['gains']})
     with pytest.raises(KinoplanError, match='unknown law'):
-        law_vector('kanayama_pi_v3')
+        law_vector('kanayama_pi_v4')
 
 
 def test_v2_matches_an_airborne_wheels_rate_to_the_ground_speed(ice):

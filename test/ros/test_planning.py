@@ -72,7 +72,7 @@ def test_success_publishes_path_trajectory_tree_and_result(fresh):
     from rover_kinoplan.config.tracking import tracking_law
     law = json.loads(res['tracking_law'])
     assert law == tracking_law(h.node.config), law
-    assert law['name'] == 'kanayama_pi_v3'
+    assert law['name'] == 'kanayama_pi_v4'
     for k in ('roll', 'pitch', 'yaw_rate', 'torque'):
         assert 0.0 <= res[f'margin_{k}'] <= 1.0, (k, res)
     assert res['margin_roll'] < 0.05 and res['margin_pitch'] < 0.05     # flat ground
