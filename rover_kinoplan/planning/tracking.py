@@ -123,8 +123,8 @@ def traction_limit(u, share, skip):
 
     :param u: commanded torques [N·m], array (n_w,), wheels ordered left, right per axle
     :param share: g_w [N·m], array (n_w,), 0 for a wheel off the ground
-    :param skip: further wheels left out (the law's airborne rate matching owns their
-        torque), array (n_w,)
+    :param skip: further wheels left out (those whose torque the law's airborne rate matching
+        sets), array (n_w,) of bool
     """
     nw = u.shape[0]
     for side in range(2):
@@ -161,8 +161,9 @@ def drive_kernel(law, P, ter, xs, xi, ref, noise, delay, log, viol, peak):
     the traction limit (``law[LW_FORM]`` 3, v4: :func:`traction_limit` with
     κ = ``law[LW_TRACTION]``, on the grip measured with the feedback), saturation. Anti-spin
     (``law[LW_FORM]`` ≥ 1, v4 to v2) scales the torque of a wheel whose last tick-mean slip
-    |s̄| exceeds s_a by max(0, 1 − (|s̄| − s_a)/w_a); form 0 (v1) adds K_a·s̄ instead. A wheel off the ground gets g_a·I_y·(v_w − R·ω_w)/(R·T) instead of its
-    feed-forward and feedback, which brings its rate to the ground speed v_w = v ∓ ω·d/2 before
+    |s̄| exceeds s_a by max(0, 1 − (|s̄| − s_a)/w_a); form 0 (v1) adds K_a·s̄ instead. A
+    wheel off the ground gets g_a·I_y·(v_w − R·ω_w)/(R·T) instead of its feed-forward and
+    feedback, which brings its rate to the ground speed v_w = v ∓ ω·d/2 before
     it lands (g_a = ``law[LW_AIR]``, 0 in v1: no such term). Actuator imperfections for
     ``rover-kinoplan verify``: the feedback computed at tick k acts at tick k + ``delay``
     (the feed-forward is known in advance and stays aligned with the plan; no feedback before
@@ -206,11 +207,10 @@ def drive_kernel(law, P, ter, xs, xi, ref, noise, delay, log, viol, peak):
     has_spin = np.zeros((nb, nw), dtype=np.bool_)
     ease = law[LW_FORM] > 0.5
     split = law[LW_FORM] > 1.5
-    # traction limit (v4): each wheel's share of grip κ·μ_k·N·R, measured with the feedback
+    # traction limit (v4): each wheel's share of grip κ·μ_s·N·R, measured with the feedback
     traction = law[LW_FORM] > 2.5 and law[LW_TRACTION] > 0.0
     share = np.zeros((nb, nw))
     u_cmd = np.zeros(nw)
-    own = np.zeros(nw, dtype=np.bool_)
     # airborne wheels: rate matching (the torque replaces feed-forward and feedback)
     air = np.zeros((nb, nw))
     has_air = np.zeros((nb, nw), dtype=np.bool_)
@@ -282,9 +282,10 @@ def drive_kernel(law, P, ter, xs, xi, ref, noise, delay, log, viol, peak):
                 if has_air[late, w]:
                     uw = air[late, w]
             u_cmd[w] = uw
-            own[w] = tick < delay or has_air[(tick - delay) % nb, w]
         if traction and tick >= delay:
-            traction_limit(u_cmd, share[(tick - delay) % nb], own)
+            # an airborne wheel's rate matching owns its torque
+            late = (tick - delay) % nb
+            traction_limit(u_cmd, share[late], has_air[late])
         for w in range(nw):
             uw = u_cmd[w]
             if noisy:
