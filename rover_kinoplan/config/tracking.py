@@ -55,8 +55,8 @@ TRACTION_CUTOFF_FRACTION = 0.5
 INTEGRAL_TORQUE_FRACTION = 0.5
 #: the law's form, the last entry of the compiled law's vector: 3 is v3 with the traction
 #: limit (v4), 2 eases a spinning wheel's torque toward zero and shares the yaw-rate correction
-#: out within each of its two sign groups (v3), 1 eases but shares it out over all gripping wheels together (v2), 0 adds a
-#: torque against the slip (v1)
+#: out within each of its two sign groups (v3), 1 eases but shares it out over all gripping
+#: wheels together (v2), 0 adds a torque against the slip (v1)
 FORM_TRACTION, FORM_SPLIT, FORM_EASE, FORM_ADD = 3.0, 2.0, 1.0, 0.0
 
 #: the law's parameters in the order of the compiled law's parameter vector:

@@ -256,7 +256,7 @@ def drive_kernel(law, P, ter, xs, xi, ref, noise, delay, log, viol, peak):
                 air[slot, w] = k_air * (v_w - rw * xs[osp + 2 * w + 1])
             # anti-spin: a wheel whose last tick-mean slip passed the anti-spin slip gets its
             # torque eased; Γ itself keeps its tick means below the planner's margin, so on Γ
-            # this never acts. v2 and v3 scale the torque down, to zero at s_a + w_a: it can only
+            # this never acts. v4 to v2 scale the torque down, to zero at s_a + w_a: it can only
             # take torque away, so it cannot ring. v1 added K_a·s̄ against the slip
             # (slip_long < 0 when a forward torque spins the wheel): on a wheel without grip
             # that is a loop of gain K_a·R·T/I_y per tick (3.3 at K_a = 100), which with a

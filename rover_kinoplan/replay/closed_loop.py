@@ -26,7 +26,8 @@ from rover_kinoplan.config.tracking import law_vector, tracking_law
 # the law itself lives in the planning layer (the planner's robustness check drives with it)
 from rover_kinoplan.planning.tracking import (  # noqa: F401 - re-exported
     LW_AIR, LW_CDT, LW_CUTOFF, LW_FORM, LW_IMAX, LW_KTH, LW_KV, LW_KVI, LW_KW, LW_KWI, LW_KX,
-    LW_KY, LW_LEAK, LW_SIZE, LW_SPIN, LW_SPIN_GAIN, LW_UMAX, drive, drive_kernel)
+    LW_KY, LW_LEAK, LW_SIZE, LW_SPIN, LW_SPIN_GAIN, LW_TRACTION, LW_UMAX, drive,
+    drive_kernel)
 from rover_kinoplan.replay.start import settled_start
 
 
