@@ -31,13 +31,19 @@ class PlannerConfig:
     nominal_speed: float = param(0.4, 'm/s', 'nominal translation speed of the high-level '
                                  'extreme motions (<= rover.v_max)', lo=0.0, hi=20.0,
                                  lo_open=True)
-    heuristic_weight: float = param(3.0, '-', 'weight of the Reeds-Shepp heuristic in the '
-                                    'high-level A* (1 = admissible A*)', lo=1.0, hi=10.0)
+    heuristic_weight: float = param(3.0, '-', 'weight of the cost-to-go heuristic in the '
+                                    'high-level A* (1 = plain A*)', lo=1.0, hi=10.0)
     reversal_penalty: float = param(4.8, 'm', 'cost added to a high-level motion that '
                                     'reverses the direction of travel (a cusp, reached at '
                                     'rest)', lo=0.0, hi=1000.0)
+    heuristic_reversal_cost: float = param(1.8, 'm', 'the high-level heuristic charges a '
+                                           'route to the goal that drives backward this much '
+                                           'more than its Reeds-Shepp length: min(Dubins, '
+                                           'Reeds-Shepp + this); 0 = Reeds-Shepp alone',
+                                           lo=0.0, hi=1000.0)
     goal_reach_factor: float = param(1.5, '-', 'the goal becomes a sub-goal when its '
-                                     'Reeds-Shepp distance is within this many motion lengths',
+                                     'straight-line distance is within this many motion '
+                                     'lengths',
                                      lo=0.5, hi=10.0)
     cell_xy: float = param(0.4, 'm', 'edge delta_x of a local 5D cell in x and y', lo=0.02,
                            hi=5.0)

@@ -288,7 +288,8 @@ class HighLevelSearch:
 
     :param local: the local planner
     :param is_free: ``is_free(x, y, θ) -> bool`` — rover footprint free, known and on the map
-    :param heuristic: ``heuristic(q, goal) -> float`` — cost-to-go estimate [m] (Reeds–Shepp)
+    :param heuristic: ``heuristic(q, goal) -> float`` — cost-to-go estimate [m]
+        (:class:`.heuristic.CostToGo`: Reeds–Shepp, with a price on driving backward)
     :param rho: minimum turning radius ρ_min [m]
     :param motion_length: arc length ṽ·ΔT of one extreme motion [m]
     :param speed: nominal speed ṽ at non-reversal sub-goals [m/s]

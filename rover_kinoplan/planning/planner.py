@@ -36,6 +36,7 @@ from rover_kinoplan.planning.body_check import check_trajectory
 from rover_kinoplan.planning.budget import Budget
 from rover_kinoplan.planning.freespace import FreeSpace
 from rover_kinoplan.planning.momentum import MomentumReach
+from rover_kinoplan.planning.heuristic import CostToGo
 from rover_kinoplan.planning.high_level import HighLevelSearch
 from rover_kinoplan.planning import motion
 from rover_kinoplan.physics.api import static_sinkage
@@ -296,7 +297,7 @@ class Planner:
                                        (goal.x, goal.y, goal.theta)),
                              cancel=cancel, progress=progress)
         local, *ahead = self._local_planners()
-        out = self._high_level(local, rs, tol_xy).search(
+        out = self._high_level(local, tol_xy).search(
             BranchState(state.copy(), motion.initial_filter(self.model, state)),
             (start.x, start.y, start.theta), goal_q, should_stop=watch.should_stop,
             max_iterations=int(budget.max_iterations), on_processed=watch.on_processed,
@@ -425,17 +426,17 @@ class Planner:
         return [PhysicsLocalPlanner(self.search_model, self.packed, self.config, self.free)
                 for _ in range(threads)]
 
-    def _high_level(self, local: PhysicsLocalPlanner, rs, tol_xy: float) -> HighLevelSearch:
+    def _high_level(self, local: PhysicsLocalPlanner, tol_xy: float) -> HighLevelSearch:
         """The A* over sub-goals of one plan.
 
         :param local: the main local planner
-        :param rs: the Reeds–Shepp curve space (its ``length`` is the heuristic)
         :param tol_xy: goal radius of this request [m]; the search aims for
             ``planner.goal_margin`` of it, and of the yaw tolerance
         """
         pc = self.config.planner
         return HighLevelSearch(
-            local, self.free.pose_free, rs.length,
+            local, self.free.pose_free,
+            CostToGo(self.config.rover.rho_min, pc.heuristic_reversal_cost),
             rho=self.config.rover.rho_min, motion_length=pc.nominal_speed * pc.delta_t,
             speed=pc.nominal_speed, h_xy=pc.h_xy, h_theta=pc.h_theta,
             goal_tol_xy=tol_xy * pc.goal_margin,
