@@ -46,8 +46,9 @@ class CostToGo:
         if not (math.isfinite(reversal_cost) and reversal_cost >= 0.0):
             raise KinoplanError(f'heuristic reversal cost must be finite and >= 0, got '
                                 f'{reversal_cost!r}')
-        # own spaces, not the shared curve_space ones: this object is called for every
-        # sub-goal pushed, while the progress reporter uses the shared Reeds-Shepp space
+        # own spaces, not the shared ``curve_space`` ones: a CurveSpace keeps scratch OMPL
+        # states, and this object must not depend on who else uses a shared one (it lives
+        # for one search and is called from the search's thread only)
         self.reeds_shepp = CurveSpace(rho, 'reeds_shepp')
         self.dubins = CurveSpace(rho, 'dubins') if reversal_cost > 0.0 else None
         self.reversal_cost = float(reversal_cost)
