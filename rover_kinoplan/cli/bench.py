@@ -6,7 +6,9 @@
 Each benchmark lives in :mod:`rover_kinoplan.bench` and yields one dict per case; this module
 only prints them — one JSON object per line with ``--json``, else an aligned text table.
 ``bench suite`` (the generated tasks of :mod:`rover_kinoplan.bench.suite`) takes
-``--family F`` (repeatable), ``--budget S``, ``--jobs N`` and ``--write DIR``, shows a
+``--family F`` (repeatable), ``--budget S``, ``--jobs N``, ``--set JSON`` (planner overrides
+on top of every task's own, e.g. ``'{"torque_slew_rate": 20}'``: the suite as a check of a
+variant's generality) and ``--write DIR``, shows a
 progress bar on stderr when stderr is a terminal, and ends with a per-family summary (on
 stdout, or on stderr with ``--json`` so that stdout holds exactly one line per task).
 """
@@ -14,6 +16,7 @@ stdout, or on stderr with ``--json`` so that stdout holds exactly one line per t
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import importlib
 import json
 import os
@@ -50,6 +53,10 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help='planner: the 100 m x 100 m map at 0.1 m (1 M cells) and its 60 m route '
                         'instead of the built-ins (--budget: its planning time limit, default '
                         '60 s)')
+    p.add_argument('--set', dest='planner_set', default=None, metavar='JSON',
+                   help='suite: a JSON object of planner.* overrides applied on top of every '
+                        "task's own, e.g. '{\"torque_slew_rate\": 20}' (validated like a "
+                        'scenario file; --write writes them too)')
     p.add_argument('--write', type=pathlib.Path, default=None, metavar='DIR',
                    help='suite: write the selected tasks as scenario files into DIR and exit')
     p.set_defaults(func=run)
@@ -61,6 +68,8 @@ def run(args: argparse.Namespace) -> int:
         return _suite(args)
     if args.large and args.which != 'planner':
         raise KinoplanError('--large applies to bench planner only')
+    if args.planner_set is not None:
+        raise KinoplanError('--set applies to bench suite only')
     if args.budget is not None and not args.budget > 0:
         raise KinoplanError(f'--budget must be positive, got {args.budget:g}')
     log = lambda msg: print(msg, file=sys.stderr, flush=True)  # noqa: E731
@@ -86,9 +95,13 @@ def _suite(args: argparse.Namespace) -> int:
         if unknown:
             raise KinoplanError(f'unknown task {unknown[0]!r} (e.g. {ids[0]})')
         ids = [t for t in ids if t in set(args.case)]
+    overrides = _planner_overrides(args.planner_set)
     if args.write is not None:
         for tid in ids:
-            print(make(tid).write(args.write))
+            task = make(tid)
+            if overrides:
+                task = dataclasses.replace(task, planner={**task.planner, **overrides})
+            print(task.write(args.write))
         return 0
     budget = SUITE_BUDGET_S if args.budget is None else args.budget
     if not budget > 0:
@@ -99,7 +112,8 @@ def _suite(args: argparse.Namespace) -> int:
     bar = _Bar(len(ids)) if sys.stderr.isatty() else None
     rows = []
     for row in run_suite(ids, budget, jobs,
-                         on_done=bar.update if bar is not None else None):
+                         on_done=bar.update if bar is not None else None,
+                         planner=overrides):
         rows.append(row)
         if bar is not None:
             bar.clear()
@@ -112,6 +126,28 @@ def _suite(args: argparse.Namespace) -> int:
     for fam in summarize(rows):
         print('  '.join(f'{k}={_fmt(v)}' for k, v in fam.items()), file=out, flush=True)
     return 0
+
+
+def _planner_overrides(text: str | None) -> dict:
+    """The ``--set`` planner overrides, validated by the config schema.
+
+    :param text: a JSON object of ``planner.*`` keys and values, or None
+    :return: the overrides (empty for None)
+    :raises KinoplanError: not a JSON object, or a key or value the schema refuses (its
+        message names ``planner.KEY``)
+    """
+    if text is None:
+        return {}
+    from rover_kinoplan.config import KinoplanConfig
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as exc:
+        raise KinoplanError(f'--set: not valid JSON ({exc.msg} at character {exc.pos})') \
+            from None
+    if not isinstance(data, dict):
+        raise KinoplanError(f'--set: expected a JSON object of planner keys, got {text!r}')
+    KinoplanConfig.from_dict({'planner': data})      # raises ConfigError naming the key
+    return data
 
 
 class _Bar:

@@ -275,3 +275,44 @@ def test_cli_json_one_line_per_task():
         assert (r['replay_ok'] is None) == (r['status'] != 'SUCCESS')
     assert 'family=passages' in p.stderr          # the summary goes to stderr with --json
     assert '\r' not in p.stderr                   # no progress bar when stderr is no terminal
+
+
+@pytest.mark.parametrize('text, message', [
+    ('{"nope": 1}', "planner: unknown key 'nope'"),
+    ('{"torque_slew_rate": 0}', 'planner.torque_slew_rate: 0.0 N*m/s outside [1, 1000000]'),
+    ('[1]', "--set: expected a JSON object of planner keys, got '[1]'"),
+    ('{bad', '--set: not valid JSON'),
+])
+def test_cli_bad_set_is_one_readable_line(capsys, text, message):
+    """A ``--set`` the schema refuses stops before any task is planned."""
+    assert main(['bench', 'suite', '--family', 'passages', '--set', text]) == 1
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and message in err
+
+
+def test_cli_set_with_another_benchmark_is_an_error(capsys):
+    assert main(['bench', 'physics', '--set', '{}']) == 1
+    assert '--set applies to bench suite only' in capsys.readouterr().err
+
+
+def test_cli_set_is_written_with_the_task(tmp_path, capsys):
+    """--write with --set: the scenario file carries the overrides and nothing else changes
+    (no task has planner keys of its own today: the rest is the schema's default)."""
+    import dataclasses
+    tid = 'passages-01'
+    assert main(['bench', 'suite', '--case', tid, '--write', str(tmp_path),
+                 '--set', '{"torque_slew_rate": 20, "shortcut_tries": 0}']) == 0
+    sc = load_scenario(tmp_path / f'{tid}.yaml')
+    want = dataclasses.replace(KinoplanConfig().planner, **make(tid).planner,
+                               torque_slew_rate=20.0, shortcut_tries=0)
+    assert sc.config.planner == want
+
+
+def test_run_task_plans_with_the_overrides():
+    """The overrides reach the planner in the worker: a goal tolerance that holds the start
+    (8.2 m away, 90° off) makes passages-01 succeed at once, with nothing driven."""
+    from rover_kinoplan.bench.suite.runner import run_task
+    row = run_task('passages-01', 30.0, 1,
+                   {'goal_tolerance_xy': 10.0, 'goal_tolerance_theta': 3.2})
+    assert row['status'] == 'SUCCESS' and row['sim_steps'] == 0
+    assert row['path_length_m'] == 0.0 and row['reversals'] == 0 and row['replay_ok'] is True

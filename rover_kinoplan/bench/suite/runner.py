@@ -36,12 +36,15 @@ def reversals(traj: np.ndarray, rest_speed: float) -> int:
     return count_reversals(traj[:, 7] if len(traj) else np.zeros(0), rest_speed)
 
 
-def run_task(task_id: str, budget_s: float, threads: int = 0) -> dict:
+def run_task(task_id: str, budget_s: float, threads: int = 0,
+             planner: dict | None = None) -> dict:
     """Plan one task and judge it.
 
     :param task_id: ``FAMILY-NN``
     :param budget_s: planning time limit [s]
     :param threads: ``planner.threads`` for this plan (0 = the planner's default)
+    :param planner: ``planner.*`` overrides on top of the task's own (``bench suite --set``;
+        ``threads`` above wins over one given here)
     :return: one result row: ``task``, ``family``, ``feasible`` (by construction),
         ``status``, ``error_code``, ``planning_time_s``, ``sim_steps``, ``path_length_m``,
         ``reversals``, ``rs_length_m`` (shortest Reeds–Shepp route, obstacle-blind; None for
@@ -61,7 +64,10 @@ def run_task(task_id: str, budget_s: float, threads: int = 0) -> dict:
         warm_up()
         _WARM = True
     task = make(task_id)
-    sc = task.scenario({'threads': int(threads)} if threads else None)
+    extra = dict(planner or {})
+    if threads:
+        extra['threads'] = int(threads)
+    sc = task.scenario(extra or None)
     pc = sc.config.planner
     res = Planner(sc.terrain, sc.config).plan(sc.start, sc.goal,
                                               Budget(float(budget_s), pc.max_iterations))
@@ -93,13 +99,15 @@ def run_task(task_id: str, budget_s: float, threads: int = 0) -> dict:
 
 
 def run_suite(task_ids: Iterable[str], budget_s: float, jobs: int,
-              on_done: Callable[[dict, int, int], None] | None = None) -> Iterator[dict]:
+              on_done: Callable[[dict, int, int], None] | None = None,
+              planner: dict | None = None) -> Iterator[dict]:
     """Run tasks ``jobs`` at a time; yield each row as it finishes.
 
     :param task_ids: ids to run
     :param budget_s: planning time limit per task [s]
     :param jobs: worker processes (≥ 1)
     :param on_done: called with (row, done, total) after each task (progress display)
+    :param planner: ``planner.*`` overrides for every task (validated by the caller)
     :return: generator of :func:`run_task` rows, in completion order
     """
     from rover_kinoplan.planning.warmup import warm_up
@@ -110,7 +118,7 @@ def run_suite(task_ids: Iterable[str], budget_s: float, jobs: int,
     threads = max(1, cores // max(1, jobs))
     ctx = multiprocessing.get_context('spawn')
     with cf.ProcessPoolExecutor(max_workers=max(1, jobs), mp_context=ctx) as pool:
-        futures = [pool.submit(run_task, tid, budget_s, threads) for tid in ids]
+        futures = [pool.submit(run_task, tid, budget_s, threads, planner) for tid in ids]
         for done, fut in enumerate(cf.as_completed(futures), start=1):
             row = fut.result()
             if on_done is not None:
