@@ -85,6 +85,7 @@
       shortcut_min_saving: 1.0  # a shortcut is tried when it is estimated to save at least this much plan cost (driven length + reversal_penalty per reversal) [m] [0, 1000]
       shortcut_max_length: 8.0  # longest Dubins path the shortcut pass tries as one local search [m] [0.1, 1000]
       shortcut_cells_per_m: 16.0  # local cell expansions of a shortcut search per metre of its Dubins path (at least cells_per_subgoal) [1/m] [0.1, 10000]
+      shortcut_goal_tries: 4  # manoeuvres into the goal the shortcut pass tries after its Dubins shortcuts: shortest Reeds-Shepp paths with a cusp at 1, 1.3 and 1.6 rho_min from the links of the plan, driven piece by piece (0 = none) [-] [0, 10000]
       robust_trials: 0  # after a plan is found, drive it this many times in perturbed worlds with its tracking law (the trials of `verify`, another seed) and report the outcome with the plan (result.json robustness, ~/plan_result); 0 = no check [-] [0, 1000]
       robust_attempts: 1  # with robust_trials > 0: plans tried in all; while the check finds the plan fragile (a trial failed), plan again with constraint_margin tightened by robust_margin_step each time and keep the plan with the most successful trials (1 = check only) [-] [1, 10]
       robust_margin_step: 0.1  # how much each further robustness attempt tightens constraint_margin [-] [0, 0.9]

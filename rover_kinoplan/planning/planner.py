@@ -44,7 +44,7 @@ from rover_kinoplan.physics.layout import P_CLEAR_MIN
 from rover_kinoplan.planning.low_level import BranchState, PhysicsLocalPlanner, state_row
 from rover_kinoplan.planning.progress import PlanProgress
 from rover_kinoplan.planning.ompl_adapter import curve_space
-from rover_kinoplan.planning.shortcut import Link, ShortcutReport, Shortcutter
+from rover_kinoplan.planning.shortcut import GOAL_RADII, Link, ShortcutReport, Shortcutter
 from rover_kinoplan.types import PlannerStatus, PlanResult, PlanStats, Pose2D
 
 #: the tightest constraint margin a robustness attempt plans with [-] (the schema's lower bound)
@@ -410,7 +410,10 @@ class Planner:
             speed=pc.nominal_speed, penalty=pc.reversal_penalty, rest_speed=pc.rest_speed,
             tries=pc.shortcut_tries, min_saving=pc.shortcut_min_saving,
             max_length=pc.shortcut_max_length, step=0.5 * pc.h_xy,
-            cells=pc.cells_per_subgoal, cells_per_m=pc.shortcut_cells_per_m)
+            cells=pc.cells_per_subgoal, cells_per_m=pc.shortcut_cells_per_m,
+            goal_curves=[curve_space(f * self.config.rover.rho_min, 'reeds_shepp')
+                         for f in GOAL_RADII],
+            goal_tries=pc.shortcut_goal_tries, tol_xy=pc.h_xy, tol_theta=pc.h_theta)
         shortened, report = cut.shorten(links, should_stop)
         report.work = (np.sum([p.work() for p in planners], axis=0) - before).astype(np.int64)
         return shortened, report

@@ -21,6 +21,18 @@ piece's driven length and reversals), two at a time; the pass ends at the first 
 no shortcut taken, or after ``tries`` local searches of candidates, so it is deterministic
 and bounded.  A pass cut short by the caller's stop (time limit,
 cancel) returns the best complete plan found so far.
+
+A second phase then tries manoeuvres into the goal (``goal_tries`` candidates, 0 = none):
+the shortest Reeds–Shepp path from the state reached at link i to the goal, at each turning
+radius of :data:`GOAL_RADII`, where it has a cusp (one piece is a Dubins path, the first
+phase's business), driven piece by piece (split at its cusps; a piece before a
+cusp ends there at rest, as does the last one, in the goal).
+Why: where the slip bounds hold the yaw rate well below v/ρ_min, no forward path into the
+goal can be driven from the plan's last links and the search ends with an overshoot and a
+long back-up (fig6_large_slippery: the rover turns at about 0.09 rad/s, a 2.5 m radius at
+its final 0.2 m/s); a short back-and-forth at a gentler radius can.  Nothing follows the
+goal, so a candidate costs only its own local searches: this phase does not end at a
+failed batch, only when its tries or candidates run out.
 """
 
 from __future__ import annotations
@@ -36,6 +48,57 @@ import numpy as np
 
 from rover_kinoplan.planning.high_level import LocalResult, SubGoal
 from rover_kinoplan.planning.lookahead import POLL_S
+
+
+#: turning radii of the goal manoeuvres, as multiples of ρ_min (measured on the built-ins:
+#: fig6's manoeuvre is driven at 1.6, narrow_passage's at 1.3, passages-01's at 1.0)
+GOAL_RADII = (1.0, 1.3, 1.6)
+
+
+def split_at_cusps(path: np.ndarray) -> list[tuple[int, np.ndarray]]:
+    """Pieces of a sampled Reeds–Shepp path between its cusps.
+
+    :param path: samples (n, 3) of (x [m], y [m], θ [rad]), θ the rover's heading
+    :return: (direction, samples (k, 3)) per piece, +1 forward along θ, −1 backward; the
+        cusp sample ends one piece and starts the next
+    """
+    path = np.asarray(path, dtype=float)
+    if len(path) < 2:
+        return []
+    d = np.diff(path[:, :2], axis=0)
+    along = d[:, 0] * np.cos(path[:-1, 2]) + d[:, 1] * np.sin(path[:-1, 2])
+    sgn = np.where(along >= 0.0, 1, -1)
+    out, start = [], 0
+    for k in range(1, len(sgn) + 1):
+        if k == len(sgn) or sgn[k] != sgn[k - 1]:
+            out.append((int(sgn[start]), path[start:k + 1]))
+            start = k
+    return out
+
+
+def manoeuvre_pieces(curve, q0, q1, step: float,
+                     fine: int = 5) -> tuple[np.ndarray, list[tuple[int, np.ndarray]]]:
+    """The shortest path of ``curve`` from q0 to q1, split at its cusps.
+
+    Sampled ``fine`` times finer than ``step`` so that a cusp falls within step/fine of a
+    sample (at ``step`` a piece could end up to a step short of its cusp and lose that
+    length twice); each piece is then thinned back to every ``fine``-th sample, its two
+    ends kept.
+
+    :param curve: a :class:`~.ompl_adapter.CurveSpace` (Reeds–Shepp)
+    :param q0: start pose (x [m], y [m], θ [rad])
+    :param q1: end pose
+    :param step: spacing of the returned samples [m]
+    :param fine: refinement factor of the sampling that finds the cusps
+    :return: the fine samples (n, 3) (for the footprint test) and the pieces as
+        :func:`split_at_cusps` gives them, thinned
+    """
+    path = curve.sample(tuple(q0), tuple(q1), step / fine)
+    pieces = []
+    for direction, p in split_at_cusps(path):
+        keep = np.unique(np.r_[np.arange(0, len(p), fine), len(p) - 1])
+        pieces.append((direction, p[keep]))
+    return path, pieces
 
 
 def count_reversals(v: np.ndarray, rest_speed: float) -> int:
@@ -117,6 +180,11 @@ class Shortcutter:
     :param step: spacing of the canonical path samples and of the footprint test [m]
     :param cells: least cell expansions of a local search (the search's per sub-goal)
     :param cells_per_m: cell expansions of a local search per metre of its path [1/m]
+    :param goal_curves: Reeds–Shepp :class:`~.ompl_adapter.CurveSpace` per turning radius of
+        the goal manoeuvres (:data:`GOAL_RADII` × ρ_min)
+    :param goal_tries: most goal-manoeuvre candidates per pass (0: no such phase)
+    :param tol_xy: neighbourhood radius of a manoeuvre's cusp sub-goal [m] (``h_xy``)
+    :param tol_theta: neighbourhood yaw half-width of a cusp sub-goal [rad] (``h_theta``)
     :cvar BATCH: candidates tried at a time
     :cvar REPAIR_SKIP: how many later sub-goals a re-simulation may skip where one is not
         reached again (:meth:`_resimulate`)
@@ -128,12 +196,15 @@ class Shortcutter:
     def __init__(self, locals_: list, is_free: Callable[[float, float, float], bool], curve, *,
                  speed: float, penalty: float, rest_speed: float, tries: int,
                  min_saving: float, max_length: float, step: float, cells: int,
-                 cells_per_m: float):
+                 cells_per_m: float, goal_curves: tuple = (), goal_tries: int = 0,
+                 tol_xy: float = 0.5, tol_theta: float = 0.35):
         self.locals, self.is_free, self.curve = list(locals_), is_free, curve
         self.speed, self.penalty, self.rest_speed = speed, penalty, rest_speed
         self.tries, self.min_saving, self.max_length, self.step = \
             tries, min_saving, max_length, step
         self.cells, self.cells_per_m = cells, cells_per_m
+        self.goal_curves, self.goal_tries = tuple(goal_curves), int(goal_tries)
+        self.tol_xy, self.tol_theta = tol_xy, tol_theta
 
     # -- geometry --------------------------------------------------------------------------
     def _dubins(self, q0, q1, direction: int) -> tuple[float, np.ndarray | None]:
@@ -222,6 +293,76 @@ class Shortcutter:
         out.sort(key=lambda c: (-math.floor(c[0] / unit + 1e-9), c[1], -c[2], -c[3]))
         return out
 
+    def _goal_candidates(self, links: list[Link], tried: set) -> list:
+        """Manoeuvres into the goal (estimated saving [m], i, index of the radius, length
+        [m], pieces) not tried yet, best first: shortest Reeds–Shepp paths with at least
+        one cusp, pieces as :func:`manoeuvre_pieces` gives them."""
+        n = len(links)
+        goal = links[-1].subgoal
+        prefix = [plan_cost(links[:k + 1], self.penalty, self.rest_speed) for k in range(n)]
+        out = []
+        for i in range(n - 2):
+            pose = tuple(float(a) for a in links[i].result.pose)
+            prev = links[i].subgoal.direction
+            for r, curve in enumerate(self.goal_curves):
+                if (id(links[i].result), id(goal), ('rs', r)) in tried:
+                    continue
+                length = curve.length(pose, tuple(goal.q))
+                if length > self.max_length:
+                    continue
+                path, pieces = manoeuvre_pieces(curve, pose, goal.q, self.step)
+                if len(pieces) < 2:
+                    # one piece is a Dubins path: the first phase's (at ρ_min) or a wider
+                    # version of it (measured: on side_slope four such candidates at 1.3
+                    # and 1.6 ρ_min failed, +1.6 M sim_steps, +55 % planning time)
+                    continue
+                if not all(self.is_free(float(p[0]), float(p[1]), float(p[2])) for p in path):
+                    continue
+                dirs = [prev] + [d for d, _ in pieces]
+                reversals = sum(1 for a, b in zip(dirs[:-1], dirs[1:]) if a != 0 and a != b)
+                saving = prefix[-1] - prefix[i] - (length + self.penalty * reversals)
+                if saving >= self.min_saving:
+                    out.append((saving, i, r, length, pieces))
+        unit = max(self.min_saving, 1e-9)
+        out.sort(key=lambda c: (-math.floor(c[0] / unit + 1e-9), c[1], c[2]))
+        return out
+
+    def _piece_target(self, prev: int, direction: int, path: np.ndarray,
+                      goal: SubGoal | None) -> SubGoal:
+        """Sub-goal at the end of one manoeuvre piece driven in ``direction`` after a piece
+        or link driven in ``prev``: the goal itself for the last piece, else the piece's end
+        pose (a cusp) with the lattice's neighbourhood.  Every piece ends at rest: the next
+        one reverses from there.  Measured on fig6: with the cusp reached at the nominal
+        speed, as a lattice sub-goal before a reversal is, and the yaw rate of the path's
+        end, none of the 8 candidates was driven; with the yaw rate of a ρ_min arc, the 7th;
+        at rest, the 4th."""
+        if goal is not None:
+            return replace(goal, direction=direction, v=0.0, omega=0.0, canonical=path,
+                           reversal=False)
+        dtheta = math.remainder(float(path[-1, 2] - path[-2, 2]), math.tau)
+        turn = 0 if abs(dtheta) < 1e-9 else int(math.copysign(1.0, dtheta * direction))
+        return SubGoal(np.array(path[-1], dtype=float), direction, turn, 0.0, 0.0, path,
+                       self.tol_xy, self.tol_theta, reversal=prev != 0 and direction != prev)
+
+    def _evaluate_manoeuvre(self, local, links: list[Link], candidate,
+                            should_stop) -> list[Link] | None:
+        """The plan with everything after link i replaced by the manoeuvre's pieces, each
+        one local search from where the last ended; None where a piece is not reached."""
+        _, i, _, _, pieces = candidate
+        out = links[:i + 1]
+        for k, (direction, path) in enumerate(pieces):
+            if should_stop():
+                return None
+            last = out[-1]
+            goal = links[-1].subgoal if k == len(pieces) - 1 else None
+            target = self._piece_target(last.subgoal.direction, direction, path, goal)
+            length = float(np.hypot(*np.diff(path[:, :2], axis=0).T).sum())
+            res = local.connect(last.result.state, target, should_stop, self._budget(length))
+            if res is None:
+                return None
+            out.append(Link(target, res))
+        return out
+
     def _resimulate(self, local, links: list[Link], i: int, j: int, first: Link,
                     should_stop) -> list[Link] | None:
         """The plan with links i+1..j replaced by ``first`` and every later link simulated
@@ -272,11 +413,11 @@ class Shortcutter:
         :param should_stop: returns a truthy reason when the caller must stop (polled from
             this thread only)
         :return: the shortened plan (``links`` itself when no shortcut was taken) and a
-            report of the pass
+            report of the pass (its tries and shortcuts count both phases)
         """
         cost = plan_cost(links, self.penalty, self.rest_speed)
         report = ShortcutReport(cost_before=cost, cost_after=cost)
-        if self.tries <= 0 or len(links) < 3:
+        if (self.tries <= 0 and self.goal_tries <= 0) or len(links) < 3:
             return links, report
         tried: set = set()
         keep = []           # what the ids in ``tried`` name stays alive, so ids stay unique
@@ -288,12 +429,33 @@ class Shortcutter:
         def halt() -> bool:
             return bool(stopped)
 
-        def run(plan, candidate):
+        def run(evaluate, plan, candidate):
             local = free.get()
             try:
-                return self._evaluate(local, plan, candidate, halt)
+                return evaluate(local, plan, candidate, halt)
             finally:
                 free.put(local)
+
+        def batch_best(pool, evaluate, plan, batch, cost):
+            """Evaluate one batch; the cheapest new plan cheaper than ``cost``, or None
+            (also None, with ``report.stopped`` set, when the caller's stop came)."""
+            futures = [pool.submit(run, evaluate, plan, c) for c in batch]
+            while futures_wait(futures, timeout=POLL_S).not_done:
+                if not stopped:
+                    reason = should_stop()
+                    if reason:
+                        stopped.append(reason)
+            if stopped:
+                report.stopped = stopped[0]
+                return None
+            best = None
+            for f in futures:
+                new = f.result()
+                if new is not None:
+                    new_cost = plan_cost(new, self.penalty, self.rest_speed)
+                    if new_cost < cost - 1e-9 and (best is None or new_cost < best[0]):
+                        best = (new_cost, new)
+            return best
 
         with ThreadPoolExecutor(max_workers=min(len(self.locals), self.BATCH)) as pool:
             while report.tries < self.tries:
@@ -309,22 +471,9 @@ class Shortcutter:
                     tried.add((id(links[c[1]].result), id(links[c[2]].subgoal), c[3]))
                     keep.append((links[c[1]].result, links[c[2]].subgoal))
                 report.tries += len(batch)
-                futures = [pool.submit(run, links, c) for c in batch]
-                while futures_wait(futures, timeout=POLL_S).not_done:
-                    if not stopped:
-                        reason = should_stop()
-                        if reason:
-                            stopped.append(reason)
-                if stopped:
-                    report.stopped = stopped[0]
+                best = batch_best(pool, self._evaluate, links, batch, cost)
+                if report.stopped:
                     break
-                best = None
-                for f in futures:
-                    new = f.result()
-                    if new is not None:
-                        new_cost = plan_cost(new, self.penalty, self.rest_speed)
-                        if new_cost < cost - 1e-9 and (best is None or new_cost < best[0]):
-                            best = (new_cost, new)
                 if best is None:
                     # the two best-ranked candidates left failed: the rest promise less
                     # (measured: every shortcut taken on the built-ins and the suite came
@@ -333,4 +482,25 @@ class Shortcutter:
                 cost, links = best
                 report.taken += 1
                 report.cost_after = cost
+            goal_tries = 0
+            while goal_tries < self.goal_tries and not report.stopped:
+                reason = should_stop()
+                if reason:
+                    report.stopped = reason
+                    break
+                batch = self._goal_candidates(links, tried)[:min(self.BATCH,
+                                                                 self.goal_tries - goal_tries)]
+                if not batch:
+                    break
+                goal = links[-1].subgoal
+                for c in batch:
+                    tried.add((id(links[c[1]].result), id(goal), ('rs', c[2])))
+                    keep.append((links[c[1]].result, goal))
+                goal_tries += len(batch)
+                report.tries += len(batch)
+                best = batch_best(pool, self._evaluate_manoeuvre, links, batch, cost)
+                if best is not None:
+                    cost, links = best
+                    report.taken += 1
+                    report.cost_after = cost
         return links, report

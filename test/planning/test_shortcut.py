@@ -14,7 +14,8 @@ import pytest
 
 from rover_kinoplan.planning.high_level import LocalResult, SubGoal
 from rover_kinoplan.planning.ompl_adapter import curve_space
-from rover_kinoplan.planning.shortcut import Link, Shortcutter, count_reversals, plan_cost
+from rover_kinoplan.planning.shortcut import (GOAL_RADII, Link, Shortcutter, count_reversals,
+                                              manoeuvre_pieces, plan_cost, split_at_cusps)
 
 SPEED, PENALTY, REST = 0.4, 4.8, 0.05
 
@@ -190,6 +191,114 @@ def test_a_goal_behind_is_reached_backward_without_an_overshoot():
     assert count_reversals(v, REST) == 0
     assert plan_cost(new, PENALTY, REST) == pytest.approx(2.0, abs=1e-9)
     assert math.isclose(report.cost_before, 3.0 + 1.0 + PENALTY, abs_tol=1e-9)
+
+
+# -- manoeuvres into the goal (second phase) ------------------------------------------------
+
+def goal_cutter(planners, **kw):
+    """A cutter with only the goal-manoeuvre phase (Reeds–Shepp at ρ 1 m)."""
+    args = dict(tries=0, goal_tries=8, goal_curves=[curve_space(1.0, 'reeds_shepp')])
+    args.update(kw)
+    return cutter(planners, **args)
+
+
+def test_split_at_cusps_splits_where_the_travel_direction_turns():
+    fwd_back = np.array([[0, 0, 0], [0.5, 0, 0], [1, 0, 0], [0.5, 0, 0], [0, 0, 0]], float)
+    pieces = split_at_cusps(fwd_back)
+    assert [d for d, _ in pieces] == [1, -1]
+    assert np.array_equal(pieces[0][1], fwd_back[:3]) and np.array_equal(pieces[1][1],
+                                                                         fwd_back[2:])
+    back = fwd_back[2:]
+    assert [(d, len(p)) for d, p in split_at_cusps(back)] == [(-1, 3)]
+    # heading π, moving towards −x: forward
+    assert [d for d, _ in split_at_cusps(np.array([[1, 0, math.pi], [0, 0, math.pi]]))] == [1]
+    assert split_at_cusps(np.zeros((1, 3))) == []
+
+
+def _detour_plan(double, goal):
+    """Forward 4.8 m along x in four links, then straight back to ``goal`` (the last link)."""
+    links = build(double, [1.2, 2.4, 3.6, 4.8], [1, 1, 1, 1], goal_last=False)
+    prev = links[-1].subgoal
+    sg = SubGoal(np.asarray(goal, float), -1, 0, 0.0, 0.0, line(prev.q, goal), 0.2, 0.2,
+                 is_goal=True)
+    links.append(Link(sg, double.connect(links[-1].result.state, sg, lambda: False)))
+    return links
+
+
+def test_a_goal_beside_the_start_is_reached_by_a_manoeuvre_with_cusps():
+    """The goal 0.6 m to the side of the start, same heading: the plan's 4.8 m out and back
+    becomes the Reeds–Shepp manoeuvre from the start, driven piece by piece, every piece
+    ending at rest and the piece after each cusp marked as a reversal."""
+    goal = (0.5, 0.6, 0.0)
+    links = _detour_plan(Double(), goal)
+    before = plan_cost(links, 1.0, REST)
+    new, report = goal_cutter([Double()], penalty=1.0).shorten(links, lambda: None)
+    rs = curve_space(1.0, 'reeds_shepp')
+    _, pieces = manoeuvre_pieces(rs, (0.0, 0.0, 0.0), goal, 0.1)
+    assert len(pieces) >= 2                               # the manoeuvre has a cusp
+    assert report.taken >= 1 and len(new) == 1 + len(pieces)
+    assert [link.subgoal.direction for link in new[1:]] == [d for d, _ in pieces]
+    assert all(link.subgoal.v == 0.0 and link.subgoal.omega == 0.0 for link in new[1:])
+    assert [link.subgoal.reversal for link in new[1:-1]] == \
+        [k > 0 for k in range(len(pieces) - 1)]
+    assert new[-1].subgoal.is_goal and np.allclose(new[-1].subgoal.q, goal)
+    for link, (_, path) in zip(new[1:], pieces):
+        assert np.allclose(link.subgoal.canonical, path)
+    # the double drives the samples exactly: cost = sampled length + one per cusp
+    sampled = sum(float(np.hypot(*np.diff(p[:, :2], axis=0).T).sum()) for _, p in pieces)
+    assert plan_cost(new, 1.0, REST) == pytest.approx(sampled + len(pieces) - 1, abs=1e-9)
+    assert plan_cost(new, 1.0, REST) < before - 1.0
+    # cusps found within 0.02 m: at most that much lost at each
+    assert rs.length((0.0, 0.0, 0.0), goal) - 0.02 * 2 * (len(pieces) - 1) - 1e-9 <= \
+        sampled <= rs.length((0.0, 0.0, 0.0), goal) + 1e-9
+
+
+def test_manoeuvre_pieces_end_at_the_cusps_and_keep_the_path_ends():
+    rs = curve_space(1.0, 'reeds_shepp')
+    q0, q1 = (0.0, 0.0, 0.0), (0.5, 0.6, 0.0)
+    fine, pieces = manoeuvre_pieces(rs, q0, q1, 0.1)
+    assert np.allclose(pieces[0][1][0], q0) and np.allclose(pieces[-1][1][-1], q1, atol=1e-9)
+    for (_, a), (_, b) in zip(pieces[:-1], pieces[1:]):
+        assert np.array_equal(a[-1], b[0])              # a cusp ends one, starts the next
+    steps = np.concatenate([np.hypot(*np.diff(p[:, :2], axis=0).T) for _, p in pieces])
+    assert steps.max() <= 0.1 + 1e-9                     # thinned back to the step
+    assert len(fine) > sum(len(p) for _, p in pieces)
+
+
+def test_the_goal_phase_goes_on_after_a_failed_batch_and_keeps_its_bound():
+    """Unlike the Dubins phase, a batch of manoeuvres that fail does not end the phase;
+    ``goal_tries`` bounds it.  The goal (1, 0.5) faces +y: from every link of the plan
+    its shortest Reeds–Shepp path has a cusp."""
+    goal = (1.0, 0.5, math.pi / 2)
+    calls = []
+
+    def refuse(state, sg):
+        calls.append(1)
+        return len(calls) <= 2                 # the first two local searches fail
+
+    links = _detour_plan(Double(), goal)
+    new, report = goal_cutter([Double(refuse)], penalty=1.0).shorten(links, lambda: None)
+    assert report.taken >= 1 and report.tries >= 3
+    never = Double(lambda state, sg: True)
+    new, report = goal_cutter([never], penalty=1.0, goal_tries=3).shorten(links, lambda: None)
+    assert new is links and report.taken == 0 and report.tries == 3
+    # with more tries than candidates (one per link before the goal's, links 0-3) the phase
+    # ends when they run out
+    new, report = goal_cutter([never], penalty=1.0).shorten(links, lambda: None)
+    assert new is links and report.taken == 0 and report.tries == 4
+    new, report = goal_cutter([Double()], penalty=1.0, goal_tries=0).shorten(links,
+                                                                              lambda: None)
+    assert new is links and report.tries == 0
+
+
+def test_a_manoeuvre_without_a_cusp_is_left_to_the_dubins_phase():
+    """A Reeds–Shepp path into the goal that is one piece is a Dubins path: the goal phase
+    does not try it (here every path into the goal (2, 0, 0) is one straight piece)."""
+    links = build(Double(), [1.2, 2.4, 3.0, 2.0], [1, 1, 1, -1])
+    double = Double()
+    new, report = goal_cutter([double]).shorten(links, lambda: None)
+    assert new is links and report.tries == 0 and double.calls == []
+    assert GOAL_RADII[0] == 1.0                 # the first radius is ρ_min itself
 
 
 # -- in the physics --------------------------------------------------------------------------
