@@ -334,8 +334,8 @@ class Shortcutter:
         pose (a cusp) with the lattice's neighbourhood.  Every piece ends at rest: the next
         one reverses from there.  Measured on fig6: with the cusp reached at the nominal
         speed, as a lattice sub-goal before a reversal is, and the yaw rate of the path's
-        end, none of the 8 candidates was driven; with the yaw rate of a ρ_min arc, the 7th;
-        at rest, the 4th."""
+        end, none of 8 candidates was driven; with the yaw rate of a ρ_min arc, one of the
+        fourth pair; at rest, both of the second pair."""
         if goal is not None:
             return replace(goal, direction=direction, v=0.0, omega=0.0, canonical=path,
                            reversal=False)
