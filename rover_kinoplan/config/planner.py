@@ -74,7 +74,8 @@ class PlannerConfig:
     shortcut_goal_tries: int = param(4, '-', 'manoeuvres into the goal the shortcut pass '
                                      'tries after its Dubins shortcuts: shortest Reeds-Shepp '
                                      'paths with a cusp at 1, 1.3 and 1.6 rho_min from the '
-                                     'links of the plan, driven piece by piece (0 = none)', lo=0, hi=10_000)
+                                     'links of the plan, driven piece by piece (0 = none)',
+                                     lo=0, hi=10_000)
     robust_trials: int = param(0, '-', 'after a plan is found, drive it this many times in '
                                'perturbed worlds with its tracking law (the trials of '
                                '`verify`, another seed) and report the outcome with the plan '

@@ -50,8 +50,9 @@ from rover_kinoplan.planning.high_level import LocalResult, SubGoal
 from rover_kinoplan.planning.lookahead import POLL_S
 
 
-#: turning radii of the goal manoeuvres, as multiples of ρ_min (measured on the built-ins:
-#: fig6's manoeuvre is driven at 1.6, narrow_passage's at 1.3, passages-01's at 1.0)
+#: turning radii of the goal manoeuvres, as multiples of ρ_min (measured: the manoeuvres
+#: taken on the built-ins and the suite, fig6's and passages-01's, are at 1.3, where their
+#: ρ_min candidates fail; in a first version fig6's at 1.6 was driven as well)
 GOAL_RADII = (1.0, 1.3, 1.6)
 
 
