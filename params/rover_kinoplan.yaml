@@ -81,7 +81,7 @@
       domain_margin: 1.0  # half-width of the local domain around the parent-to-sub-goal canonical path [m] [0.05, 20]
       converge_tolerance: 0.5  # a CSC path counts as near the canonical path when its start lies within this distance of it [m] [0.01, 20]
       cells_per_subgoal: 30  # local cell expansions allowed per sub-goal [-] [1, 1000000]
-      shortcut_tries: 8  # local searches the shortcut pass after the search may spend on candidate shortcuts of the plan (0 = no pass) [-] [0, 10000]
+      shortcut_tries: 8  # local searches the shortcut pass after the search may spend on candidate Dubins shortcuts of the plan (0 = none; shortcut_goal_tries counts the manoeuvres into the goal) [-] [0, 10000]
       shortcut_min_saving: 1.0  # a shortcut is tried when it is estimated to save at least this much plan cost (driven length + reversal_penalty per reversal) [m] [0, 1000]
       shortcut_max_length: 8.0  # longest Dubins path the shortcut pass tries as one local search [m] [0.1, 1000]
       shortcut_cells_per_m: 16.0  # local cell expansions of a shortcut search per metre of its Dubins path (at least cells_per_subgoal) [1/m] [0.1, 10000]

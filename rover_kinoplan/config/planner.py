@@ -61,7 +61,8 @@ class PlannerConfig:
                                    lo=1, hi=1_000_000)
     # the shortcut pass after the search (planning/shortcut.py, issue 14 item 4)
     shortcut_tries: int = param(8, '-', 'local searches the shortcut pass after the search '
-                                'may spend on candidate shortcuts of the plan (0 = no pass)',
+                                'may spend on candidate Dubins shortcuts of the plan (0 = '
+                                'none; shortcut_goal_tries counts the manoeuvres into the goal)',
                                 lo=0, hi=10_000)
     shortcut_min_saving: float = param(1.0, 'm', 'a shortcut is tried when it is estimated '
                                        'to save at least this much plan cost (driven length + '
